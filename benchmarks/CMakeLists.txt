@@ -1,0 +1,1 @@
+# Estimator cost benchmarks (issue 5).

@@ -1,0 +1,40 @@
+# The estimator library: the strategies, compiled once into a static library (linked directly
+# by tests and benchmarks) and into the loadable plugin that exports one C entry point.
+
+add_library(edgestamp_strategies STATIC
+  src/naive_difference.cpp
+  src/parameters.cpp
+  src/strategy_registry.cpp
+  src/time_stamping.cpp
+)
+add_library(edgestamp::strategies ALIAS edgestamp_strategies)
+target_include_directories(edgestamp_strategies
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE src)
+target_link_libraries(edgestamp_strategies PRIVATE Eigen3::Eigen)
+set_target_properties(edgestamp_strategies PROPERTIES
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+edgestamp_set_warnings(edgestamp_strategies)
+
+# Header-only public interface (C ABI + C++ view of it), for hosts and third-party plugins.
+add_library(edgestamp_interface INTERFACE)
+add_library(edgestamp::interface ALIAS edgestamp_interface)
+target_include_directories(edgestamp_interface INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+# The plugin. A version script makes the entry point the only exported symbol, whatever
+# template instantiations the standard library would otherwise export.
+add_library(edgestamp_estimators MODULE src/plugin_entry.cpp)
+target_link_libraries(edgestamp_estimators PRIVATE edgestamp_strategies)
+target_include_directories(edgestamp_estimators PRIVATE src)
+target_compile_definitions(edgestamp_estimators PRIVATE
+  EDGESTAMP_PLUGIN_VERSION="${PROJECT_VERSION}")
+set_target_properties(edgestamp_estimators PROPERTIES
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/plugin_exports.map)
+target_link_options(edgestamp_estimators PRIVATE
+  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/plugin_exports.map -Wl,--no-undefined)
+edgestamp_set_warnings(edgestamp_estimators)

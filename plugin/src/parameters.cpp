@@ -1,0 +1,62 @@
+#include "parameters.hpp"
+
+#include <charconv>
+
+namespace edgestamp {
+
+Parameters::Parameters(const edgestamp_param* params, std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i) {
+    if (params[i].key == nullptr || params[i].value == nullptr) {
+      throw ParameterError("parameter " + std::to_string(i) + " has a null key or value");
+    }
+    if (find(params[i].key) != nullptr) {
+      throw ParameterError("key '" + std::string(params[i].key) + "' is given twice");
+    }
+    entries_.push_back({params[i].key, params[i].value});
+  }
+}
+
+Parameters::Entry* Parameters::find(std::string_view key) {
+  for (Entry& entry : entries_) {
+    if (entry.key == key) return &entry;
+  }
+  return nullptr;
+}
+
+std::int64_t Parameters::integer(std::string_view key, std::int64_t fallback, std::int64_t min,
+                                 std::int64_t max, std::string_view range) {
+  known_.emplace_back(key);
+  Entry* entry = find(key);
+  if (entry == nullptr) return fallback;
+  entry->used = true;
+
+  // Built by append: gcc 12 warns falsely (-Wrestrict, PR105651) on "literal" + string.
+  std::string bounds("[");
+  bounds.append(std::to_string(min)).append(", ").append(std::to_string(max)).append("]");
+  if (!range.empty()) bounds.append(" (").append(range).append(")");
+  std::int64_t value = 0;
+  const char* first = entry->value.data();
+  const char* last = first + entry->value.size();
+  const auto [end, error] = std::from_chars(first, last, value);
+  if (error != std::errc() || end != last) {
+    throw ParameterError("key '" + entry->key + "' = '" + entry->value +
+                         "' is not an integer; allowed: " + bounds);
+  }
+  if (value < min || value > max) {
+    throw ParameterError("key '" + entry->key + "' = " + entry->value +
+                         " is out of range; allowed: " + bounds);
+  }
+  return value;
+}
+
+void Parameters::reject_unknown() const {
+  for (const Entry& entry : entries_) {
+    if (entry.used) continue;
+    std::string known;
+    for (const std::string& name : known_) known += (known.empty() ? "" : ", ") + name;
+    throw ParameterError("unknown key '" + entry.key + "'; known keys: " +
+                         (known.empty() ? std::string("none") : known));
+  }
+}
+
+}  // namespace edgestamp

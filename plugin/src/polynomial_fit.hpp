@@ -1,0 +1,102 @@
+// Least-squares polynomial through the selected events, evaluated with its first two
+// derivatives at the controller sample instant (eq. (4) of Merry et al. and the
+// extrapolation after it). Fixed-size Eigen types only: nothing is allocated.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "edgestamp/estimator.hpp"
+
+namespace edgestamp {
+
+struct PolynomialAtZero {
+  double position;      // p(0)
+  double velocity;      // p'(0)
+  double acceleration;  // p''(0)
+};
+
+namespace detail {
+
+// Smallest pivot of the normal equations, relative to the largest, that we still trust.
+inline constexpr double kRankTolerance = 1e-12;
+
+template <int Order>
+bool fit_fixed_order(const double* tau_s, const double* x, std::uint32_t n,
+                     PolynomialAtZero& out) {
+  using Vector = Eigen::Matrix<double, Order + 1, 1>;
+  using Matrix = Eigen::Matrix<double, Order + 1, Order + 1>;
+
+  // The paper moves t = 0 to the sample instant; we also centre and scale the window onto
+  // u in [-1, 1], which keeps the normal equations well conditioned for every order <= 4
+  // (monomials on [-1, 1] are far less collinear than on [0, span]).
+  double tau_min = tau_s[0];
+  double tau_max = tau_s[0];
+  for (std::uint32_t i = 1; i < n; ++i) {
+    tau_min = std::fmin(tau_min, tau_s[i]);
+    tau_max = std::fmax(tau_max, tau_s[i]);
+  }
+  const double centre_s = 0.5 * (tau_min + tau_max);
+  const double half_span_s = 0.5 * (tau_max - tau_min);
+  if (!(half_span_s > 0.0)) return false;
+
+  Matrix gram = Matrix::Zero();
+  Vector rhs = Vector::Zero();
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const double u = (tau_s[i] - centre_s) / half_span_s;
+    Vector phi;
+    phi[0] = 1.0;
+    for (int j = 1; j <= Order; ++j) phi[j] = phi[j - 1] * u;
+    gram.noalias() += phi * phi.transpose();
+    rhs.noalias() += phi * x[i];
+  }
+
+  const Eigen::LDLT<Matrix> ldlt(gram);
+  if (ldlt.info() != Eigen::Success) return false;
+  const auto pivots = ldlt.vectorD();
+  if (!(pivots.minCoeff() > kRankTolerance * pivots.maxCoeff())) return false;
+  const Vector q = ldlt.solve(rhs);
+
+  // Horner with derivatives at the sample instant, u0 = (0 - centre) / half_span.
+  const double u0 = -centre_s / half_span_s;
+  double p = 0.0;
+  double dp = 0.0;
+  double ddp = 0.0;
+  for (int j = Order; j >= 0; --j) {
+    ddp = ddp * u0 + 2.0 * dp;
+    dp = dp * u0 + p;
+    p = p * u0 + q[j];
+  }
+  out.position = p;
+  out.velocity = dp / half_span_s;
+  out.acceleration = ddp / (half_span_s * half_span_s);
+  return std::isfinite(out.position) && std::isfinite(out.velocity) &&
+         std::isfinite(out.acceleration);
+}
+
+}  // namespace detail
+
+// Fits x(tau) of the given order (1..kMaxFitOrder) through n >= order + 1 points, tau in
+// seconds relative to the evaluation instant. False when the points do not determine the
+// polynomial (too few distinct times); `out` is then unspecified.
+inline bool fit_polynomial(std::uint32_t order, const double* tau_s, const double* x,
+                           std::uint32_t n, PolynomialAtZero& out) {
+  if (n < order + 1) return false;
+  switch (order) {
+    case 1:
+      return detail::fit_fixed_order<1>(tau_s, x, n, out);
+    case 2:
+      return detail::fit_fixed_order<2>(tau_s, x, n, out);
+    case 3:
+      return detail::fit_fixed_order<3>(tau_s, x, n, out);
+    case 4:
+      return detail::fit_fixed_order<4>(tau_s, x, n, out);
+    default:
+      return false;
+  }
+}
+
+}  // namespace edgestamp

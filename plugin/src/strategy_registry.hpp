@@ -1,0 +1,20 @@
+// The strategies this plugin offers, by name, with their parameter checks.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <span>
+#include <string_view>
+
+#include "edgestamp/estimator.hpp"
+
+namespace edgestamp {
+
+std::span<const edgestamp_strategy_info> strategy_infos();
+
+// A configured estimator, or nullptr for an unknown strategy name. Throws ParameterError
+// naming the key and its allowed range for an invalid parameter or axis.
+std::unique_ptr<Estimator> create_strategy(std::string_view name, const Axis& axis,
+                                           const edgestamp_param* params, std::size_t count);
+
+}  // namespace edgestamp

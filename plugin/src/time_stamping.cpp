@@ -1,0 +1,184 @@
+#include "time_stamping.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "polynomial_fit.hpp"
+
+namespace edgestamp {
+
+namespace {
+
+// With no edge for dt seconds the axis moved less than one count in that time; LinuxCNC's
+// encoder and IHMC's fitting processor bound the velocity by one count / dt.
+constexpr double kStandstillVelocityCounts = 1.0;
+// The same argument for a constant acceleration: a parabola that starts on an edge and
+// stays within +-1 count for dt seconds has |a| <= (2 + sqrt 2)^2 counts / dt^2. Without
+// it, an order-2 fit keeps reporting its last acceleration through an hour of standstill.
+constexpr double kStandstillAccelerationCounts = 11.656854249492380;  // (2 + sqrt(2))^2
+
+bool all_finite(const Estimate& e) {
+  return std::isfinite(e.position) && std::isfinite(e.velocity) && std::isfinite(e.acceleration);
+}
+
+}  // namespace
+
+TimeStampingEstimator::TimeStampingEstimator(const Axis& axis, const TimeStampingConfig& config)
+    : axis_(axis), config_(config) {
+  window_.configure(config_.events, config_.skip);
+}
+
+void TimeStampingEstimator::reset() noexcept {
+  window_.reset();
+  started_ = false;
+  have_event_ = false;
+  last_estimate_ = Estimate{};
+}
+
+Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
+  std::uint32_t status = 0;
+  Estimate out{};
+  out.skip = config_.skip;
+
+  const std::uint32_t event_count = sample.events != nullptr ? sample.event_count : 0;
+  if (started_ && sample.sample_ticks <= last_sample_ticks_) {
+    // Time did not advance: nothing here can be trusted. Hold the last numbers, not valid.
+    out = last_estimate_;
+    out.status = status::kBadInput;
+    out.events_rejected = sample.event_count;
+    return out;
+  }
+  if (event_count != sample.event_count) status |= status::kBadInput;  // events == nullptr
+  out.events_rejected = sample.event_count - event_count;
+
+  if (!started_) {
+    // The count before the first event is unknown; assume its transition pointed the way
+    // the counter went between it and the sample.
+    last_count_ = sample.sample_count;
+    if (event_count > 0) {
+      const std::int64_t first = sample.events[0].count;
+      last_count_ = sample.sample_count >= first ? first - 1 : first + 1;
+    }
+    started_ = true;
+  }
+
+  const bool lost = sample.overflow_count > 0;
+  if (lost) {
+    window_.count_lost(sample.overflow_count);
+    status |= status::kEventsLost;
+  }
+  for (std::uint32_t i = 0; i < event_count; ++i) {
+    const Event& event = sample.events[i];
+    if (event.ticks > sample.sample_ticks ||
+        !accept_event(event, lost && i == 0, status)) {
+      ++out.events_rejected;
+    }
+  }
+  if (out.events_rejected > 0) status |= status::kBadInput;
+  if (sample.sample_count != last_count_) {
+    // Events are missing that the card did not report as lost.
+    if (!lost) status |= status::kBadInput;
+    last_count_ = sample.sample_count;
+  }
+
+  estimate_from_window(sample.sample_ticks, out, status);
+  apply_standstill_bound(sample.sample_ticks, out, status);
+  clamp_to_count_interval(sample.sample_count, out, status);
+
+  out.position *= axis_.rad_per_count;
+  out.velocity *= axis_.rad_per_count;
+  out.acceleration *= axis_.rad_per_count;
+  last_sample_ticks_ = sample.sample_ticks;
+  if (!all_finite(out)) {
+    const std::uint32_t rejected = out.events_rejected;
+    out = last_estimate_;
+    out.events_rejected = rejected;
+    out.status = status::kBadInput;
+    return out;
+  }
+  out.status = status | status::kValid;
+  last_estimate_ = out;
+  return out;
+}
+
+bool TimeStampingEstimator::accept_event(const Event& event, bool after_lost_events,
+                                         std::uint32_t& status) {
+  if (have_event_ && event.ticks < last_event_ticks_) return false;  // time went backwards
+  const std::int64_t step = event.count - last_count_;
+  if (step == 0) return false;  // no transition: a duplicate
+  if ((step > 1 || step < -1) && !after_lost_events) status |= status::kBadInput;
+
+  // The position of an event is the edge it crossed: c-1 -> c and c -> c-1 both cross
+  // edge c. Using the count after the transition instead would put a one-count step into
+  // the window at every direction reversal.
+  const std::int64_t edge = step > 0 ? event.count : event.count + 1;
+  window_.push({event.ticks, edge});
+  last_count_ = event.count;
+  last_event_ticks_ = event.ticks;
+  have_event_ = true;
+  return true;
+}
+
+void TimeStampingEstimator::estimate_from_window(std::int64_t sample_ticks, Estimate& out,
+                                                 std::uint32_t& status) {
+  const std::uint32_t available = window_.size();
+  out.events_used = available;
+  if (available < config_.events) status |= status::kWarmingUp;
+  if (available == 0) {
+    // No edge seen yet: the middle of the interval the counter allows.
+    out.position = static_cast<double>(last_count_) + 0.5;
+    return;
+  }
+
+  // Positions relative to the newest edge keep the numbers small for the fit.
+  const std::int64_t reference_edge = window_[0].edge;
+  std::array<double, kMaxFitEvents> tau_s{};
+  std::array<double, kMaxFitEvents> x_counts{};
+  for (std::uint32_t i = 0; i < available; ++i) {
+    tau_s[i] = static_cast<double>(window_[i].ticks - sample_ticks) / axis_.clock_hz;
+    x_counts[i] = static_cast<double>(window_[i].edge - reference_edge);
+  }
+
+  std::uint32_t order = std::min(config_.order, available - 1);
+  PolynomialAtZero fit{0.0, 0.0, 0.0};
+  while (order >= 1 && !fit_polynomial(order, tau_s.data(), x_counts.data(), available, fit)) {
+    --order;  // too few distinct time stamps for this order
+  }
+  if (order < config_.order) status |= status::kWarmingUp;
+  if (order == 0) fit = PolynomialAtZero{0.0, 0.0, 0.0};  // hold the newest edge
+  out.position = static_cast<double>(reference_edge) + fit.position;
+  out.velocity = fit.velocity;
+  out.acceleration = order >= 2 ? fit.acceleration : 0.0;
+}
+
+void TimeStampingEstimator::apply_standstill_bound(std::int64_t sample_ticks, Estimate& out,
+                                                   std::uint32_t& status) {
+  if (!have_event_) return;
+  const double dt_s = static_cast<double>(sample_ticks - last_event_ticks_) / axis_.clock_hz;
+  if (!(dt_s > 0.0)) return;
+  const double v_max = kStandstillVelocityCounts / dt_s;
+  if (std::fabs(out.velocity) > v_max) {
+    out.velocity = std::copysign(v_max, out.velocity);
+    status |= status::kStandstillBound;
+  }
+  const double a_max = kStandstillAccelerationCounts / (dt_s * dt_s);
+  if (std::fabs(out.acceleration) > a_max) {
+    out.acceleration = std::copysign(a_max, out.acceleration);
+    status |= status::kStandstillBound;
+  }
+}
+
+void TimeStampingEstimator::clamp_to_count_interval(std::int64_t sample_count, Estimate& out,
+                                                    std::uint32_t& status) {
+  // A counter reading c means the axis is in [c, c + 1) counts; an extrapolation outside
+  // it is known to be wrong, so the nearest point of the interval replaces it.
+  const double low = static_cast<double>(sample_count);
+  const double high = low + 1.0;
+  if (out.position < low || out.position > high) {
+    out.position = std::clamp(out.position, low, high);
+    status |= status::kClamped;
+  }
+}
+
+}  // namespace edgestamp

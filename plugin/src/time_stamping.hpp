@@ -1,0 +1,45 @@
+// Time stamping with skip (Merry, van de Molengraft, Steinbuch, Mechatronics 2010): a
+// least-squares polynomial through the last n selected events, extrapolated to the sample.
+#pragma once
+
+#include <cstdint>
+
+#include "edgestamp/estimator.hpp"
+#include "skip_event_window.hpp"
+
+namespace edgestamp {
+
+struct TimeStampingConfig {
+  std::uint32_t events = 5;  // n, events in the fit
+  std::uint32_t order = 2;   // m, polynomial order
+  std::uint32_t skip = 0;    // sigma, events skipped between stored events
+};
+
+class TimeStampingEstimator final : public Estimator {
+ public:
+  // The config must already be validated (see strategy_registry.cpp).
+  TimeStampingEstimator(const Axis& axis, const TimeStampingConfig& config);
+
+  void reset() noexcept override;
+  Estimate update(const Sample& sample) noexcept override;
+
+ private:
+  // Turns one raw event into the edge it crossed; false if the event is unusable.
+  bool accept_event(const Event& event, bool after_lost_events, std::uint32_t& status);
+  // Fit, falling back to fewer events / lower order while warming up.
+  void estimate_from_window(std::int64_t sample_ticks, Estimate& out, std::uint32_t& status);
+  void apply_standstill_bound(std::int64_t sample_ticks, Estimate& out, std::uint32_t& status);
+  void clamp_to_count_interval(std::int64_t sample_count, Estimate& out, std::uint32_t& status);
+
+  Axis axis_;
+  TimeStampingConfig config_;
+  SkipEventWindow window_;
+  bool started_ = false;
+  std::int64_t last_sample_ticks_ = 0;
+  std::int64_t last_count_ = 0;        // counter value after the newest accepted event
+  std::int64_t last_event_ticks_ = 0;  // time of the newest accepted event
+  bool have_event_ = false;
+  Estimate last_estimate_{};
+};
+
+}  // namespace edgestamp

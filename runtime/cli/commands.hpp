@@ -1,0 +1,13 @@
+// The subcommands of the edgestamp CLI. Each registers itself with a callback, so main only
+// parses; a callback reports failure by throwing edgestamp::Error.
+#pragma once
+
+namespace CLI {
+class App;
+}  // namespace CLI
+
+// `edgestamp plugins [PATH]`: what a plugin file offers.
+void add_plugins_command(CLI::App& app);
+
+// `edgestamp demo ...`: runs estimators on a simulated encoder.
+void add_demo_command(CLI::App& app);

@@ -1,0 +1,27 @@
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "commands.hpp"
+#include "edgestamp/runtime/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Encoder velocity and acceleration by time stamping", "edgestamp"};
+  app.require_subcommand(1);
+  add_plugins_command(app);
+  add_demo_command(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const edgestamp::Error& e) {
+    std::cerr << "edgestamp: error: " << e.what() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    // Not a configuration error but still a failure of this run (e.g. out of memory).
+    std::cerr << "edgestamp: error: " << e.what() << '\n';
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,78 @@
+// Loads an estimator plugin with dlopen, checks its descriptor before any other use, and
+// wraps its C instances in the C++ Estimator interface.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "edgestamp/estimator.hpp"
+#include "edgestamp/plugin_abi.h"
+
+namespace edgestamp {
+
+// One configuration parameter of an estimator, as written in the config file.
+struct Parameter {
+  std::string key;
+  std::string value;
+};
+
+class PluginLibrary;
+
+// An estimator instance living in a plugin. Keeps the library loaded for as long as the
+// instance exists, so instances may outlive the PluginLibrary object that created them.
+class PluginEstimator final : public Estimator {
+ public:
+  PluginEstimator(std::shared_ptr<const PluginLibrary> library, edgestamp_estimator* handle);
+  ~PluginEstimator() override;
+  PluginEstimator(const PluginEstimator&) = delete;
+  PluginEstimator& operator=(const PluginEstimator&) = delete;
+
+  void reset() noexcept override;
+  Estimate update(const Sample& sample) noexcept override;
+
+ private:
+  std::shared_ptr<const PluginLibrary> library_;
+  const edgestamp_plugin_descriptor* descriptor_;
+  edgestamp_estimator* handle_;
+};
+
+class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
+ public:
+  // Opens `path` and validates it. Throws edgestamp::Error with a one-line message naming the
+  // file for: a missing or unreadable file, a file that is not a shared library, a library
+  // without EDGESTAMP_PLUGIN_ENTRY_POINT, a null descriptor, an ABI version or struct size
+  // that differs from this host's (both versions in the message).
+  static std::shared_ptr<PluginLibrary> open(const std::string& path);
+
+  ~PluginLibrary();
+  PluginLibrary(const PluginLibrary&) = delete;
+  PluginLibrary& operator=(const PluginLibrary&) = delete;
+
+  const std::string& path() const { return path_; }
+  const edgestamp_plugin_descriptor& descriptor() const { return *descriptor_; }
+  std::vector<std::string> strategy_names() const;
+  bool has_strategy(const std::string& name) const;
+
+  // Creates a configured instance. `estimator_name` is the user's name for it (e.g. from the
+  // config) and prefixes every message. Throws edgestamp::Error for an unknown strategy
+  // (listing the known ones) or whatever the plugin reports for an invalid parameter.
+  std::unique_ptr<Estimator> create(const std::string& estimator_name,
+                                    const std::string& strategy, const Axis& axis,
+                                    const std::vector<Parameter>& parameters) const;
+
+ private:
+  PluginLibrary(std::string path, void* handle, const edgestamp_plugin_descriptor* descriptor);
+
+  std::string path_;
+  void* handle_;
+  const edgestamp_plugin_descriptor* descriptor_;
+};
+
+// Where the CLI looks for the plugin when none is given: $EDGESTAMP_PLUGIN if set, else
+// ../lib/libedgestamp_estimators.so relative to the running executable.
+std::string default_plugin_path();
+
+}  // namespace edgestamp

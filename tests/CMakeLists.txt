@@ -1,0 +1,49 @@
+include(GoogleTest)
+
+# Test plugins for the loader: a shared library without the entry point, and a plugin that
+# reports another ABI version. Built as their own libraries, as ros2_control does.
+add_library(edgestamp_test_not_a_plugin MODULE fixtures/not_a_plugin.cpp)
+add_library(edgestamp_test_wrong_abi MODULE fixtures/wrong_abi_plugin.cpp)
+target_link_libraries(edgestamp_test_wrong_abi PRIVATE edgestamp::interface)
+foreach(fixture edgestamp_test_not_a_plugin edgestamp_test_wrong_abi)
+  set_target_properties(${fixture} PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
+endforeach()
+
+# Shared test helpers: exact event streams from analytic trajectories.
+add_library(edgestamp_test_support STATIC support/trajectory_events.cpp)
+target_include_directories(edgestamp_test_support PUBLIC support)
+target_link_libraries(edgestamp_test_support PUBLIC edgestamp::interface edgestamp::sim)
+edgestamp_set_warnings(edgestamp_test_support)
+
+function(edgestamp_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE edgestamp_strategies edgestamp_runtime
+                        edgestamp_test_support Eigen3::Eigen GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
+  target_compile_definitions(${name} PRIVATE
+    EDGESTAMP_PLUGIN_PATH="$<TARGET_FILE:edgestamp_estimators>"
+    EDGESTAMP_TEST_NOT_A_PLUGIN="$<TARGET_FILE:edgestamp_test_not_a_plugin>"
+    EDGESTAMP_TEST_WRONG_ABI="$<TARGET_FILE:edgestamp_test_wrong_abi>"
+    EDGESTAMP_CLI_PATH="$<TARGET_FILE:edgestamp>")
+  add_dependencies(${name} edgestamp_estimators edgestamp_test_not_a_plugin
+                   edgestamp_test_wrong_abi edgestamp)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  edgestamp_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+edgestamp_add_test(test_plugin
+  plugin/test_event_window.cpp
+  plugin/test_naive_difference.cpp
+  plugin/test_parameters.cpp
+  plugin/test_polynomial_fit.cpp
+  plugin/test_time_stamping.cpp
+)
+edgestamp_add_test(test_runtime
+  runtime/test_plugin_loader.cpp
+  runtime/test_register_decoder.cpp
+  runtime/test_cli.cpp
+)
+# Allocation counting replaces malloc for the whole process: its own binary.
+edgestamp_add_test(test_realtime plugin/test_no_allocation.cpp)

@@ -1,0 +1,117 @@
+// update() is real-time code: after configuration it must not touch the heap. This binary
+// replaces malloc for the whole process (operator new, Eigen and the dlopen'ed plugin all
+// end up there) and counts the calls made while estimators run.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstddef>
+#include <vector>
+
+#include "edgestamp/runtime/plugin_loader.hpp"
+#include "edgestamp/sim/encoder_simulator.hpp"
+#include "strategy_registry.hpp"
+
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* pointer, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+}
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+
+void note_allocation() {
+  if (g_counting.load(std::memory_order_relaxed)) {
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+}  // namespace
+
+extern "C" {
+void* malloc(std::size_t size) {
+  note_allocation();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t count, std::size_t size) {
+  note_allocation();
+  return __libc_calloc(count, size);
+}
+void* realloc(void* pointer, std::size_t size) {
+  note_allocation();
+  return __libc_realloc(pointer, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) {
+  note_allocation();
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  note_allocation();
+  *out = __libc_memalign(alignment, size);
+  return *out != nullptr ? 0 : 12;  // ENOMEM
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  note_allocation();
+  return __libc_memalign(alignment, size);
+}
+}
+
+namespace edgestamp {
+namespace {
+
+// A realistic stream: a sine with reversals, fast and slow parts, standstill at the peaks.
+std::vector<sim::Batch> stream() {
+  const sim::SineProfile profile(60.0, 3.0, 0.25);
+  return sim::simulate_batches(profile, 1.0, sim::CardTiming{20e6, 1e3}, 2000);
+}
+
+long allocations_during_updates(Estimator& estimator, const std::vector<sim::Batch>& batches) {
+  double sink = 0.0;
+  g_allocations = 0;
+  g_counting = true;
+  for (const sim::Batch& batch : batches) sink += estimator.update(batch.view()).velocity;
+  estimator.reset();
+  for (const sim::Batch& batch : batches) sink += estimator.update(batch.view()).velocity;
+  g_counting = false;
+  EXPECT_TRUE(sink == sink);  // keeps the loop observable
+  return g_allocations.load();
+}
+
+TEST(NoAllocation, TheCounterSeesAllocations) {
+  g_allocations = 0;
+  g_counting = true;
+  auto* leak_check = new std::vector<int>(100);
+  g_counting = false;
+  delete leak_check;
+  EXPECT_GE(g_allocations.load(), 2);  // the vector object and its buffer
+}
+
+TEST(NoAllocation, StrategiesCalledDirectly) {
+  const auto batches = stream();
+  const Axis axis{20e6, 1.0};
+  const std::vector<std::vector<edgestamp_param>> configs = {
+      {}, {{"events", "5"}, {"order", "2"}, {"skip", "3"}}, {{"events", "64"}, {"order", "4"}}};
+  for (const auto& params : configs) {
+    for (const char* name : {"naive_difference", "time_stamping"}) {
+      if (std::string(name) == "naive_difference" && !params.empty()) continue;
+      auto estimator = create_strategy(name, axis, params.data(), params.size());
+      ASSERT_TRUE(estimator);
+      EXPECT_EQ(allocations_during_updates(*estimator, batches), 0) << name;
+    }
+  }
+}
+
+TEST(NoAllocation, StrategiesThroughThePlugin) {
+  const auto batches = stream();
+  const auto library = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  const Axis axis{20e6, 1.0};
+  auto naive = library->create("naive", "naive_difference", axis, {});
+  auto fitted = library->create("ts", "time_stamping", axis,
+                                {{"events", "8"}, {"order", "3"}, {"skip", "1"}});
+  EXPECT_EQ(allocations_during_updates(*naive, batches), 0);
+  EXPECT_EQ(allocations_during_updates(*fitted, batches), 0);
+}
+
+}  // namespace
+}  // namespace edgestamp
