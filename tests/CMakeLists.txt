@@ -47,3 +47,8 @@ edgestamp_add_test(test_runtime
 )
 # Allocation counting replaces malloc for the whole process: its own binary.
 edgestamp_add_test(test_realtime plugin/test_no_allocation.cpp)
+
+# The plugin's dynamic symbol table holds the entry point and nothing else of ours.
+add_test(NAME PluginExportsOnlyTheEntryPoint
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-plugin-symbols
+                 $<TARGET_FILE:edgestamp_estimators>)

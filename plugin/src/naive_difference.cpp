@@ -33,8 +33,8 @@ Estimate NaiveDifferenceEstimator::update(const Sample& sample) noexcept {
     if (samples_seen_ == 1) {
       status |= status::kWarmingUp;
     } else {
-      const double second_difference = static_cast<double>(
-          sample.sample_count - 2 * previous_count_ + previous2_count_);
+      const double second_difference =
+          static_cast<double>(sample.sample_count - 2 * previous_count_ + previous2_count_);
       out.acceleration = second_difference * axis_.rad_per_count / (period_s * period_s);
     }
   }

@@ -54,8 +54,8 @@ void Parameters::reject_unknown() const {
     if (entry.used) continue;
     std::string known;
     for (const std::string& name : known_) known += (known.empty() ? "" : ", ") + name;
-    throw ParameterError("unknown key '" + entry.key + "'; known keys: " +
-                         (known.empty() ? std::string("none") : known));
+    throw ParameterError("unknown key '" + entry.key +
+                         "'; known keys: " + (known.empty() ? std::string("none") : known));
   }
 }
 

@@ -25,8 +25,7 @@ namespace detail {
 inline constexpr double kRankTolerance = 1e-12;
 
 template <int Order>
-bool fit_fixed_order(const double* tau_s, const double* x, std::uint32_t n,
-                     PolynomialAtZero& out) {
+bool fit_fixed_order(const double* tau_s, const double* x, std::uint32_t n, PolynomialAtZero& out) {
   using Vector = Eigen::Matrix<double, Order + 1, 1>;
   using Matrix = Eigen::Matrix<double, Order + 1, Order + 1>;
 

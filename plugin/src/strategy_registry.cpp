@@ -13,8 +13,8 @@ namespace edgestamp {
 namespace {
 
 constexpr std::array<edgestamp_strategy_info, 2> kStrategies{{
-    {"naive_difference",
-     "counter sampled at the controller rate; backward differences for v and a", ""},
+    {"naive_difference", "counter sampled at the controller rate; backward differences for v and a",
+     ""},
     {"time_stamping",
      "least-squares polynomial through the last n (skipped) events (Merry et al. 2010)",
      "events  5  [order+1, 64]  n, events in the fit\n"

@@ -70,8 +70,7 @@ Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
   }
   for (std::uint32_t i = 0; i < event_count; ++i) {
     const Event& event = sample.events[i];
-    if (event.ticks > sample.sample_ticks ||
-        !accept_event(event, lost && i == 0, status)) {
+    if (event.ticks > sample.sample_ticks || !accept_event(event, lost && i == 0, status)) {
       ++out.events_rejected;
     }
   }

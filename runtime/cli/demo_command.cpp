@@ -89,7 +89,8 @@ void add_demo_command(CLI::App& app) {
   auto options = std::make_shared<edgestamp::DemoOptions>();
   CLI::App* demo = app.add_subcommand("demo", "Naive differencing vs time stamping on a sine");
   demo->add_option("--plugin", options->plugin, "Estimator plugin (default: next to the binary)");
-  demo->add_option("--seconds", options->seconds, "Simulated duration")->check(CLI::Range(2.0, 3600.0));
+  demo->add_option("--seconds", options->seconds, "Simulated duration")
+      ->check(CLI::Range(2.0, 3600.0));
   demo->add_option("--amplitude", options->amplitude_rad, "Sine amplitude [rad]")
       ->check(CLI::PositiveNumber);
   demo->add_option("--frequency", options->frequency_hz, "Sine frequency [Hz]")

@@ -36,8 +36,8 @@ TEST(SkipEventWindow, SkipZeroKeepsTheLastNEvents) {
 
 TEST(SkipEventWindow, SkipOneStoresOddEventsAndAlwaysTheLatest) {
   // k_sigma = 1, 3, 5, 7, ...
-  EXPECT_EQ(window_after(3, 1, 1), (K{1}));        // k = k_sigma(N): case 2
-  EXPECT_EQ(window_after(3, 1, 2), (K{2, 1}));     // case 1: latest plus stored
+  EXPECT_EQ(window_after(3, 1, 1), (K{1}));     // k = k_sigma(N): case 2
+  EXPECT_EQ(window_after(3, 1, 2), (K{2, 1}));  // case 1: latest plus stored
   EXPECT_EQ(window_after(3, 1, 3), (K{3, 1}));
   EXPECT_EQ(window_after(3, 1, 4), (K{4, 3, 1}));
   EXPECT_EQ(window_after(3, 1, 5), (K{5, 3, 1}));

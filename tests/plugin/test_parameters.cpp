@@ -12,8 +12,8 @@ namespace {
 
 const Axis kAxis{20e6, 1e-3};
 
-std::string creation_error(const std::string& strategy,
-                           const std::vector<edgestamp_param>& params, const Axis& axis = kAxis) {
+std::string creation_error(const std::string& strategy, const std::vector<edgestamp_param>& params,
+                           const Axis& axis = kAxis) {
   try {
     auto estimator = create_strategy(strategy, axis, params.data(), params.size());
     return estimator ? "" : "unknown strategy";
@@ -24,8 +24,7 @@ std::string creation_error(const std::string& strategy,
 
 TEST(Parameters, DefaultsAreTheSettingsOfThePaper) {
   EXPECT_EQ(creation_error("time_stamping", {}), "");
-  EXPECT_EQ(creation_error("time_stamping", {{"events", "5"}, {"order", "2"}, {"skip", "3"}}),
-            "");
+  EXPECT_EQ(creation_error("time_stamping", {{"events", "5"}, {"order", "2"}, {"skip", "3"}}), "");
   EXPECT_EQ(creation_error("naive_difference", {}), "");
 }
 

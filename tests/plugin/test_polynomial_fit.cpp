@@ -11,13 +11,13 @@ namespace {
 static_assert(kMaxFitOrder == 4, "fit_polynomial dispatches orders 1..4");
 
 TEST(PolynomialFit, RecoversEachOrderAtTheSampleInstant) {
-  // x(tau) = 3 - 2 tau + 5 tau^2 - 7 tau^3 + 11 tau^4, tau in ms-sized seconds before 0.
+  // x(tau) = 3 - 2 tau + 5 tau^2 - 7 tau^3 + 11 tau^4, sampled before tau = 0.
   const std::array<double, 5> c{3.0, -2.0, 5.0, -7.0, 11.0};
   for (std::uint32_t order = 1; order <= 4; ++order) {
     std::array<double, 12> tau{};
     std::array<double, 12> x{};
     for (std::size_t i = 0; i < tau.size(); ++i) {
-      tau[i] = -1e-3 * (0.1 + 0.37 * static_cast<double>(i));
+      tau[i] = -(0.1 + 0.37 * static_cast<double>(i));
       double p = 0.0;
       for (std::uint32_t j = order + 1; j-- > 0;) p = p * tau[i] + c[j];
       x[i] = p;

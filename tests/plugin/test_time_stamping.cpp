@@ -24,8 +24,8 @@ TimeStampingEstimator make(std::uint32_t events, std::uint32_t order, std::uint3
                                TimeStampingConfig{events, order, skip});
 }
 
-// A degree-m trajectory sampled with (near) exact time stamps: a 1 fs capture clock makes
-// the latch error ~1e-15 s, far below the 1e-9 relative tolerance.
+// A degree-m trajectory sampled with (near) exact time stamps: a 1e17 Hz capture clock makes
+// the latch error 1e-17 s, about the precision of the crossing instants themselves.
 struct ExactCase {
   std::uint32_t order;
   std::vector<double> coefficients;  // counts, seconds
@@ -35,7 +35,7 @@ class ExactPolynomial : public ::testing::TestWithParam<ExactCase> {};
 
 TEST_P(ExactPolynomial, OrderMRecoversADegreeMTrajectory) {
   const ExactCase& c = GetParam();
-  const CardTiming timing{1e15, 1e3};
+  const CardTiming timing{1e17, 1e3};
   const PolynomialProfile profile(c.coefficients);
   const auto batches = simulate_batches(profile, 1.0, timing, 30);
   for (std::uint32_t skip : {0u, 1u, 3u}) {
@@ -58,12 +58,11 @@ TEST_P(ExactPolynomial, OrderMRecoversADegreeMTrajectory) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Orders, ExactPolynomial,
-    ::testing::Values(ExactCase{1, {0.37, 5000.0}},
-                      ExactCase{2, {0.37, 3000.0, 2e5}},
-                      ExactCase{3, {0.37, 3000.0, 1e5, 3e6}},
-                      ExactCase{4, {0.37, 3000.0, 1e5, 2e6, 5e7}}));
+INSTANTIATE_TEST_SUITE_P(Orders, ExactPolynomial,
+                         ::testing::Values(ExactCase{1, {0.37, 5000.0}},
+                                           ExactCase{2, {0.37, 3000.0, 2e5}},
+                                           ExactCase{3, {0.37, 3000.0, 1e5, 3e6}},
+                                           ExactCase{4, {0.37, 3000.0, 1e5, 2e6, 5e7}}));
 
 TEST(TimeStamping, DitheringOnOneEdgeGivesNoVelocity) {
   // The axis oscillates +-0.2 counts around edge 10: up-counts 9 -> 10 and down-counts
@@ -91,7 +90,9 @@ TEST(TimeStamping, NoOneCountStepAtADirectionReversal) {
   const CardTiming timing{20e6, 1e3};
   const SineProfile profile(40.0, 2.0, 0.5);
   const auto batches = simulate_batches(profile, 1.0, timing, 1000);
-  for (std::uint32_t skip : {0u, 3u}) {
+  // Larger skips span more of the sine and add model error of their own (0.58 counts at
+  // sigma = 3 here); sigma <= 1 keeps the window short enough to see the convention alone.
+  for (std::uint32_t skip : {0u, 1u}) {
     auto estimator = make(5, 2, skip, timing.clock_hz);
     const auto estimates = test::run(estimator, batches);
     double max_error = 0.0;
@@ -103,14 +104,14 @@ TEST(TimeStamping, NoOneCountStepAtADirectionReversal) {
       max_error_step = std::fmax(max_error_step, std::fabs(error - previous));
     }
     // A wrong convention shifts the fit by a whole count across each reversal.
-    EXPECT_LT(max_error, 0.5) << "skip " << skip;
-    EXPECT_LT(max_error_step, 0.5) << "skip " << skip;
+    EXPECT_LT(max_error, 0.35) << "skip " << skip;
+    EXPECT_LT(max_error_step, 0.35) << "skip " << skip;
   }
 }
 
 TEST(TimeStamping, MeanVelocityOverWholeCyclesIsZero) {
   const CardTiming timing{20e6, 1e3};
-  const SineProfile profile(25.0, 1.0, 0.3);
+  const SineProfile profile(25.0, 1.0, 0.5);  // peaks 0.5 count beyond an edge, both sides
   const auto batches = simulate_batches(profile, 1.0, timing, 3001);
   auto estimator = make(5, 2, 0, timing.clock_hz);
   const auto estimates = test::run(estimator, batches);

@@ -32,9 +32,9 @@ typedef struct edgestamp_event {
 
 /* What the estimator sees once per controller sample. */
 typedef struct edgestamp_sample {
-  int64_t sample_ticks;           /* controller sample instant on the capture clock */
-  int64_t sample_count;           /* counter value latched at the sample instant */
-  const edgestamp_event* events;  /* events since the previous sample, oldest first */
+  int64_t sample_ticks;          /* controller sample instant on the capture clock */
+  int64_t sample_count;          /* counter value latched at the sample instant */
+  const edgestamp_event* events; /* events since the previous sample, oldest first */
   uint32_t event_count;
   uint32_t overflow_count; /* events the card dropped (oldest first) before these */
 } edgestamp_sample;
@@ -98,8 +98,8 @@ typedef struct edgestamp_plugin_descriptor {
   /* Creates and configures an instance. On failure returns NULL and writes a one-line,
    * NUL-terminated message naming the key and its allowed range into error[error_size]. */
   edgestamp_estimator* (*create)(const char* strategy, const edgestamp_axis* axis,
-                                 const edgestamp_param* params, size_t param_count,
-                                 char* error, size_t error_size);
+                                 const edgestamp_param* params, size_t param_count, char* error,
+                                 size_t error_size);
   void (*destroy)(edgestamp_estimator* estimator);
 
   /* Forget all history; the next update starts warming up again. Real-time safe. */

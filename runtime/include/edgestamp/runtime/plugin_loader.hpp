@@ -59,8 +59,8 @@ class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
   // Creates a configured instance. `estimator_name` is the user's name for it (e.g. from the
   // config) and prefixes every message. Throws edgestamp::Error for an unknown strategy
   // (listing the known ones) or whatever the plugin reports for an invalid parameter.
-  std::unique_ptr<Estimator> create(const std::string& estimator_name,
-                                    const std::string& strategy, const Axis& axis,
+  std::unique_ptr<Estimator> create(const std::string& estimator_name, const std::string& strategy,
+                                    const Axis& axis,
                                     const std::vector<Parameter>& parameters) const;
 
  private:
