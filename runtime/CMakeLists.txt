@@ -1,6 +1,7 @@
 # The host side: register decoding, plugin loading, the encoder simulator and the CLI.
 
 add_library(edgestamp_runtime STATIC
+  src/estimator_spec.cpp
   src/plugin_loader.cpp
   src/register_decoder.cpp
 )

@@ -44,6 +44,7 @@ edgestamp_add_test(test_runtime
   runtime/test_plugin_loader.cpp
   runtime/test_register_decoder.cpp
   runtime/test_cli.cpp
+  runtime/test_estimator_spec.cpp
 )
 # Allocation counting replaces malloc for the whole process: its own binary.
 edgestamp_add_test(test_realtime plugin/test_no_allocation.cpp)

@@ -132,8 +132,8 @@ void TimeStampingEstimator::estimate_from_window(std::int64_t sample_ticks, Esti
 
   // Positions relative to the newest edge keep the numbers small for the fit.
   const std::int64_t reference_edge = window_[0].edge;
-  std::array<double, kMaxFitEvents> tau_s{};
-  std::array<double, kMaxFitEvents> x_counts{};
+  std::array<double, kMaxFitEvents> tau_s;  // only [0, available) is written and read
+  std::array<double, kMaxFitEvents> x_counts;
   for (std::uint32_t i = 0; i < available; ++i) {
     tau_s[i] = static_cast<double>(window_[i].ticks - sample_ticks) / axis_.clock_hz;
     x_counts[i] = static_cast<double>(window_[i].edge - reference_edge);

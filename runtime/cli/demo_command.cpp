@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "edgestamp/runtime/estimator_spec.hpp"
 #include "edgestamp/runtime/plugin_loader.hpp"
 #include "edgestamp/sim/encoder_simulator.hpp"
 
@@ -22,12 +23,7 @@ struct DemoOptions {
   double amplitude_rad = std::numbers::pi / 2.0;
   double frequency_hz = 1.0;
   int lines = 100;
-};
-
-struct Candidate {
-  std::string name;
-  std::string strategy;
-  std::vector<Parameter> parameters;
+  std::vector<std::string> estimators;  // NAME=STRATEGY[:KEY=VALUE,...]; empty: the default set
 };
 
 struct Errors {
@@ -48,25 +44,33 @@ void run_demo(const DemoOptions& options) {
   const auto samples = static_cast<std::size_t>(options.seconds * timing.rate_hz);
   const auto batches = sim::simulate_batches(profile, counts_per_rad, timing, samples);
 
-  const std::vector<Candidate> candidates = {
-      {"naive", "naive_difference", {}},
-      {"ts_skip0", "time_stamping", {{"events", "5"}, {"order", "2"}, {"skip", "0"}}},
-      {"ts_skip3", "time_stamping", {{"events", "5"}, {"order", "2"}, {"skip", "3"}}},
-  };
+  std::vector<EstimatorSpec> specs;
+  for (const std::string& text : options.estimators) specs.push_back(parse_estimator_spec(text));
+  if (specs.empty()) {
+    specs = {
+        {"naive", "naive_difference", {}},
+        {"ts_skip0", "time_stamping", {{"events", "5"}, {"order", "2"}, {"skip", "0"}}},
+        {"ts_skip3", "time_stamping", {{"events", "5"}, {"order", "2"}, {"skip", "3"}}},
+    };
+  }
+  // Create every estimator before running any, so a bad parameter fails before output.
+  std::vector<std::unique_ptr<Estimator>> estimators;
+  for (const EstimatorSpec& spec : specs) {
+    estimators.push_back(library->create(spec.name, spec.strategy, axis, spec.parameters));
+  }
 
   std::printf("Sine A = %.4f rad, f = %.2f Hz; %d lines x4 (ideal), 50 ns clock, 1 kHz, %.1f s\n",
               options.amplitude_rad, options.frequency_hz, options.lines, options.seconds);
   std::printf("plugin: %s\n\n", library->path().c_str());
   std::printf("%-10s %14s %14s %16s %10s\n", "estimator", "rms pos [rad]", "rms vel [rad/s]",
-              "rms acc [rad/s2]", "vel vs naive");
-  double naive_velocity = 0.0;
-  for (const Candidate& candidate : candidates) {
-    auto estimator =
-        library->create(candidate.name, candidate.strategy, axis, candidate.parameters);
+              "rms acc [rad/s2]", "vel vs 1st");
+  double first_velocity = 0.0;
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    Estimator& estimator = *estimators[i];
     Errors sum;
     std::size_t n = 0;
     for (const sim::Batch& batch : batches) {
-      const Estimate e = estimator->update(batch.view());
+      const Estimate e = estimator.update(batch.view());
       if (batch.t_s < 1.0) continue;  // warm-up excluded, as compare does
       sum.position += std::pow(e.position - batch.truth.position_rad, 2);
       sum.velocity += std::pow(e.velocity - batch.truth.velocity_rad_s, 2);
@@ -76,9 +80,9 @@ void run_demo(const DemoOptions& options) {
     const double count = static_cast<double>(n);
     const Errors rms{std::sqrt(sum.position / count), std::sqrt(sum.velocity / count),
                      std::sqrt(sum.acceleration / count)};
-    if (candidate.name == "naive") naive_velocity = rms.velocity;
-    std::printf("%-10s %14.3e %14.3e %16.3e %9.1fx\n", candidate.name.c_str(), rms.position,
-                rms.velocity, rms.acceleration, naive_velocity / rms.velocity);
+    if (i == 0) first_velocity = rms.velocity;
+    std::printf("%-10s %14.3e %14.3e %16.3e %9.1fx\n", specs[i].name.c_str(), rms.position,
+                rms.velocity, rms.acceleration, first_velocity / rms.velocity);
   }
 }
 
@@ -97,5 +101,8 @@ void add_demo_command(CLI::App& app) {
       ->check(CLI::Range(0.01, 100.0));
   demo->add_option("--lines", options->lines, "Encoder lines per revolution")
       ->check(CLI::Range(1, 1000000));
+  demo->add_option(
+      "--estimator", options->estimators,
+      "NAME=STRATEGY[:KEY=VALUE,...], repeatable (default: naive, ts_skip0, ts_skip3)");
   demo->callback([options] { edgestamp::run_demo(*options); });
 }

@@ -105,4 +105,38 @@ TEST(Cli, SubcommandIsRequired) {
   EXPECT_NE(run.exit_code, 2) << "usage errors are CLI11's, not configuration errors";
 }
 
+// The demo creates estimators from --estimator specs through the plugin: a user's mistake
+// there must be one line naming the estimator, the key and the range, and exit code 2.
+TEST(Cli, DemoRefusesAnInvalidParameterWithOneLine) {
+  const CliResult run = run_cli("demo --seconds 2 --estimator 'fast=time_stamping:events=2'");
+  EXPECT_EQ(run.exit_code, 2);
+  const std::vector<std::string> lines = lines_of(run.err);
+  ASSERT_EQ(lines.size(), 1u) << run.err;
+  EXPECT_NE(lines[0].find("'fast'"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find("'events'"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find("[3, 64]"), std::string::npos) << lines[0];
+  EXPECT_EQ(run.out, "") << "nothing runs before every estimator is configured";
+}
+
+TEST(Cli, DemoRefusesAnUnknownStrategyListingTheKnownOnes) {
+  const CliResult run = run_cli("demo --seconds 2 --estimator k=kalman");
+  EXPECT_EQ(run.exit_code, 2);
+  ASSERT_EQ(lines_of(run.err).size(), 1u) << run.err;
+  EXPECT_NE(run.err.find("'kalman'"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("naive_difference, time_stamping"), std::string::npos) << run.err;
+}
+
+TEST(Cli, DemoShowsTimeStampingFarAheadOfNaiveDifferencing) {
+  const CliResult run = run_cli(
+      "demo --seconds 3 --estimator n=naive_difference --estimator 't=time_stamping:skip=0'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  // The last column is the RMS velocity error of the first estimator over this one's.
+  const std::vector<std::string> lines = lines_of(run.out);
+  ASSERT_GE(lines.size(), 2u);
+  const std::string& last = lines.back();
+  ASSERT_EQ(last.rfind("t ", 0), 0u) << run.out;
+  const double ratio = std::stod(last.substr(last.find_last_of(' ') + 1));
+  EXPECT_GT(ratio, 10.0) << run.out;
+}
+
 }  // namespace

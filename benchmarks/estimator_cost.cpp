@@ -1,0 +1,95 @@
+// Cost of one update() on a realistic event stream (a simulated sine with reversals), for
+// the strategies called directly and through the plugin's C entry point.
+#include <benchmark/benchmark.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "edgestamp/runtime/plugin_loader.hpp"
+#include "edgestamp/sim/encoder_simulator.hpp"
+#include "strategy_registry.hpp"
+
+namespace {
+
+using edgestamp::Axis;
+using edgestamp::Estimator;
+
+const std::vector<edgestamp::sim::Batch>& stream() {
+  // 100 lines x4, A = pi/2 rad, 1 Hz, 1 kHz, 50 ns: the paper's setting, ~0.4 events/sample.
+  static const auto batches = [] {
+    const double counts_per_rad = 400.0 / (2.0 * 3.141592653589793);
+    const edgestamp::sim::SineProfile profile(1.5707963, 1.0, 0.3 / counts_per_rad);
+    return edgestamp::sim::simulate_batches(profile, counts_per_rad, {20e6, 1e3}, 4000);
+  }();
+  return batches;
+}
+
+void run_updates(benchmark::State& state, Estimator& estimator) {
+  const auto& batches = stream();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(estimator.update(batches[k].view()));
+    if (++k == batches.size()) {
+      k = 0;
+      estimator.reset();
+    }
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+std::vector<edgestamp_param> time_stamping_params(const benchmark::State& state,
+                                                  std::vector<std::string>& storage) {
+  storage = {std::to_string(state.range(0)), std::to_string(state.range(1)),
+             std::to_string(state.range(2))};
+  return {
+      {"events", storage[0].c_str()}, {"order", storage[1].c_str()}, {"skip", storage[2].c_str()}};
+}
+
+void BM_NaiveDirect(benchmark::State& state) {
+  auto estimator = edgestamp::create_strategy("naive_difference", Axis{20e6, 1.0}, nullptr, 0);
+  run_updates(state, *estimator);
+}
+
+void BM_TimeStampingDirect(benchmark::State& state) {
+  std::vector<std::string> storage;
+  const auto params = time_stamping_params(state, storage);
+  auto estimator =
+      edgestamp::create_strategy("time_stamping", Axis{20e6, 1.0}, params.data(), params.size());
+  run_updates(state, *estimator);
+}
+
+void BM_TimeStampingPlugin(benchmark::State& state) {
+  const auto library = edgestamp::PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  auto estimator = library->create("bench", "time_stamping", Axis{20e6, 1.0},
+                                   {{"events", std::to_string(state.range(0))},
+                                    {"order", std::to_string(state.range(1))},
+                                    {"skip", std::to_string(state.range(2))}});
+  run_updates(state, *estimator);
+}
+
+void BM_NaivePlugin(benchmark::State& state) {
+  const auto library = edgestamp::PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  auto estimator = library->create("bench", "naive_difference", Axis{20e6, 1.0}, {});
+  run_updates(state, *estimator);
+}
+
+void fit_sizes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"n", "m", "skip"});
+  for (int skip : {0, 3}) {
+    for (int m : {1, 2, 3}) {
+      for (int n : {2, 3, 5, 8, 16, 32, 64}) {
+        if (n >= m + 1) b->Args({n, m, skip});
+      }
+    }
+  }
+}
+
+}  // namespace
+
+BENCHMARK(BM_NaiveDirect);
+BENCHMARK(BM_NaivePlugin);
+BENCHMARK(BM_TimeStampingDirect)->Apply(fit_sizes);
+BENCHMARK(BM_TimeStampingPlugin)->Args({5, 2, 0})->Args({5, 2, 3})->ArgNames({"n", "m", "skip"});
+
+BENCHMARK_MAIN();
