@@ -43,11 +43,18 @@ edgestamp_add_test(test_plugin
 edgestamp_add_test(test_runtime
   runtime/test_plugin_loader.cpp
   runtime/test_register_decoder.cpp
+  runtime/test_replay_card.cpp
   runtime/test_cli.cpp
   runtime/test_estimator_spec.cpp
 )
+edgestamp_add_test(test_compare
+  compare/test_paper_reference.cpp
+)
+target_link_libraries(test_compare PRIVATE edgestamp_compare)
+
 # Allocation counting replaces malloc for the whole process: its own binary.
 edgestamp_add_test(test_realtime plugin/test_no_allocation.cpp)
+edgestamp_add_test(test_sim sim/test_encoder_errors.cpp sim/test_motion_profiles.cpp sim/test_encoder_simulator.cpp)
 
 # The plugin's dynamic symbol table holds the entry point and nothing else of ours.
 add_test(NAME PluginExportsOnlyTheEntryPoint

@@ -9,5 +9,8 @@ class App;
 // `edgestamp plugins [PATH]`: what a plugin file offers.
 void add_plugins_command(CLI::App& app);
 
+// `edgestamp compare CONFIG [--out DIR]`: estimators side by side on simulated or replayed data.
+void add_compare_command(CLI::App& app);
+
 // `edgestamp demo ...`: runs estimators on a simulated encoder.
 void add_demo_command(CLI::App& app);

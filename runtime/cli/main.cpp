@@ -8,6 +8,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"Encoder velocity and acceleration by time stamping", "edgestamp"};
   app.require_subcommand(1);
+  add_compare_command(app);
   add_plugins_command(app);
   add_demo_command(app);
 

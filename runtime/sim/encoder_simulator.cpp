@@ -1,16 +1,36 @@
 #include "edgestamp/sim/encoder_simulator.hpp"
 
 #include <cmath>
+#include <utility>
 
 namespace edgestamp::sim {
 
 EncoderSimulator::EncoderSimulator(const MotionProfile& profile, double counts_per_rad,
                                    double start_s, double max_step_s)
     : profile_(profile),
+      model_(nullptr),
       counts_per_rad_(counts_per_rad),
       max_step_s_(max_step_s),
       now_s_(start_s),
-      count_(static_cast<std::int64_t>(std::floor(position_counts(start_s)))) {}
+      count_(initial_count(start_s)) {}
+
+EncoderSimulator::EncoderSimulator(const MotionProfile& profile, const EncoderModel& model,
+                                   double start_s, double max_step_s)
+    : profile_(profile),
+      model_(&model),
+      counts_per_rad_(model.counts_per_rad()),
+      max_step_s_(max_step_s),
+      now_s_(start_s),
+      count_(initial_count(start_s)) {}
+
+std::int64_t EncoderSimulator::initial_count(double start_s) const {
+  // Edge offsets are below half a count, so floor(x) is at most one step from the answer.
+  const double x = position_counts(start_s);
+  auto count = static_cast<std::int64_t>(std::floor(x));
+  while (edge_position_counts(count) > x) --count;
+  while (edge_position_counts(count + 1) <= x) ++count;
+  return count;
+}
 
 double EncoderSimulator::position_counts(double t_s) const {
   return profile_.at(t_s).position_rad * counts_per_rad_;
@@ -45,14 +65,14 @@ void EncoderSimulator::advance(double t_to_s, std::vector<Crossing>& out) {
 
 void EncoderSimulator::monotone_piece(double t_a, double t_b, std::vector<Crossing>& out) {
   const double x_b = position_counts(t_b);
-  // Rising through edge e (x reaches e) reads e; falling through e (x drops below e)
-  // reads e - 1. count_ is floor(x) at t_a, so the next edge up is count_ + 1, down count_.
-  while (static_cast<double>(count_ + 1) <= x_b) {
-    const double edge = static_cast<double>(count_ + 1);
+  // The invariant pos(count_) <= x < pos(count_ + 1) holds at t_a; on a monotone piece the
+  // next edge up is count_ + 1 and the next edge down is count_ itself.
+  while (edge_position_counts(count_ + 1) <= x_b) {
+    const double edge = edge_position_counts(count_ + 1);
     out.push_back({solve_crossing(t_a, t_b, edge, true), ++count_});
   }
-  while (static_cast<double>(count_) > x_b) {
-    const double edge = static_cast<double>(count_);
+  while (edge_position_counts(count_) > x_b) {
+    const double edge = edge_position_counts(count_);
     out.push_back({solve_crossing(t_a, t_b, edge, false), --count_});
   }
 }
@@ -79,11 +99,16 @@ double EncoderSimulator::solve_crossing(double t_a, double t_b, double edge_coun
   return 0.5 * (lo + hi);
 }
 
-std::vector<Batch> simulate_batches(const MotionProfile& profile, double counts_per_rad,
-                                    const CardTiming& timing, std::size_t samples) {
+double max_step_for(const MotionProfile& profile, double sample_period_s) {
+  return std::fmin(sample_period_s / 8.0, profile.shortest_period_s() / 16.0);
+}
+
+namespace {
+
+std::vector<Batch> run_card(EncoderSimulator& encoder, const MotionProfile& profile,
+                            const CardTiming& timing, std::size_t samples) {
   const double period_s = 1.0 / timing.rate_hz;
   const auto ticks_per_sample = static_cast<std::int64_t>(std::llround(timing.clock_hz * period_s));
-  EncoderSimulator encoder(profile, counts_per_rad, 0.0, period_s / 8.0);
   std::vector<Batch> batches;
   batches.reserve(samples);
   std::vector<Crossing> crossings;
@@ -102,6 +127,21 @@ std::vector<Batch> simulate_batches(const MotionProfile& profile, double counts_
     batches.push_back(std::move(batch));
   }
   return batches;
+}
+
+}  // namespace
+
+std::vector<Batch> simulate_batches(const MotionProfile& profile, double counts_per_rad,
+                                    const CardTiming& timing, std::size_t samples) {
+  EncoderSimulator encoder(profile, counts_per_rad, 0.0,
+                           max_step_for(profile, 1.0 / timing.rate_hz));
+  return run_card(encoder, profile, timing, samples);
+}
+
+std::vector<Batch> simulate_batches(const MotionProfile& profile, const EncoderModel& model,
+                                    const CardTiming& timing, std::size_t samples) {
+  EncoderSimulator encoder(profile, model, 0.0, max_step_for(profile, 1.0 / timing.rate_hz));
+  return run_card(encoder, profile, timing, samples);
 }
 
 }  // namespace edgestamp::sim

@@ -1,0 +1,254 @@
+#include "compare_config.hpp"
+
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "edgestamp/runtime/error.hpp"
+
+namespace edgestamp {
+
+namespace {
+
+// New map nodes that share their children with the originals, so the children keep the
+// file positions (marks) that error messages quote. Nothing shared is ever modified.
+YAML::Node shallow_copy(const YAML::Node& map) {
+  YAML::Node out(YAML::NodeType::Map);
+  for (const auto& entry : map) out[entry.first] = entry.second;
+  return out;
+}
+
+YAML::Node merged(const YAML::Node& base, const YAML::Node& over) {
+  if (!base.IsDefined() || !base.IsMap() || !over.IsMap()) return over;
+  YAML::Node out = shallow_copy(base);
+  for (const auto& entry : over) {
+    const std::string key = entry.first.as<std::string>();
+    const YAML::Node value = merged(base[key], entry.second);
+    // Node keys compare by identity, string keys by value: drop the base's entry first so
+    // the map keeps one entry per key, with the override's position.
+    out.remove(key);
+    out[entry.first] = value;
+  }
+  return out;
+}
+
+YAML::Node with_value(const YAML::Node& map, const std::vector<std::string>& path,
+                      std::size_t depth, const YAML::Node& value) {
+  YAML::Node out = map.IsDefined() && map.IsMap() ? shallow_copy(map)
+                                                  : YAML::Node(YAML::NodeType::Map);
+  const std::string& key = path[depth];
+  out[key] = depth + 1 == path.size() ? value : with_value(map[key], path, depth + 1, value);
+  return out;
+}
+
+std::vector<std::string> split(const std::string& text, char separator) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (;;) {
+    const auto end = text.find(separator, start);
+    parts.push_back(text.substr(start, end == std::string::npos ? end : end - start));
+    if (end == std::string::npos) return parts;
+    start = end + 1;
+  }
+}
+
+// Scenario and estimator names become file names.
+std::string file_safe(std::string text) {
+  for (char& c : text) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '.' || c == '_' || c == '-' || c == '=' || c == '+' || c == ',' ||
+                    c == '[' || c == ']';
+    if (!ok) c = '_';
+  }
+  return text;
+}
+
+struct SweepAxis {
+  std::vector<std::string> path;  // after "card." or "estimators.NAME."
+  std::vector<ConfigNode> values;
+};
+
+// Every combination of one value per axis (the cartesian product), in order.
+std::vector<std::vector<std::size_t>> combinations(const std::vector<SweepAxis>& axes) {
+  std::vector<std::vector<std::size_t>> out(1);
+  for (const SweepAxis& axis : axes) {
+    std::vector<std::vector<std::size_t>> next;
+    for (const auto& prefix : out) {
+      for (std::size_t i = 0; i < axis.values.size(); ++i) {
+        next.push_back(prefix);
+        next.back().push_back(i);
+      }
+    }
+    out = std::move(next);
+  }
+  return out;
+}
+
+// parameters.csv holds numbers where the config wrote an expression ("pi/2").
+std::string value_text(const std::string& scalar) {
+  const auto value = parse_config_number(scalar);
+  if (!value) return scalar;
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.9g", *value);
+  return buffer;
+}
+
+void flatten(const YAML::Node& node, ParameterList& out) {
+  if (!node.IsMap()) return;
+  for (const auto& entry : node) {
+    if (entry.second.IsMap()) {
+      flatten(entry.second, out);
+    } else if (entry.second.IsScalar()) {
+      out.emplace_back(entry.first.as<std::string>(), value_text(entry.second.Scalar()));
+    }
+  }
+}
+
+EstimatorEntry read_estimator(const ConfigNode& entry) {
+  if (!entry.is_map()) entry.fail("an estimator is a map with at least 'name' and 'type'");
+  EstimatorEntry e;
+  e.spec.name = entry.text("name");
+  e.spec.strategy = entry.text("type");
+  e.location = location(entry.file(), entry.line());
+  if (file_safe(e.spec.name) != e.spec.name) {
+    entry.fail_at("name", "'" + e.spec.name + "' may only use letters, digits and . _ - + =");
+  }
+  for (const std::string& key : entry.keys()) {
+    if (is_estimator_meta_key(key)) continue;
+    e.spec.parameters.push_back({key, entry.text(key)});
+  }
+  e.parameters.emplace_back("strategy", e.spec.strategy);
+  for (const Parameter& p : e.spec.parameters) e.parameters.emplace_back(p.key, p.value);
+  entry.reject_unknown();
+  return e;
+}
+
+}  // namespace
+
+bool is_estimator_meta_key(const std::string& key) { return key == "name" || key == "type"; }
+
+CompareConfig load_compare_config(const ConfigNode& root) {
+  if (!root.is_map()) root.fail("the configuration must be a map of keys");
+  CompareConfig config;
+  config.file = root.file();
+  config.plugin = root.text("plugin", "");
+  config.reference =
+      root.choice("reference", "exact", {"exact", "paper"}) == "paper" ? Reference::kPaper
+                                                                        : Reference::kExact;
+  config.warmup_s = root.number("warmup_s", 1.0);
+  if (config.warmup_s < 0.0) root.fail_at("warmup_s", "must be >= 0");
+  config.baseline = root.text("baseline", "");
+
+  std::vector<EstimatorEntry> base_estimators;
+  std::set<std::string> names;
+  for (const ConfigNode& entry : root.child("estimators").elements()) {
+    base_estimators.push_back(read_estimator(entry));
+    if (!names.insert(base_estimators.back().spec.name).second) {
+      entry.fail_at("name", "estimator '" + base_estimators.back().spec.name + "' is defined twice");
+    }
+  }
+  if (base_estimators.empty()) root.fail_at("estimators", "list at least one estimator");
+
+  const ConfigNode card = root.child("card");
+  if (!card.is_map()) card.fail("expected a map of keys");
+
+  // Sweep axes: "card.a.b" varies the scenarios, "estimators.NAME.key" an estimator.
+  std::vector<SweepAxis> card_axes;
+  std::map<std::string, std::vector<SweepAxis>> estimator_axes;
+  if (const auto sweep = root.optional_child("sweep")) {
+    for (const std::string& key : sweep->keys()) {
+      const ConfigNode values = sweep->child(key);
+      SweepAxis axis{{}, values.elements()};
+      if (axis.values.empty()) values.fail("a sweep needs at least one value");
+      const auto parts = split(key, '.');
+      if (parts.size() >= 2 && parts[0] == "card") {
+        axis.path.assign(parts.begin() + 1, parts.end());
+        card_axes.push_back(std::move(axis));
+      } else if (parts.size() == 3 && parts[0] == "estimators") {
+        if (names.count(parts[1]) == 0) values.fail("no estimator named '" + parts[1] + "'");
+        axis.path = {parts[2]};
+        estimator_axes[parts[1]].push_back(std::move(axis));
+      } else {
+        values.fail("sweep keys are card.<key>[.<key>...] or estimators.<name>.<key>");
+      }
+    }
+    sweep->reject_unknown();
+  }
+
+  // Estimators, each expanded over its own sweep axes: ts -> ts[skip=0], ts[skip=1], ...
+  for (const EstimatorEntry& base : base_estimators) {
+    const auto axes = estimator_axes.find(base.spec.name);
+    if (axes == estimator_axes.end()) {
+      config.estimators.push_back(base);
+      continue;
+    }
+    for (const auto& combination : combinations(axes->second)) {
+      EstimatorEntry variant = base;
+      std::string suffix;
+      for (std::size_t a = 0; a < combination.size(); ++a) {
+        const std::string& key = axes->second[a].path[0];
+        const std::string value = axes->second[a].values[combination[a]].scalar();
+        std::erase_if(variant.spec.parameters, [&](const Parameter& p) { return p.key == key; });
+        variant.spec.parameters.push_back({key, value});
+        std::erase_if(variant.parameters, [&](const auto& p) { return p.first == key; });
+        variant.parameters.emplace_back(key, value);
+        suffix += (suffix.empty() ? "" : ",") + key + "=" + value;
+      }
+      variant.spec.name = file_safe(base.spec.name + "[" + suffix + "]");
+      config.estimators.push_back(std::move(variant));
+    }
+  }
+
+  // Scenarios: the listed ones (or one from the card alone), each over the card sweep.
+  std::vector<ScenarioEntry> bases;
+  if (const auto scenarios = root.optional_child("scenarios")) {
+    std::set<std::string> scenario_names;
+    for (const ConfigNode& entry : scenarios->elements()) {
+      ScenarioEntry s{entry.text("name"), card, {}};
+      if (!scenario_names.insert(s.name).second) {
+        entry.fail_at("name", "scenario '" + s.name + "' is defined twice");
+      }
+      if (file_safe(s.name) != s.name) {
+        entry.fail_at("name", "'" + s.name + "' may only use letters, digits and . _ - + =");
+      }
+      if (const auto overrides = entry.optional_child("card")) {
+        s.card = ConfigNode(merged(card.yaml(), overrides->yaml()),
+                            std::make_shared<const std::string>(root.file()), "card");
+        flatten(overrides->yaml(), s.parameters);
+      }
+      entry.reject_unknown();
+      bases.push_back(std::move(s));
+    }
+  } else {
+    bases.push_back({card_axes.empty() ? "default" : "", card, {}});
+  }
+  for (const ScenarioEntry& base : bases) {
+    for (const auto& combination : combinations(card_axes)) {
+      ScenarioEntry s = base;
+      YAML::Node node = base.card.yaml();
+      std::string suffix;
+      for (std::size_t a = 0; a < combination.size(); ++a) {
+        const SweepAxis& axis = card_axes[a];
+        const ConfigNode& value = axis.values[combination[a]];
+        node = with_value(node, axis.path, 0, value.yaml());
+        std::erase_if(s.parameters, [&](const auto& p) { return p.first == axis.path.back(); });
+        s.parameters.emplace_back(axis.path.back(), value_text(value.scalar()));
+        suffix += (suffix.empty() ? "" : ",") + axis.path.back() + "=" + value.scalar();
+      }
+      if (!combination.empty()) {
+        s.card = ConfigNode(node, std::make_shared<const std::string>(root.file()), "card");
+        s.name = file_safe(base.name.empty() ? suffix : base.name + "," + suffix);
+      }
+      config.scenarios.push_back(std::move(s));
+    }
+  }
+
+  if (config.baseline.empty()) config.baseline = config.estimators.front().spec.name;
+  bool baseline_found = false;
+  for (const EstimatorEntry& e : config.estimators) baseline_found |= e.spec.name == config.baseline;
+  if (!baseline_found) root.fail_at("baseline", "no estimator named '" + config.baseline + "'");
+  root.reject_unknown();
+  return config;
+}
+
+}  // namespace edgestamp

@@ -1,0 +1,78 @@
+// Strict reading of YAML configuration: every value is checked for type and range, every
+// key that is not read is an error, and every message is one line that names the file,
+// the line and the key path ("demo.yaml:12: card.profile.amplitude_rad: ...").
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace edgestamp {
+
+class ConfigNode {
+ public:
+  // Parses `path`; YAML syntax errors become Error("FILE:LINE:COL: ...").
+  static ConfigNode load_file(const std::string& path);
+  static ConfigNode from_string(const std::string& text, const std::string& name);
+
+  ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path);
+
+  const std::string& path() const { return path_; }
+  const std::string& file() const { return *file_; }
+  const YAML::Node& yaml() const { return node_; }
+  int line() const;  // 1-based; 0 when unknown
+  bool is_map() const { return node_.IsMap(); }
+  bool is_sequence() const { return node_.IsSequence(); }
+
+  bool has(const std::string& key) const;
+  // A child map or sequence; required unless `optional_` is used.
+  ConfigNode child(const std::string& key) const;
+  std::optional<ConfigNode> optional_child(const std::string& key) const;
+  std::vector<ConfigNode> elements() const;  // this node must be a sequence
+
+  // Scalars with range checks; the overloads without a fallback make the key required.
+  double number(const std::string& key) const;
+  double number(const std::string& key, double fallback) const;
+  double positive_number(const std::string& key, std::optional<double> fallback = {}) const;
+  std::int64_t integer(const std::string& key, std::int64_t fallback, std::int64_t min,
+                       std::int64_t max) const;
+  std::uint64_t unsigned_integer(const std::string& key, std::uint64_t fallback) const;
+  std::string text(const std::string& key) const;
+  std::string text(const std::string& key, const std::string& fallback) const;
+  std::string choice(const std::string& key, const std::string& fallback,
+                     const std::vector<std::string>& allowed) const;
+  bool boolean(const std::string& key, bool fallback) const;
+
+  // This node's scalar as text (for plugin parameters, which the plugin checks itself).
+  std::string scalar() const;
+  // Marks a key as read without interpreting it (its value is passed on elsewhere).
+  void mark_used(const std::string& key) const;
+  // Every key of this map that nothing read is an error naming it and the known keys.
+  void reject_unknown() const;
+  std::vector<std::string> keys() const;
+
+  [[noreturn]] void fail(const std::string& what) const;
+  [[noreturn]] void fail_at(const std::string& key, const std::string& what) const;
+
+ private:
+  ConfigNode at(const std::string& key) const;
+  std::string child_path(const std::string& key) const;
+
+  YAML::Node node_;
+  std::shared_ptr<const std::string> file_;
+  std::string path_;
+  std::shared_ptr<std::set<std::string>> used_;
+};
+
+// A number as configs may write it: decimal, or a multiple of pi ("pi/2", "-pi", "3*pi/4").
+std::optional<double> parse_config_number(const std::string& text);
+
+// "FILE:LINE: " for messages about a node (or "FILE: " when the line is unknown).
+std::string location(const std::string& file, int line);
+
+}  // namespace edgestamp

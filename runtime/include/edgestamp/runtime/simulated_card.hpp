@@ -1,0 +1,55 @@
+// A counter card in simulation: an encoder with datasheet errors driven by a motion profile,
+// transitions latched on a capture clock, wrapping registers and a bounded event FIFO.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "edgestamp/runtime/counter_card.hpp"
+#include "edgestamp/sim/encoder_model.hpp"
+#include "edgestamp/sim/encoder_simulator.hpp"
+#include "edgestamp/sim/motion_profile.hpp"
+
+namespace edgestamp {
+
+struct SimulatedCardSettings {
+  std::int64_t lines = 100;  // x4 decoding: 4 * lines counts per revolution
+  sim::EncoderErrors errors;
+  double clock_hz = 20e6;  // capture clock; a transition latches on the next clock edge
+  double rate_hz = 1e3;    // controller sample rate; clock_hz / rate_hz must be an integer
+  double duration_s = 10.0;
+  RegisterWidths widths;
+  std::uint64_t counter_offset = 0;    // raw counter = (count + offset) mod 2^bits
+  std::uint64_t timestamp_offset = 0;  // raw ticks = (ticks + offset) mod 2^bits
+  std::size_t fifo_depth = 64;         // events held per sample; overflow drops the oldest
+};
+
+class SimulatedCard final : public CounterCard {
+ public:
+  // Throws Error for inconsistent settings (naming the key).
+  SimulatedCard(const SimulatedCardSettings& settings,
+                std::shared_ptr<const sim::MotionProfile> profile);
+
+  const CardProperties& properties() const override { return properties_; }
+  bool next(RawBatch& batch) override;
+
+  const sim::EncoderModel& encoder() const { return encoder_; }
+  std::uint64_t sample_count() const { return samples_; }
+  std::uint64_t events_dropped() const { return events_dropped_; }
+
+ private:
+  SimulatedCardSettings settings_;
+  std::shared_ptr<const sim::MotionProfile> profile_;
+  sim::EncoderModel encoder_;
+  sim::EncoderSimulator simulator_;
+  CardProperties properties_;
+  std::int64_t ticks_per_sample_;
+  std::uint64_t samples_;
+  std::uint64_t next_sample_ = 0;
+  std::uint64_t events_dropped_ = 0;
+  std::vector<sim::Crossing> crossings_;
+};
+
+}  // namespace edgestamp

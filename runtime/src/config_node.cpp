@@ -1,0 +1,255 @@
+#include "edgestamp/runtime/config_node.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "edgestamp/runtime/error.hpp"
+
+namespace edgestamp {
+
+namespace {
+
+std::optional<double> parse_plain_number(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  double value = 0.0;
+  const char* first = text.data();
+  const char* last = first + text.size();
+  if (*first == '+') ++first;
+  const auto [end, error] = std::from_chars(first, last, value);
+  if (error != std::errc() || end != last || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+// Numbers, or multiples of pi as angles are usually written: "pi/2", "-pi", "2*pi", "3*pi/4".
+std::optional<double> parse_number(std::string text) {
+  std::erase(text, ' ');
+  if (auto plain = parse_plain_number(text)) return plain;
+  const auto pi_at = text.find("pi");
+  if (pi_at == std::string::npos) return std::nullopt;
+  double factor = 1.0;
+  std::string before = text.substr(0, pi_at);
+  if (before == "-") {
+    factor = -1.0;
+  } else if (!before.empty()) {
+    if (before.back() != '*') return std::nullopt;
+    before.pop_back();
+    const auto k = parse_plain_number(before);
+    if (!k) return std::nullopt;
+    factor = *k;
+  }
+  double divisor = 1.0;
+  const std::string after = text.substr(pi_at + 2);
+  if (!after.empty()) {
+    if (after.front() != '/') return std::nullopt;
+    const auto d = parse_plain_number(after.substr(1));
+    if (!d || *d == 0.0) return std::nullopt;
+    divisor = *d;
+  }
+  return factor * std::numbers::pi / divisor;
+}
+
+}  // namespace
+
+std::optional<double> parse_config_number(const std::string& text) { return parse_number(text); }
+
+std::string location(const std::string& file, int line) {
+  return line > 0 ? file + ":" + std::to_string(line) + ": " : file + ": ";
+}
+
+ConfigNode ConfigNode::load_file(const std::string& path) {
+  try {
+    return ConfigNode(YAML::LoadFile(path), std::make_shared<const std::string>(path), "");
+  } catch (const YAML::BadFile&) {
+    throw Error(path + ": cannot open the configuration file");
+  } catch (const YAML::Exception& e) {
+    throw Error(path + ":" + std::to_string(e.mark.line + 1) + ":" +
+                std::to_string(e.mark.column + 1) + ": invalid YAML: " + e.msg);
+  }
+}
+
+ConfigNode ConfigNode::from_string(const std::string& text, const std::string& name) {
+  try {
+    return ConfigNode(YAML::Load(text), std::make_shared<const std::string>(name), "");
+  } catch (const YAML::Exception& e) {
+    throw Error(name + ":" + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg);
+  }
+}
+
+ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path)
+    : node_(std::move(node)),
+      file_(std::move(file)),
+      path_(std::move(path)),
+      used_(std::make_shared<std::set<std::string>>()) {}
+
+int ConfigNode::line() const {
+  const YAML::Mark mark = node_.Mark();
+  return mark.line >= 0 ? mark.line + 1 : 0;
+}
+
+std::string ConfigNode::child_path(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+void ConfigNode::fail(const std::string& what) const {
+  throw Error(location(*file_, line()) + (path_.empty() ? "" : path_ + ": ") + what);
+}
+
+void ConfigNode::fail_at(const std::string& key, const std::string& what) const {
+  const int where = has(key) ? at(key).line() : line();
+  throw Error(location(*file_, where) + child_path(key) + ": " + what);
+}
+
+bool ConfigNode::has(const std::string& key) const {
+  return node_.IsMap() && node_[key].IsDefined() && !node_[key].IsNull();
+}
+
+ConfigNode ConfigNode::at(const std::string& key) const {
+  used_->insert(key);
+  return ConfigNode(node_[key], file_, child_path(key));
+}
+
+void ConfigNode::mark_used(const std::string& key) const { used_->insert(key); }
+
+ConfigNode ConfigNode::child(const std::string& key) const {
+  if (!node_.IsMap()) fail("expected a map of keys");
+  if (!has(key)) fail_at(key, "missing (required)");
+  return at(key);
+}
+
+std::optional<ConfigNode> ConfigNode::optional_child(const std::string& key) const {
+  if (!has(key)) {
+    used_->insert(key);
+    return std::nullopt;
+  }
+  return at(key);
+}
+
+std::vector<ConfigNode> ConfigNode::elements() const {
+  if (!node_.IsSequence()) fail("expected a list");
+  std::vector<ConfigNode> out;
+  for (std::size_t i = 0; i < node_.size(); ++i) {
+    out.emplace_back(node_[i], file_, path_ + "[" + std::to_string(i) + "]");
+  }
+  return out;
+}
+
+std::string ConfigNode::scalar() const {
+  if (!node_.IsScalar()) fail("expected a single value, not a list or map");
+  return node_.Scalar();
+}
+
+double ConfigNode::number(const std::string& key) const {
+  if (!has(key)) fail_at(key, "missing (required)");
+  const ConfigNode value = at(key);
+  const auto parsed = parse_number(value.scalar());
+  if (!parsed) value.fail("'" + value.scalar() + "' is not a finite number");
+  return *parsed;
+}
+
+double ConfigNode::number(const std::string& key, double fallback) const {
+  if (!has(key)) {
+    used_->insert(key);
+    return fallback;
+  }
+  return number(key);
+}
+
+double ConfigNode::positive_number(const std::string& key, std::optional<double> fallback) const {
+  const double value = fallback ? number(key, *fallback) : number(key);
+  if (!(value > 0.0)) fail_at(key, std::to_string(value) + " must be > 0");
+  return value;
+}
+
+std::int64_t ConfigNode::integer(const std::string& key, std::int64_t fallback, std::int64_t min,
+                                 std::int64_t max) const {
+  if (!has(key)) {
+    used_->insert(key);
+    return fallback;
+  }
+  const ConfigNode value = at(key);
+  const std::string text = value.scalar();
+  std::int64_t parsed = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), parsed);
+  if (error != std::errc() || end != text.data() + text.size()) {
+    value.fail("'" + text + "' is not an integer");
+  }
+  if (parsed < min || parsed > max) {
+    value.fail(text + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) +
+               "]");
+  }
+  return parsed;
+}
+
+std::uint64_t ConfigNode::unsigned_integer(const std::string& key, std::uint64_t fallback) const {
+  if (!has(key)) {
+    used_->insert(key);
+    return fallback;
+  }
+  const ConfigNode value = at(key);
+  const std::string text = value.scalar();
+  std::uint64_t parsed = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), parsed);
+  if (text.empty() || text[0] == '-' || error != std::errc() ||
+      end != text.data() + text.size()) {
+    value.fail("'" + text + "' is not an unsigned integer");
+  }
+  return parsed;
+}
+
+std::string ConfigNode::text(const std::string& key) const {
+  if (!has(key)) fail_at(key, "missing (required)");
+  return at(key).scalar();
+}
+
+std::string ConfigNode::text(const std::string& key, const std::string& fallback) const {
+  if (!has(key)) {
+    used_->insert(key);
+    return fallback;
+  }
+  return text(key);
+}
+
+std::string ConfigNode::choice(const std::string& key, const std::string& fallback,
+                               const std::vector<std::string>& allowed) const {
+  const std::string value = text(key, fallback);
+  for (const std::string& option : allowed) {
+    if (option == value) return value;
+  }
+  std::string list;
+  for (const std::string& option : allowed) list += (list.empty() ? "" : ", ") + option;
+  fail_at(key, "'" + value + "' is not one of: " + list);
+}
+
+bool ConfigNode::boolean(const std::string& key, bool fallback) const {
+  if (!has(key)) {
+    used_->insert(key);
+    return fallback;
+  }
+  const std::string value = text(key);
+  if (value == "true" || value == "yes" || value == "on") return true;
+  if (value == "false" || value == "no" || value == "off") return false;
+  fail_at(key, "'" + value + "' is not true or false");
+}
+
+std::vector<std::string> ConfigNode::keys() const {
+  std::vector<std::string> out;
+  if (!node_.IsMap()) return out;
+  for (const auto& entry : node_) out.push_back(entry.first.as<std::string>());
+  return out;
+}
+
+void ConfigNode::reject_unknown() const {
+  if (!node_.IsMap()) return;
+  for (const auto& entry : node_) {
+    const std::string key = entry.first.as<std::string>();
+    if (used_->count(key) != 0) continue;
+    std::string known;
+    for (const std::string& name : *used_) known += (known.empty() ? "" : ", ") + name;
+    throw Error(location(*file_, entry.first.Mark().line + 1) + child_path(key) +
+                ": unknown key" + (known.empty() ? "" : " (known here: " + known + ")"));
+  }
+}
+
+}  // namespace edgestamp
