@@ -5,6 +5,7 @@ add_library(edgestamp_runtime STATIC
   src/config_node.cpp
   src/csv_reader.cpp
   src/estimator_spec.cpp
+  src/event_log.cpp
   src/plugin_loader.cpp
   src/register_decoder.cpp
   src/replay_card.cpp

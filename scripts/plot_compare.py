@@ -8,7 +8,9 @@ usage: plot_compare.py DIR [--scenario NAME] [--estimators a,b,c] [--window T0 T
 Writes, for one scenario (default: the one whose amplitude_rad is closest to pi/2, else the
 first):
   position.png, velocity.png, acceleration.png  reference (dashed black) and each estimator over
-      a time window (default 1.0-3.0 s), with each estimator's error x_ref - x_hat below it
+      a time window (default 1.0-3.0 s, cut to the data), with each estimator's error
+      x_ref - x_hat below it and its RMS error from summary.csv in the legend; a line more than
+      5x larger than the rest (the naive acceleration) is named in the legend, not drawn
   acceleration_psd.png  Welch PSD of the reference's and each estimator's acceleration, log-log
 and, over all scenarios:
   rms_vs_skip.png  RMS velocity and acceleration error against skip sigma, one line per scenario
@@ -19,8 +21,10 @@ skip 3, as parameters.csv describes them; all of them when none of those exist. 
 --estimators may contain commas inside brackets (ts[events=5,skip=3]).
 
 Reads only files; any missing or malformed one ends the script with a one-line message and
-exit status 1. Output is byte-for-byte reproducible (no timestamps or versions in the PNGs).
-Needs Debian's python3-matplotlib and python3-numpy.
+exit status 1. Without DIR/<scenario>/reference.csv the time plots show the estimators alone,
+provided summary.csv has no errors for them either (a run without a reference). Output is
+byte-for-byte reproducible (no timestamps or versions in the PNGs). Needs Debian's
+python3-matplotlib and python3-numpy.
 """
 
 import argparse
@@ -54,7 +58,7 @@ DEFAULT_WINDOW_S = (1.0, 3.0)
 # An axis is scaled to the largest series, except that a series more than this many times larger
 # than the next one (the naive acceleration, typically 100x the rest) is left off scale and named
 # in the panel: otherwise it flattens every other line.
-OFF_SCALE_FACTOR = 10.0
+OFF_SCALE_FACTOR = 5.0
 
 # The naive estimator is the paper's "quantized measurement", drawn light grey as there; the
 # others get distinct colours, in selection order.
@@ -233,6 +237,12 @@ class Trace:
                                  f"{len(TRACE_COLUMNS)}")
             for j, (column, text) in enumerate(zip(TRACE_COLUMNS, row)):
                 data[i, j] = number(path, line, column, text)
+        for j in (0, 5):
+            bad = np.flatnonzero((data[:, j] != np.round(data[:, j])) | (data[:, j] < 0))
+            if len(bad):
+                line = rows[bad[0]][0]
+                raise InputError(f"{path}:{line}: {TRACE_COLUMNS[j]} is not a non-negative "
+                                 "integer")
         self.path = path
         self.sample = data[:, 0].astype(np.int64)
         self.t = data[:, 1]
@@ -312,15 +322,19 @@ def scaled_limits(series, centre=0.0):
     Series are set aside largest first while one is more than OFF_SCALE_FACTOR times the next,
     and never more than a minority of them, so a panel always shows most of its lines.
     Returns ((low, high), set of indices of the series left off scale, extents)."""
-    extents = [float(np.max(np.abs(s - centre))) if len(s) else 0.0 for s in series]
+    def extent(s):
+        finite = s[np.isfinite(s)]
+        return float(np.max(np.abs(finite - centre))) if len(finite) else 0.0
+
+    extents = [extent(s) for s in series]
     order = sorted(range(len(series)), key=lambda i: -extents[i])
     off_scale = []
     while len(off_scale) < (len(series) - 1) // 2:
         largest, next_largest = order[len(off_scale)], order[len(off_scale) + 1]
-        if extents[next_largest] > 0 and extents[largest] > OFF_SCALE_FACTOR * extents[next_largest]:
-            off_scale.append(largest)
-        else:
+        ratio_limit = OFF_SCALE_FACTOR * extents[next_largest]
+        if not (extents[next_largest] > 0 and extents[largest] > ratio_limit):
             break
+        off_scale.append(largest)
     kept = [extents[i] for i in range(len(series)) if i not in off_scale]
     half = 1.08 * max(kept) if kept and max(kept) > 0 else 1.0
     return (centre - half, centre + half), set(off_scale), extents
@@ -414,9 +428,10 @@ def welch_psd(x, rate_hz):
 
 
 def sample_rate_hz(trace):
-    dt = np.diff(trace.t)
-    step = float(np.median(dt))
-    if not step > 0 or np.max(np.abs(dt - step)) > 1e-3 * step:
+    # t is written with 9 significant digits, so long runs are only uniform to a fraction of a
+    # step; a gap or a repeated sample is what must not pass.
+    step = (float(trace.t[-1]) - float(trace.t[0])) / (len(trace.t) - 1)
+    if not step > 0 or np.max(np.abs(np.diff(trace.t) - step)) > 0.25 * step:
         raise InputError(f"{trace.path}: t is not uniformly sampled, cannot take a PSD")
     return 1.0 / step
 

@@ -48,9 +48,12 @@ edgestamp_add_test(test_runtime
   runtime/test_estimator_spec.cpp
 )
 edgestamp_add_test(test_compare
+  compare/test_compare.cpp
+  compare/test_paper_experiment.cpp
   compare/test_paper_reference.cpp
 )
 target_link_libraries(test_compare PRIVATE edgestamp_compare)
+target_compile_definitions(test_compare PRIVATE EDGESTAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Allocation counting replaces malloc for the whole process: its own binary.
 edgestamp_add_test(test_realtime plugin/test_no_allocation.cpp)

@@ -63,25 +63,14 @@ Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
     started_ = true;
   }
 
-  const bool lost = sample.overflow_count > 0;
-  if (lost) {
-    window_.count_lost(sample.overflow_count);
-    status |= status::kEventsLost;
+  if ((sample.flags & EDGESTAMP_SAMPLE_REGISTER_FILE) != 0) {
+    out.skip = sample.card_skip;
+    const RegisterFileView k_set = take_register_file(sample, event_count, out, status);
+    estimate_from(k_set, sample.sample_ticks, out, status);
+  } else {
+    take_event_stream(sample, event_count, out, status);
+    estimate_from(window_, sample.sample_ticks, out, status);
   }
-  for (std::uint32_t i = 0; i < event_count; ++i) {
-    const Event& event = sample.events[i];
-    if (event.ticks > sample.sample_ticks || !accept_event(event, lost && i == 0, status)) {
-      ++out.events_rejected;
-    }
-  }
-  if (out.events_rejected > 0) status |= status::kBadInput;
-  if (sample.sample_count != last_count_) {
-    // Events are missing that the card did not report as lost.
-    if (!lost) status |= status::kBadInput;
-    last_count_ = sample.sample_count;
-  }
-
-  estimate_from_window(sample.sample_ticks, out, status);
   apply_standstill_bound(sample.sample_ticks, out, status);
   clamp_to_count_interval(sample.sample_count, out, status);
 
@@ -99,6 +88,52 @@ Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
   out.status = status | status::kValid;
   last_estimate_ = out;
   return out;
+}
+
+void TimeStampingEstimator::take_event_stream(const Sample& sample, std::uint32_t event_count,
+                                              Estimate& out, std::uint32_t& status) {
+  const bool lost = sample.overflow_count > 0;
+  if (lost) {
+    window_.count_lost(sample.overflow_count);
+    status |= status::kEventsLost;
+  }
+  for (std::uint32_t i = 0; i < event_count; ++i) {
+    const Event& event = sample.events[i];
+    if (event.ticks > sample.sample_ticks || !accept_event(event, lost && i == 0, status)) {
+      ++out.events_rejected;
+    }
+  }
+  if (out.events_rejected > 0) status |= status::kBadInput;
+  if (sample.sample_count != last_count_) {
+    // Events are missing that the card did not report as lost.
+    if (!lost) status |= status::kBadInput;
+    last_count_ = sample.sample_count;
+  }
+}
+
+TimeStampingEstimator::RegisterFileView TimeStampingEstimator::take_register_file(
+    const Sample& sample, std::uint32_t event_count, Estimate& out, std::uint32_t& status) {
+  // The card selected K itself; use its newest n registers, newest first, as long as
+  // their times run backwards from the sample instant.
+  RegisterFileView view{event_count > 0 ? sample.events + (event_count - 1) : nullptr, 0};
+  std::int64_t previous_ticks = sample.sample_ticks;
+  while (view.count < event_count && view.count < config_.events) {
+    const Event& event = view.newest[-static_cast<std::ptrdiff_t>(view.count)];
+    if (event.ticks > previous_ticks) break;
+    previous_ticks = event.ticks;
+    ++view.count;
+  }
+  if (view.count < event_count && view.count < config_.events) {
+    out.events_rejected += event_count - view.count;
+    status |= status::kBadInput;
+  }
+  if (sample.overflow_count > 0) status |= status::kEventsLost;
+  if (view.count > 0) {
+    last_event_ticks_ = view.newest->ticks;
+    have_event_ = true;
+  }
+  last_count_ = sample.sample_count;
+  return view;
 }
 
 bool TimeStampingEstimator::accept_event(const Event& event, bool after_lost_events,
@@ -119,9 +154,10 @@ bool TimeStampingEstimator::accept_event(const Event& event, bool after_lost_eve
   return true;
 }
 
-void TimeStampingEstimator::estimate_from_window(std::int64_t sample_ticks, Estimate& out,
-                                                 std::uint32_t& status) {
-  const std::uint32_t available = window_.size();
+template <typename EventSet>
+void TimeStampingEstimator::estimate_from(const EventSet& k_set, std::int64_t sample_ticks,
+                                          Estimate& out, std::uint32_t& status) {
+  const std::uint32_t available = k_set.size();
   out.events_used = available;
   if (available < config_.events) status |= status::kWarmingUp;
   if (available == 0) {
@@ -131,12 +167,12 @@ void TimeStampingEstimator::estimate_from_window(std::int64_t sample_ticks, Esti
   }
 
   // Positions relative to the newest edge keep the numbers small for the fit.
-  const std::int64_t reference_edge = window_[0].edge;
+  const std::int64_t reference_edge = k_set[0].edge;
   std::array<double, kMaxFitEvents> tau_s;  // only [0, available) is written and read
   std::array<double, kMaxFitEvents> x_counts;
   for (std::uint32_t i = 0; i < available; ++i) {
-    tau_s[i] = static_cast<double>(window_[i].ticks - sample_ticks) / axis_.clock_hz;
-    x_counts[i] = static_cast<double>(window_[i].edge - reference_edge);
+    tau_s[i] = static_cast<double>(k_set[i].ticks - sample_ticks) / axis_.clock_hz;
+    x_counts[i] = static_cast<double>(k_set[i].edge - reference_edge);
   }
 
   std::uint32_t order = std::min(config_.order, available - 1);

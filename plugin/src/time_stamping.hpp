@@ -2,10 +2,11 @@
 // least-squares polynomial through the last n selected events, extrapolated to the sample.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "edgestamp/estimator.hpp"
-#include "skip_event_window.hpp"
+#include "edgestamp/skip_event_window.hpp"
 
 namespace edgestamp {
 
@@ -24,10 +25,28 @@ class TimeStampingEstimator final : public Estimator {
   Estimate update(const Sample& sample) noexcept override;
 
  private:
+  // K as a card that applies skip itself delivers it: its registers, newest first.
+  struct RegisterFileView {
+    const Event* newest;
+    std::uint32_t count;
+    std::uint32_t size() const { return count; }
+    EdgeEvent operator[](std::uint32_t i) const {
+      const Event& e = newest[-static_cast<std::ptrdiff_t>(i)];
+      return {e.ticks, e.count};  // register files carry the edge crossed
+    }
+  };
+
+  // Every event since the previous sample through eq. (5) into window_.
+  void take_event_stream(const Sample& sample, std::uint32_t event_count, Estimate& out,
+                         std::uint32_t& status);
+  RegisterFileView take_register_file(const Sample& sample, std::uint32_t event_count,
+                                      Estimate& out, std::uint32_t& status);
   // Turns one raw event into the edge it crossed; false if the event is unusable.
   bool accept_event(const Event& event, bool after_lost_events, std::uint32_t& status);
-  // Fit, falling back to fewer events / lower order while warming up.
-  void estimate_from_window(std::int64_t sample_ticks, Estimate& out, std::uint32_t& status);
+  // Fit through K, falling back to fewer events / lower order while warming up.
+  template <typename EventSet>
+  void estimate_from(const EventSet& k_set, std::int64_t sample_ticks, Estimate& out,
+                     std::uint32_t& status);
   void apply_standstill_bound(std::int64_t sample_ticks, Estimate& out, std::uint32_t& status);
   void clamp_to_count_interval(std::int64_t sample_count, Estimate& out, std::uint32_t& status);
 

@@ -1,7 +1,7 @@
 // `edgestamp compare CONFIG [--out DIR]`: every scenario of the config in simulated time,
 // every estimator through the plugin; a table on stdout, CSVs and plots in DIR.
-#include <CLI/CLI.hpp>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -59,15 +59,16 @@ void make_plots(const std::string& dir) {
                               shell_quoted(dir) + " --out " + shell_quoted(dir + "/plots");
   const int status = std::system(command.c_str());
   if (status != 0) {
-    std::fprintf(stderr, "edgestamp: warning: plots failed (%s exited with %d)\n",
-                 script.c_str(), status);
+    std::fprintf(stderr, "edgestamp: warning: plots failed (%s exited with %d)\n", script.c_str(),
+                 status);
   }
 }
 
 void progress(std::size_t done, std::size_t total, const std::string& name) {
   constexpr int kWidth = 30;
   const int filled = static_cast<int>(kWidth * done / total);
-  std::fprintf(stderr, "\r[%s%s] %zu/%zu %-40.40s", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+  std::fprintf(stderr, "\r[%s%s] %zu/%zu %-40.40s",
+               std::string(static_cast<std::size_t>(filled), '#').c_str(),
                std::string(static_cast<std::size_t>(kWidth - filled), '.').c_str(), done, total,
                name.c_str());
   if (done == total) std::fprintf(stderr, "\r%*s\r", kWidth + 60, "");
@@ -80,10 +81,9 @@ void run_compare(const CompareOptions& options) {
                                   : !config.plugin.empty() ? config.plugin
                                                            : default_plugin_path();
   const auto plugin = PluginLibrary::open(plugin_path);
-  const std::string out =
-      !options.out.empty()
-          ? options.out
-          : "results/" + std::filesystem::path(options.config).stem().string();
+  const std::string out = !options.out.empty()
+                              ? options.out
+                              : "results/" + std::filesystem::path(options.config).stem().string();
 
   const bool show_progress = ::isatty(STDERR_FILENO) == 1 && config.scenarios.size() > 1;
   std::vector<ScenarioRun> runs;

@@ -34,8 +34,8 @@ YAML::Node merged(const YAML::Node& base, const YAML::Node& over) {
 
 YAML::Node with_value(const YAML::Node& map, const std::vector<std::string>& path,
                       std::size_t depth, const YAML::Node& value) {
-  YAML::Node out = map.IsDefined() && map.IsMap() ? shallow_copy(map)
-                                                  : YAML::Node(YAML::NodeType::Map);
+  YAML::Node out =
+      map.IsDefined() && map.IsMap() ? shallow_copy(map) : YAML::Node(YAML::NodeType::Map);
   const std::string& key = path[depth];
   out[key] = depth + 1 == path.size() ? value : with_value(map[key], path, depth + 1, value);
   return out;
@@ -132,9 +132,9 @@ CompareConfig load_compare_config(const ConfigNode& root) {
   CompareConfig config;
   config.file = root.file();
   config.plugin = root.text("plugin", "");
-  config.reference =
-      root.choice("reference", "exact", {"exact", "paper"}) == "paper" ? Reference::kPaper
-                                                                        : Reference::kExact;
+  config.reference = root.choice("reference", "exact", {"exact", "paper"}) == "paper"
+                         ? Reference::kPaper
+                         : Reference::kExact;
   config.warmup_s = root.number("warmup_s", 1.0);
   if (config.warmup_s < 0.0) root.fail_at("warmup_s", "must be >= 0");
   config.baseline = root.text("baseline", "");
@@ -144,7 +144,8 @@ CompareConfig load_compare_config(const ConfigNode& root) {
   for (const ConfigNode& entry : root.child("estimators").elements()) {
     base_estimators.push_back(read_estimator(entry));
     if (!names.insert(base_estimators.back().spec.name).second) {
-      entry.fail_at("name", "estimator '" + base_estimators.back().spec.name + "' is defined twice");
+      entry.fail_at("name",
+                    "estimator '" + base_estimators.back().spec.name + "' is defined twice");
     }
   }
   if (base_estimators.empty()) root.fail_at("estimators", "list at least one estimator");
@@ -245,7 +246,8 @@ CompareConfig load_compare_config(const ConfigNode& root) {
 
   if (config.baseline.empty()) config.baseline = config.estimators.front().spec.name;
   bool baseline_found = false;
-  for (const EstimatorEntry& e : config.estimators) baseline_found |= e.spec.name == config.baseline;
+  for (const EstimatorEntry& e : config.estimators)
+    baseline_found |= e.spec.name == config.baseline;
   if (!baseline_found) root.fail_at("baseline", "no estimator named '" + config.baseline + "'");
   root.reject_unknown();
   return config;

@@ -20,6 +20,14 @@ std::string format(const char* pattern, double value) {
 
 std::string number(double value) { return format("%.9g", value); }
 
+// RFC 4180: names from a sweep over several keys contain commas ("ts[events=8,skip=3]").
+std::string field(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
 const EstimatorRun* find(const ScenarioRun& run, const std::string& name) {
   for (const EstimatorRun& e : run.estimators) {
     if (e.name == name) return &e;
@@ -30,7 +38,9 @@ const EstimatorRun* find(const ScenarioRun& run, const std::string& name) {
 // Reduction of the RMS error relative to the baseline: +54 % means 54 % smaller.
 std::string improvement(double rms, double baseline_rms) {
   if (!(baseline_rms > 0.0)) return "-";
-  return format("%+.1f%%", 100.0 * (1.0 - rms / baseline_rms));
+  const double ratio = rms / baseline_rms;
+  if (ratio > 10.0) return format("%.0fx worse", ratio);  // a percentage would read -25000 %
+  return format("%+.1f%%", 100.0 * (1.0 - ratio));
 }
 
 struct File {
@@ -87,9 +97,8 @@ void print_table(std::FILE* out, const CompareConfig& config,
       }
       const auto& m = e.metrics;
       rows.push_back({run.name, e.name, format("%.3e", m.rms[0]), format("%.3e", m.rms[1]),
-                      format("%.3e", m.rms[2]), format("%.3e", m.max[0]),
-                      format("%.3e", m.max[1]), format("%.3e", m.max[2]),
-                      improvement(m.rms[1], baseline->metrics.rms[1]),
+                      format("%.3e", m.rms[2]), format("%.3e", m.max[0]), format("%.3e", m.max[1]),
+                      format("%.3e", m.max[2]), improvement(m.rms[1], baseline->metrics.rms[1]),
                       improvement(m.rms[2], baseline->metrics.rms[2])});
     }
   }
@@ -123,7 +132,8 @@ void write_results(const std::string& dir, const CompareConfig& config,
   for (const ScenarioRun& run : runs) {
     for (const EstimatorRun& e : run.estimators) {
       const auto& m = e.metrics;
-      std::string line = run.name + "," + e.name + "," + std::to_string(e.estimates.size());
+      std::string line =
+          field(run.name) + "," + field(e.name) + "," + std::to_string(e.estimates.size());
       for (double v : {m.rms[0], m.rms[1], m.rms[2], m.max[0], m.max[1], m.max[2]}) {
         line += "," + (run.has_reference ? number(v) : std::string());
       }
@@ -136,11 +146,12 @@ void write_results(const std::string& dir, const CompareConfig& config,
   parameters.line("scenario,estimator,key,value");
   for (std::size_t s = 0; s < runs.size(); ++s) {
     for (const auto& [key, value] : config.scenarios[s].parameters) {
-      parameters.line(runs[s].name + ",," + key + "," + value);
+      parameters.line(field(runs[s].name) + ",," + field(key) + "," + field(value));
     }
     for (const EstimatorEntry& e : config.estimators) {
       for (const auto& [key, value] : e.parameters) {
-        parameters.line(runs[s].name + "," + e.spec.name + "," + key + "," + value);
+        parameters.line(field(runs[s].name) + "," + field(e.spec.name) + "," + field(key) + "," +
+                        field(value));
       }
     }
   }

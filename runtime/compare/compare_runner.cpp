@@ -28,8 +28,7 @@ std::vector<std::unique_ptr<Estimator>> create_estimators(const CompareConfig& c
   return estimators;
 }
 
-std::vector<TruthSample> paper_reference_of(const std::vector<TruthSample>& truth,
-                                            double rate_hz) {
+std::vector<TruthSample> paper_reference_of(const std::vector<TruthSample>& truth, double rate_hz) {
   std::vector<double> positions;
   positions.reserve(truth.size());
   for (const TruthSample& t : truth) positions.push_back(t.position_rad);
@@ -87,9 +86,11 @@ ScenarioRun run_scenario(const ScenarioEntry& scenario, const CompareConfig& con
   double position_offset_rad = 0.0;
   while (card->next(batch)) {
     if (events.size() < batch.events.size()) events.resize(batch.events.size());
-    const Sample sample =
+    Sample sample =
         decoder.decode(batch.sample_ticks_raw, batch.sample_count_raw, batch.events.data(),
                        batch.events.size(), events.data(), events.size(), batch.overflow_count);
+    sample.flags = batch.sample_flags;
+    sample.card_skip = batch.card_skip;
     if (batch.sequence == 0) {
       // Decoded counts start wherever the registers did; the card says what position the
       // first sample's count is.

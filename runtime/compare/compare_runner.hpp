@@ -26,7 +26,7 @@ struct EstimatorRun {
   std::string name;
   std::vector<Estimate> estimates;  // positions in the card's frame (initial_position_rad)
   ErrorMetrics metrics;
-  std::size_t not_valid = 0;        // samples without the VALID bit
+  std::size_t not_valid = 0;  // samples without the VALID bit
   std::uint64_t events_rejected = 0;
 };
 

@@ -25,9 +25,10 @@ struct PaperReferenceSettings {
 };
 
 // positions_rad: the true position at each sample, sampled uniformly at rate_hz. The result has
-// one value per sample in each signal. Throws std::invalid_argument for rate_hz <= 0,
-// counts_per_rev <= 0, cutoff_hz outside (0, rate_hz / 2), order < 1, a non-finite position, or
-// fewer samples than filtfilt_padding() + 1.
+// one value per sample in each signal; near the ends the acceleration is only as good as the odd
+// extension (see filtfilt()), so start and end at rest or discard a warm-up. Throws
+// std::invalid_argument for rate_hz <= 0, counts_per_rev <= 0, cutoff_hz outside (0, rate_hz / 2),
+// order < 1, a non-finite position, or fewer samples than filtfilt_padding() + 1.
 ReferenceSignals paper_reference(const std::vector<double>& positions_rad, double rate_hz,
                                  const PaperReferenceSettings& settings = {});
 

@@ -36,6 +36,12 @@ std::unique_ptr<CounterCard> make_simulated(const ConfigNode& card) {
   s.counter_offset = card.unsigned_integer("counter_offset", 0);
   s.timestamp_offset = card.unsigned_integer("timestamp_offset", 0);
   s.fifo_depth = static_cast<std::size_t>(card.integer("fifo_depth", 64, 1, 1'000'000));
+  if (const auto hardware = card.optional_child("hardware_skip")) {
+    s.hardware_skip = static_cast<std::uint32_t>(hardware->integer("skip", 0, 0, 1'000'000));
+    s.hardware_skip_registers = static_cast<std::uint32_t>(
+        hardware->integer("registers", 5, 2, static_cast<std::int64_t>(kMaxFitEvents)));
+    hardware->reject_unknown();
+  }
   if (const auto errors = card.optional_child("errors")) {
     s.errors.cycle_deg = errors->number("cycle_deg", s.errors.cycle_deg);
     s.errors.pulse_width_deg = errors->number("pulse_width_deg", s.errors.pulse_width_deg);
@@ -97,9 +103,9 @@ std::shared_ptr<const sim::MotionProfile> make_profile(const ConfigNode& p) {
       return std::make_shared<sim::VibrationProfile>(p.number("amplitude_rad"),
                                                      p.positive_number("frequency_hz"), offset);
     }
-    return std::make_shared<sim::ChirpProfile>(p.number("amplitude_rad"), p.positive_number("f0_hz"),
-                                               p.positive_number("f1_hz"),
-                                               p.positive_number("sweep_s"), offset);
+    return std::make_shared<sim::ChirpProfile>(
+        p.number("amplitude_rad"), p.positive_number("f0_hz"), p.positive_number("f1_hz"),
+        p.positive_number("sweep_s"), offset);
   });
   p.reject_unknown();
   return profile;

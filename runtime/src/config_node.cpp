@@ -191,8 +191,7 @@ std::uint64_t ConfigNode::unsigned_integer(const std::string& key, std::uint64_t
   const std::string text = value.scalar();
   std::uint64_t parsed = 0;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), parsed);
-  if (text.empty() || text[0] == '-' || error != std::errc() ||
-      end != text.data() + text.size()) {
+  if (text.empty() || text[0] == '-' || error != std::errc() || end != text.data() + text.size()) {
     value.fail("'" + text + "' is not an unsigned integer");
   }
   return parsed;
@@ -247,8 +246,8 @@ void ConfigNode::reject_unknown() const {
     if (used_->count(key) != 0) continue;
     std::string known;
     for (const std::string& name : *used_) known += (known.empty() ? "" : ", ") + name;
-    throw Error(location(*file_, entry.first.Mark().line + 1) + child_path(key) +
-                ": unknown key" + (known.empty() ? "" : " (known here: " + known + ")"));
+    throw Error(location(*file_, entry.first.Mark().line + 1) + child_path(key) + ": unknown key" +
+                (known.empty() ? "" : " (known here: " + known + ")"));
   }
 }
 

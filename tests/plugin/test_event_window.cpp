@@ -3,7 +3,7 @@
 
 #include <vector>
 
-#include "skip_event_window.hpp"
+#include "edgestamp/skip_event_window.hpp"
 
 namespace edgestamp {
 namespace {

@@ -9,7 +9,9 @@ namespace {
 constexpr double kClockHz = 1e6;
 constexpr double kRadPerCount = 0.01;
 
-Sample sample_at(std::int64_t ticks, std::int64_t count) { return {ticks, count, nullptr, 0, 0}; }
+Sample sample_at(std::int64_t ticks, std::int64_t count) {
+  return {ticks, count, nullptr, 0, 0, 0, 0};
+}
 
 TEST(NaiveDifference, ExactOnARamp) {
   NaiveDifferenceEstimator estimator(Axis{kClockHz, kRadPerCount});

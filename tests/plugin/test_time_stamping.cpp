@@ -131,13 +131,13 @@ std::vector<Event> ramp_events(int count) {
 TEST(TimeStamping, StandstillBoundsVelocityAndClampsPosition) {
   auto estimator = make(5, 2, 0, 1e6);
   const std::vector<Event> events = ramp_events(6);
-  estimator.update({0, 0, nullptr, 0, 0});
-  const Estimate moving = estimator.update({6000, 6, events.data(), 6, 0});
+  estimator.update({0, 0, nullptr, 0, 0, 0, 0});
+  const Estimate moving = estimator.update({6000, 6, events.data(), 6, 0, 0, 0});
   EXPECT_NEAR(moving.velocity, 1000.0, 1e-6);
   EXPECT_EQ(moving.status, status::kValid);
 
   for (std::int64_t dt_ticks : {2000, 10000, 1000000}) {
-    const Estimate e = estimator.update({6000 + dt_ticks, 6, nullptr, 0, 0});
+    const Estimate e = estimator.update({6000 + dt_ticks, 6, nullptr, 0, 0, 0, 0});
     const double dt_s = static_cast<double>(dt_ticks) / 1e6;
     EXPECT_NEAR(e.velocity, 1.0 / dt_s, 1e-9 / dt_s) << dt_ticks;
     EXPECT_LE(std::fabs(e.acceleration), 11.66 / (dt_s * dt_s));
@@ -148,7 +148,7 @@ TEST(TimeStamping, StandstillBoundsVelocityAndClampsPosition) {
     EXPECT_TRUE(e.status & status::kValid);
   }
   // An hour of standstill: everything decays to (nearly) nothing and stays finite.
-  const Estimate hour = estimator.update({6000 + 3'600'000'000LL, 6, nullptr, 0, 0});
+  const Estimate hour = estimator.update({6000 + 3'600'000'000LL, 6, nullptr, 0, 0, 0, 0});
   EXPECT_LT(hour.velocity, 1.0 / 3600.0 + 1e-12);
   EXPECT_LT(std::fabs(hour.acceleration), 1e-5);
   EXPECT_DOUBLE_EQ(hour.position, 7.0);
@@ -157,7 +157,7 @@ TEST(TimeStamping, StandstillBoundsVelocityAndClampsPosition) {
 TEST(TimeStamping, WarmUpFallsBackToFewerEventsAndLowerOrder) {
   auto estimator = make(5, 2, 0, 1e6);
   const std::vector<Event> events = ramp_events(5);
-  const Estimate none = estimator.update({500, 0, nullptr, 0, 0});
+  const Estimate none = estimator.update({500, 0, nullptr, 0, 0, 0, 0});
   EXPECT_EQ(none.status, status::kValid | status::kWarmingUp);
   EXPECT_EQ(none.events_used, 0u);
   EXPECT_DOUBLE_EQ(none.position, 0.5);  // middle of the count interval
@@ -166,7 +166,8 @@ TEST(TimeStamping, WarmUpFallsBackToFewerEventsAndLowerOrder) {
   std::uint32_t expected_used = 0;
   for (int i = 0; i < 5; ++i) {
     const std::int64_t t = events[static_cast<std::size_t>(i)].ticks;
-    const Estimate e = estimator.update({t, i + 1, &events[static_cast<std::size_t>(i)], 1, 0});
+    const Estimate e =
+        estimator.update({t, i + 1, &events[static_cast<std::size_t>(i)], 1, 0, 0, 0});
     ++expected_used;
     EXPECT_EQ(e.events_used, expected_used);
     if (expected_used == 1) {
@@ -180,11 +181,11 @@ TEST(TimeStamping, WarmUpFallsBackToFewerEventsAndLowerOrder) {
 
 TEST(TimeStamping, EventsAfterTheSampleOrGoingBackAreRejectedAndCounted) {
   auto estimator = make(3, 1, 0, 1e6);
-  estimator.update({0, 0, nullptr, 0, 0});
+  estimator.update({0, 0, nullptr, 0, 0, 0, 0});
   const std::vector<Event> good = {{100, 1}, {200, 2}, {300, 3}};
-  estimator.update({1000, 3, good.data(), 3, 0});
+  estimator.update({1000, 3, good.data(), 3, 0, 0, 0});
   const std::vector<Event> bad = {{250, 4}, {1500, 4}, {2500, 5}};  // back in time; after sample
-  const Estimate e = estimator.update({2000, 4, bad.data(), 3, 0});
+  const Estimate e = estimator.update({2000, 4, bad.data(), 3, 0, 0, 0});
   EXPECT_EQ(e.events_rejected, 2u);
   EXPECT_TRUE(e.status & status::kBadInput);
   EXPECT_TRUE(e.status & status::kValid);
@@ -194,17 +195,17 @@ TEST(TimeStamping, EventsAfterTheSampleOrGoingBackAreRejectedAndCounted) {
 TEST(TimeStamping, SampleTimeGoingBackIsBadInputNotValid) {
   auto estimator = make(3, 1, 0, 1e6);
   const std::vector<Event> good = {{100, 1}, {200, 2}, {300, 3}};
-  const Estimate first = estimator.update({1000, 3, good.data(), 3, 0});
-  const Estimate back = estimator.update({900, 3, nullptr, 0, 0});
+  const Estimate first = estimator.update({1000, 3, good.data(), 3, 0, 0, 0});
+  const Estimate back = estimator.update({900, 3, nullptr, 0, 0, 0, 0});
   EXPECT_EQ(back.status, status::kBadInput);
   EXPECT_EQ(back.position, first.position);
 }
 
 TEST(TimeStamping, OverflowIsFlaggedAndCountJumpsAreAccepted) {
   auto estimator = make(3, 1, 0, 1e6);
-  estimator.update({0, 0, nullptr, 0, 0});
+  estimator.update({0, 0, nullptr, 0, 0, 0, 0});
   const std::vector<Event> events = {{400, 4}, {500, 5}};  // events 1..3 lost
-  const Estimate e = estimator.update({600, 5, events.data(), 2, 3});
+  const Estimate e = estimator.update({600, 5, events.data(), 2, 3, 0, 0});
   EXPECT_TRUE(e.status & status::kEventsLost);
   EXPECT_FALSE(e.status & status::kBadInput);  // the jump is explained by the overflow
   EXPECT_EQ(e.events_rejected, 0u);
@@ -213,9 +214,9 @@ TEST(TimeStamping, OverflowIsFlaggedAndCountJumpsAreAccepted) {
 
 TEST(TimeStamping, CounterAtSampleDisagreeingWithEventsIsBadInput) {
   auto estimator = make(3, 1, 0, 1e6);
-  estimator.update({0, 0, nullptr, 0, 0});
+  estimator.update({0, 0, nullptr, 0, 0, 0, 0});
   const std::vector<Event> events = {{100, 1}, {200, 2}};
-  const Estimate e = estimator.update({300, 7, events.data(), 2, 0});
+  const Estimate e = estimator.update({300, 7, events.data(), 2, 0, 0, 0});
   EXPECT_TRUE(e.status & status::kBadInput);
   EXPECT_GE(e.position, 7.0);  // the counter at the sample wins
   EXPECT_LE(e.position, 8.0);
@@ -224,9 +225,9 @@ TEST(TimeStamping, CounterAtSampleDisagreeingWithEventsIsBadInput) {
 TEST(TimeStamping, ResetForgetsHistory) {
   auto estimator = make(3, 1, 0, 1e6);
   const std::vector<Event> events = ramp_events(4);
-  estimator.update({4000, 4, events.data(), 4, 0});
+  estimator.update({4000, 4, events.data(), 4, 0, 0, 0});
   estimator.reset();
-  const Estimate e = estimator.update({5000, 4, nullptr, 0, 0});
+  const Estimate e = estimator.update({5000, 4, nullptr, 0, 0, 0, 0});
   EXPECT_EQ(e.events_used, 0u);
   EXPECT_TRUE(e.status & status::kWarmingUp);
 }
@@ -235,7 +236,7 @@ TEST(TimeStamping, ScalesToRadians) {
   const double rad_per_count = 2.0 * M_PI / 400.0;
   auto estimator = make(3, 1, 0, 1e6, rad_per_count);
   const std::vector<Event> events = ramp_events(4);
-  const Estimate e = estimator.update({4000, 4, events.data(), 4, 0});
+  const Estimate e = estimator.update({4000, 4, events.data(), 4, 0, 0, 0});
   EXPECT_NEAR(e.velocity, 1000.0 * rad_per_count, 1e-9);
   EXPECT_NEAR(e.position, 4.0 * rad_per_count, 1e-12);
 }

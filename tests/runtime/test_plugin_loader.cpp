@@ -145,8 +145,8 @@ Estimate run_constant_velocity(Estimator& estimator, int samples) {
          t += kTicksPerEvent) {
       events.push_back({t, ++count});
     }
-    const Sample sample{sample_ticks, count, events.data(),
-                        static_cast<std::uint32_t>(events.size()), 0};
+    const Sample sample{
+        sample_ticks, count, events.data(), static_cast<std::uint32_t>(events.size()), 0, 0, 0};
     estimate = estimator.update(sample);
   }
   return estimate;

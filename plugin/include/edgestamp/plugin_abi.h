@@ -30,6 +30,15 @@ typedef struct edgestamp_event {
   int64_t count; /* counter value right after the transition */
 } edgestamp_event;
 
+/* Sample flags. */
+enum {
+  /* The card applied skip itself and events[] is its whole register file: the set K of the
+   * paper's section 4.2, oldest first, delivered again every sample (the paper's card keeps
+   * five such registers). Each event's count is then the edge crossed (the card latches the
+   * direction with each transition). */
+  EDGESTAMP_SAMPLE_REGISTER_FILE = 1u << 0
+};
+
 /* What the estimator sees once per controller sample. */
 typedef struct edgestamp_sample {
   int64_t sample_ticks;          /* controller sample instant on the capture clock */
@@ -37,6 +46,8 @@ typedef struct edgestamp_sample {
   const edgestamp_event* events; /* events since the previous sample, oldest first */
   uint32_t event_count;
   uint32_t overflow_count; /* events the card dropped (oldest first) before these */
+  uint32_t flags;          /* EDGESTAMP_SAMPLE_* bits; 0 for a plain event stream */
+  uint32_t card_skip;      /* with EDGESTAMP_SAMPLE_REGISTER_FILE: the skip the card applied */
 } edgestamp_sample;
 
 /* Status bits of an estimate. */

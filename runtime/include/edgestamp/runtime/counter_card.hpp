@@ -25,6 +25,8 @@ struct RawBatch {
   std::uint64_t sample_count_raw = 0;  // counter register at the sample instant
   std::vector<RawEvent> events;        // latched since the previous sample, oldest first
   std::uint32_t overflow_count = 0;    // events the FIFO dropped (oldest first)
+  std::uint32_t sample_flags = 0;      // EDGESTAMP_SAMPLE_* (register file from hardware skip)
+  std::uint32_t card_skip = 0;         // the skip the card applied, with a register file
   std::optional<TruthSample> truth;
 };
 

@@ -73,7 +73,12 @@ struct Batch {
   MotionState truth;
 
   Sample view() const {
-    return {sample_ticks, sample_count, events.data(), static_cast<std::uint32_t>(events.size()),
+    return {sample_ticks,
+            sample_count,
+            events.data(),
+            static_cast<std::uint32_t>(events.size()),
+            0,
+            0,
             0};
   }
 };

@@ -1,6 +1,7 @@
 // The events a time-stamping fit uses: eq. (5) of Merry et al. selects every (sigma+1)-th
 // event counted since the estimator started, and §4.2 always adds the most recent event.
-// Fixed capacity, no allocation: the window lives inside the estimator.
+// Fixed capacity, no allocation: the window lives inside the estimator (and inside a
+// simulated card that applies skip in hardware, as the paper's card does).
 #pragma once
 
 #include <array>
