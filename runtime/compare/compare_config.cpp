@@ -231,7 +231,8 @@ CompareConfig load_compare_config(const ConfigNode& root) {
       for (std::size_t a = 0; a < combination.size(); ++a) {
         const SweepAxis& axis = card_axes[a];
         const ConfigNode& value = axis.values[combination[a]];
-        node = with_value(node, axis.path, 0, value.yaml());
+        // Node::operator= writes through to the node it refers to; reset() only rebinds.
+        node.reset(with_value(node, axis.path, 0, value.yaml()));
         std::erase_if(s.parameters, [&](const auto& p) { return p.first == axis.path.back(); });
         s.parameters.emplace_back(axis.path.back(), value_text(value.scalar()));
         suffix += (suffix.empty() ? "" : ",") + axis.path.back() + "=" + value.scalar();

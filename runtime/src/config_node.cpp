@@ -83,6 +83,14 @@ ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file,
       path_(std::move(path)),
       used_(std::make_shared<std::set<std::string>>()) {}
 
+ConfigNode& ConfigNode::operator=(const ConfigNode& other) {
+  node_.reset(other.node_);
+  file_ = other.file_;
+  path_ = other.path_;
+  used_ = other.used_;
+  return *this;
+}
+
 int ConfigNode::line() const {
   const YAML::Mark mark = node_.Mark();
   return mark.line >= 0 ? mark.line + 1 : 0;

@@ -229,3 +229,84 @@ TEST(Compare, DifferentSeedsGiveDifferentEncoders) {
 
 }  // namespace
 }  // namespace edgestamp
+
+namespace edgestamp {
+namespace {
+
+// Every configuration mistake is one line naming the file, the line and the key.
+std::string config_error(const std::string& yaml) {
+  try {
+    run_all(yaml);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CompareConfig, MistakesNameTheFileLineAndKey) {
+  const std::string card = "card:\n  profile: {type: sine, amplitude_rad: 1, frequency_hz: 1}\n";
+  const std::string ts = "estimators:\n  - {name: ts, type: time_stamping}\n";
+  const struct {
+    std::string yaml;
+    std::string expected;
+  } cases[] = {
+      {card + ts + "colour: blue\n", "test.yaml:5: colour: unknown key"},
+      {"card:\n  lines: -4\n  profile: {type: sine, amplitude_rad: 1, frequency_hz: 1}\n" + ts,
+       "test.yaml:2: card.lines: -4 is out of range"},
+      {"card:\n  rate_hz: fast\n  profile: {type: sine, amplitude_rad: 1, frequency_hz: 1}\n" + ts,
+       "test.yaml:2: card.rate_hz: 'fast' is not a finite number"},
+      {"card:\n  rate_hz: .nan\n  profile: {type: sine, amplitude_rad: 1, frequency_hz: 1}\n" + ts,
+       "card.rate_hz: '.nan' is not a finite number"},
+      {"card:\n  profile: {type: sine, amplitude_rad: 1, frequency_hz: -1}\n" + ts,
+       "card.profile.frequency_hz"},
+      {"card:\n  profile: {type: spiral}\n" + ts, "card.profile.type: 'spiral' is not one of"},
+      {card + "estimators:\n  - {name: ts, type: time_stamping, order: 9}\n",
+       "test.yaml:4: estimator 'ts' (time_stamping): key 'order' = 9 is out of range"},
+      {card + "estimators:\n  - {name: k, type: kalman}\n", "unknown strategy 'kalman'"},
+      {card + ts + "sweep:\n  estimators.pll.bandwidth_hz: [1, 2]\n",
+       "test.yaml:6: sweep.estimators.pll.bandwidth_hz: no estimator named 'pll'"},
+      {card + ts + "baseline: naive\n", "baseline: no estimator named 'naive'"},
+      {card + ts + "  - {name: ts, type: naive_difference}\n", "estimator 'ts' is defined twice"},
+      {"card: [1\n", "test.yaml:2: invalid YAML"},
+      {card, "estimators: missing (required)"},
+  };
+  for (const auto& c : cases) {
+    const std::string message = config_error(c.yaml);
+    EXPECT_NE(message.find(c.expected), std::string::npos)
+        << "expected '" << c.expected << "' in: " << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
+}
+
+TEST(CompareConfig, ScenariosAndSweepsExpandAsACartesianProduct) {
+  const CompareConfig config = load_compare_config(ConfigNode::from_string(R"(
+card:
+  profile: {type: sine, amplitude_rad: 1, frequency_hz: 1}
+estimators:
+  - {name: naive, type: naive_difference}
+  - {name: ts, type: time_stamping}
+scenarios:
+  - {name: slow, card: {profile: {frequency_hz: 0.5}}}
+  - {name: fast}
+sweep:
+  card.profile.amplitude_rad: [pi/16, 1]
+  estimators.ts.skip: [0, 3]
+  estimators.ts.events: [5, 8]
+)",
+                                                                           "test.yaml"));
+  ASSERT_EQ(config.scenarios.size(), 4u);
+  EXPECT_EQ(config.scenarios[0].name, "slow,amplitude_rad=pi_16");
+  EXPECT_EQ(config.scenarios[3].name, "fast,amplitude_rad=1");
+  ASSERT_EQ(config.estimators.size(), 5u);  // naive + 2 x 2
+  EXPECT_EQ(config.estimators[1].spec.name, "ts[skip=0,events=5]");
+  EXPECT_EQ(config.estimators[4].spec.name, "ts[skip=3,events=8]");
+  EXPECT_EQ(config.baseline, "naive");
+  // The slow scenario keeps its own frequency under the amplitude sweep.
+  const ConfigNode profile = config.scenarios[0].card.child("profile");
+  EXPECT_DOUBLE_EQ(profile.number("frequency_hz"), 0.5);
+  EXPECT_NEAR(profile.number("amplitude_rad"), M_PI / 16.0, 1e-15);
+  EXPECT_DOUBLE_EQ(config.scenarios[3].card.child("profile").number("frequency_hz"), 1.0);
+}
+
+}  // namespace
+}  // namespace edgestamp

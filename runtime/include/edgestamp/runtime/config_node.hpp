@@ -21,6 +21,13 @@ class ConfigNode {
   static ConfigNode from_string(const std::string& text, const std::string& name);
 
   ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path);
+  ConfigNode(const ConfigNode&) = default;
+  ConfigNode(ConfigNode&&) = default;
+  // YAML::Node's assignment writes through to the node it refers to (changing every other
+  // holder of it); a ConfigNode assignment must only rebind.
+  ConfigNode& operator=(const ConfigNode& other);
+  ConfigNode& operator=(ConfigNode&& other) { return *this = other; }
+  ~ConfigNode() = default;
 
   const std::string& path() const { return path_; }
   const std::string& file() const { return *file_; }
