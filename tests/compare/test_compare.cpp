@@ -1,7 +1,6 @@
 // `compare` end to end: configs in, numbers out, through the loaded plugin.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +14,7 @@
 #include "edgestamp/runtime/card_config.hpp"
 #include "edgestamp/runtime/error.hpp"
 #include "edgestamp/runtime/event_log.hpp"
+#include "temp_dir.hpp"
 
 namespace edgestamp {
 namespace {
@@ -39,14 +39,6 @@ const EstimatorRun& estimator(const ScenarioRun& run, const std::string& name) {
     if (e.name == name) return e;
   }
   throw std::runtime_error("no estimator " + name);
-}
-
-fs::path temp_dir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("edgestamp_compare_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
 }
 
 std::string read(const fs::path& path) {
@@ -121,7 +113,8 @@ TEST(Compare, HardwareSkipEqualsSoftwareSkipBitForBit) {
 }
 
 TEST(Compare, ReplayOfARecordedRunReproducesItsEstimatesBitForBit) {
-  const fs::path dir = temp_dir("replay");
+  const test::TempDir temp;
+  const fs::path& dir = temp.path();
   const auto root = ConfigNode::from_string(kSine, "test.yaml");
   auto card = make_card(root.child("card"));
   const RecordedLog log =
@@ -164,7 +157,6 @@ estimators:
     EXPECT_DOUBLE_EQ(estimator(original, name).metrics.rms[1],
                      estimator(replayed, name).metrics.rms[1]);
   }
-  fs::remove_all(dir);
 }
 
 TEST(Compare, RegisterWrapOffsetsChangeNothing) {
@@ -193,8 +185,10 @@ TEST(Compare, RegisterWrapOffsetsChangeNothing) {
 TEST(Compare, SameConfigAndSeedGiveByteIdenticalCsvs) {
   const std::string yaml = std::string(kSine) + "sweep:\n  estimators.ts.skip: [0, 2]\n";
   const CompareConfig config = load_compare_config(ConfigNode::from_string(yaml, "test.yaml"));
-  const fs::path first = temp_dir("det1");
-  const fs::path second = temp_dir("det2");
+  const test::TempDir first_dir;
+  const test::TempDir second_dir;
+  const fs::path& first = first_dir.path();
+  const fs::path& second = second_dir.path();
   for (const fs::path& dir : {first, second}) {
     std::vector<ScenarioRun> runs;
     for (const ScenarioEntry& s : config.scenarios)
@@ -216,8 +210,6 @@ TEST(Compare, SameConfigAndSeedGiveByteIdenticalCsvs) {
   EXPECT_NE(summary.find("default,ts[skip=2],4000,"), std::string::npos) << summary;
   const std::string trace = read(first / "default" / "ts[skip=2].csv");
   EXPECT_EQ(trace.substr(0, trace.find('\n')), "sample,t,position,velocity,acceleration,status");
-  fs::remove_all(first);
-  fs::remove_all(second);
 }
 
 TEST(Compare, DifferentSeedsGiveDifferentEncoders) {

@@ -13,6 +13,7 @@
 
 #include "edgestamp/runtime/error.hpp"
 #include "edgestamp/runtime/plugin_loader.hpp"
+#include "temp_dir.hpp"
 
 namespace edgestamp {
 namespace {
@@ -44,23 +45,7 @@ std::string open_error(const std::string& path) {
 
 const Axis kAxis{1.0e6, 1.0};
 
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "edgestamp_test_XXXXXX");
-    path_ = ::mkdtemp(pattern.data()) != nullptr ? pattern : std::string{};
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
+using test::TempDir;
 
 TEST(PluginLoader, MissingFileNamesThePath) {
   const std::string path = "/nonexistent/libedgestamp_missing.so";

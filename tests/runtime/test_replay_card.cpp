@@ -17,33 +17,12 @@
 
 #include "edgestamp/runtime/error.hpp"
 #include "edgestamp/runtime/register_decoder.hpp"
+#include "temp_dir.hpp"
 
 namespace edgestamp {
 namespace {
 
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = std::filesystem::temp_directory_path() / "edgestamp_replay_XXXXXX";
-    path_ = ::mkdtemp(pattern.data()) != nullptr ? pattern : std::string{};
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  // Writes `text` byte for byte (no newline translation) and returns the file's path.
-  std::string write(const std::string& name, const std::string& text) const {
-    const std::filesystem::path file = path_ / name;
-    std::ofstream(file, std::ios::binary) << text;
-    return file.string();
-  }
-
- private:
-  std::filesystem::path path_;
-};
+using test::TempDir;
 
 ::testing::AssertionResult Contains(const std::string& text, const std::string& part) {
   if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();

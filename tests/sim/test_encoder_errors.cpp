@@ -14,6 +14,7 @@
 
 #include "edgestamp/runtime/error.hpp"
 #include "edgestamp/sim/encoder_model.hpp"
+#include "expect_error.hpp"
 
 namespace edgestamp::sim {
 namespace {
@@ -29,18 +30,7 @@ double span_deg(const EncoderModel& model, std::int64_t from_edge, std::int64_t 
          kDegPerCount;
 }
 
-void expect_error(const std::function<void()>& make, const std::vector<std::string>& parts) {
-  try {
-    make();
-    ADD_FAILURE() << "no edgestamp::Error thrown";
-  } catch (const Error& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-    for (const std::string& part : parts) {
-      EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
-    }
-  }
-}
+using test::expect_error;
 
 TEST(EncoderModel, ZeroErrorsGiveExactlyTheNominalEdges) {
   const EncoderModel model(100, EncoderErrors{0.0, 0.0, 0.0, 0.0, 42});

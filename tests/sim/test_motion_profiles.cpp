@@ -12,6 +12,7 @@
 
 #include "edgestamp/runtime/error.hpp"
 #include "edgestamp/sim/motion_profile.hpp"
+#include "expect_error.hpp"
 
 namespace edgestamp::sim {
 namespace {
@@ -41,17 +42,7 @@ std::vector<double> grid(double from_s, double to_s, int n) {
   return times;
 }
 
-void expect_error(const std::function<void()>& make, const std::vector<std::string>& parts) {
-  try {
-    make();
-    ADD_FAILURE() << "no edgestamp::Error thrown";
-  } catch (const Error& e) {
-    const std::string message = e.what();
-    for (const std::string& part : parts) {
-      EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
-    }
-  }
-}
+using test::expect_error;
 
 TEST(MotionProfiles, SmoothProfilesHaveExactDerivatives) {
   const double w = 2.0 * std::numbers::pi * 37.0;
