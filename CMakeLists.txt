@@ -26,7 +26,10 @@ include(cmake/EdgestampWarnings.cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
 
+add_subdirectory(idl)
 add_subdirectory(plugin)
 add_subdirectory(runtime)
 
