@@ -10,37 +10,6 @@ namespace edgestamp {
 
 namespace {
 
-// New map nodes that share their children with the originals, so the children keep the
-// file positions (marks) that error messages quote. Nothing shared is ever modified.
-YAML::Node shallow_copy(const YAML::Node& map) {
-  YAML::Node out(YAML::NodeType::Map);
-  for (const auto& entry : map) out[entry.first] = entry.second;
-  return out;
-}
-
-YAML::Node merged(const YAML::Node& base, const YAML::Node& over) {
-  if (!base.IsDefined() || !base.IsMap() || !over.IsMap()) return over;
-  YAML::Node out = shallow_copy(base);
-  for (const auto& entry : over) {
-    const std::string key = entry.first.as<std::string>();
-    const YAML::Node value = merged(base[key], entry.second);
-    // Node keys compare by identity, string keys by value: drop the base's entry first so
-    // the map keeps one entry per key, with the override's position.
-    out.remove(key);
-    out[entry.first] = value;
-  }
-  return out;
-}
-
-YAML::Node with_value(const YAML::Node& map, const std::vector<std::string>& path,
-                      std::size_t depth, const YAML::Node& value) {
-  YAML::Node out =
-      map.IsDefined() && map.IsMap() ? shallow_copy(map) : YAML::Node(YAML::NodeType::Map);
-  const std::string& key = path[depth];
-  out[key] = depth + 1 == path.size() ? value : with_value(map[key], path, depth + 1, value);
-  return out;
-}
-
 std::vector<std::string> split(const std::string& text, char separator) {
   std::vector<std::string> parts;
   std::size_t start = 0;
@@ -104,7 +73,7 @@ void flatten(const YAML::Node& node, ParameterList& out) {
   }
 }
 
-EstimatorEntry read_estimator(const ConfigNode& entry) {
+EstimatorEntry read_estimator_entry(const ConfigNode& entry) {
   if (!entry.is_map()) entry.fail("an estimator is a map with at least 'name' and 'type'");
   EstimatorEntry e;
   e.spec.name = entry.text("name");
@@ -127,6 +96,18 @@ EstimatorEntry read_estimator(const ConfigNode& entry) {
 
 bool is_estimator_meta_key(const std::string& key) { return key == "name" || key == "type"; }
 
+std::vector<EstimatorEntry> read_estimators(const ConfigNode& list) {
+  std::vector<EstimatorEntry> estimators;
+  std::set<std::string> names;
+  for (const ConfigNode& entry : list.elements()) {
+    estimators.push_back(read_estimator_entry(entry));
+    if (!names.insert(estimators.back().spec.name).second) {
+      entry.fail_at("name", "estimator '" + estimators.back().spec.name + "' is defined twice");
+    }
+  }
+  return estimators;
+}
+
 CompareConfig load_compare_config(const ConfigNode& root) {
   if (!root.is_map()) root.fail("the configuration must be a map of keys");
   CompareConfig config;
@@ -139,16 +120,10 @@ CompareConfig load_compare_config(const ConfigNode& root) {
   if (config.warmup_s < 0.0) root.fail_at("warmup_s", "must be >= 0");
   config.baseline = root.text("baseline", "");
 
-  std::vector<EstimatorEntry> base_estimators;
-  std::set<std::string> names;
-  for (const ConfigNode& entry : root.child("estimators").elements()) {
-    base_estimators.push_back(read_estimator(entry));
-    if (!names.insert(base_estimators.back().spec.name).second) {
-      entry.fail_at("name",
-                    "estimator '" + base_estimators.back().spec.name + "' is defined twice");
-    }
-  }
+  const std::vector<EstimatorEntry> base_estimators = read_estimators(root.child("estimators"));
   if (base_estimators.empty()) root.fail_at("estimators", "list at least one estimator");
+  std::set<std::string> names;
+  for (const EstimatorEntry& e : base_estimators) names.insert(e.spec.name);
 
   const ConfigNode card = root.child("card");
   if (!card.is_map()) card.fail("expected a map of keys");
@@ -213,7 +188,7 @@ CompareConfig load_compare_config(const ConfigNode& root) {
         entry.fail_at("name", "'" + s.name + "' may only use letters, digits and . _ - + =");
       }
       if (const auto overrides = entry.optional_child("card")) {
-        s.card = ConfigNode(merged(card.yaml(), overrides->yaml()),
+        s.card = ConfigNode(merged_yaml(card.yaml(), overrides->yaml()),
                             std::make_shared<const std::string>(root.file()), "card");
         flatten(overrides->yaml(), s.parameters);
       }
@@ -232,7 +207,7 @@ CompareConfig load_compare_config(const ConfigNode& root) {
         const SweepAxis& axis = card_axes[a];
         const ConfigNode& value = axis.values[combination[a]];
         // Node::operator= writes through to the node it refers to; reset() only rebinds.
-        node.reset(with_value(node, axis.path, 0, value.yaml()));
+        node.reset(with_yaml_value(node, axis.path, value.yaml()));
         std::erase_if(s.parameters, [&](const auto& p) { return p.first == axis.path.back(); });
         s.parameters.emplace_back(axis.path.back(), value_text(value.scalar()));
         suffix += (suffix.empty() ? "" : ",") + axis.path.back() + "=" + value.scalar();
@@ -250,6 +225,9 @@ CompareConfig load_compare_config(const ConfigNode& root) {
   for (const EstimatorEntry& e : config.estimators)
     baseline_found |= e.spec.name == config.baseline;
   if (!baseline_found) root.fail_at("baseline", "no estimator named '" + config.baseline + "'");
+  // Keys of the DDS runtime, which shares this file.
+  root.mark_used("dds");
+  root.mark_used("axes");
   root.reject_unknown();
   return config;
 }

@@ -40,6 +40,9 @@ struct CompareConfig {
 
 CompareConfig load_compare_config(const ConfigNode& root);
 
+// The `estimators` list: {name, type, <strategy parameters>} each; duplicate names refused.
+std::vector<EstimatorEntry> read_estimators(const ConfigNode& list);
+
 // Keys of an estimator entry that are the host's, not the strategy's.
 bool is_estimator_meta_key(const std::string& key);
 

@@ -50,7 +50,43 @@ std::optional<double> parse_number(std::string text) {
   return factor * std::numbers::pi / divisor;
 }
 
+// New map nodes that share their children with the originals, so the children keep the
+// file positions (marks) that error messages quote. Nothing shared is ever modified.
+YAML::Node shallow_copy_map(const YAML::Node& map) {
+  YAML::Node out(YAML::NodeType::Map);
+  for (const auto& entry : map) out[entry.first] = entry.second;
+  return out;
+}
+
+YAML::Node with_value_at(const YAML::Node& map, const std::vector<std::string>& path,
+                         std::size_t depth, const YAML::Node& value) {
+  YAML::Node out =
+      map.IsDefined() && map.IsMap() ? shallow_copy_map(map) : YAML::Node(YAML::NodeType::Map);
+  const std::string& key = path[depth];
+  out[key] = depth + 1 == path.size() ? value : with_value_at(map[key], path, depth + 1, value);
+  return out;
+}
+
 }  // namespace
+
+YAML::Node merged_yaml(const YAML::Node& base, const YAML::Node& over) {
+  if (!base.IsDefined() || !base.IsMap() || !over.IsMap()) return over;
+  YAML::Node out = shallow_copy_map(base);
+  for (const auto& entry : over) {
+    const std::string key = entry.first.as<std::string>();
+    const YAML::Node value = merged_yaml(base[key], entry.second);
+    // Node keys compare by identity, string keys by value: drop the base's entry first so
+    // the map keeps one entry per key, with the override's position.
+    out.remove(key);
+    out[entry.first] = value;
+  }
+  return out;
+}
+
+YAML::Node with_yaml_value(const YAML::Node& map, const std::vector<std::string>& path,
+                           const YAML::Node& value) {
+  return with_value_at(map, path, 0, value);
+}
 
 std::optional<double> parse_config_number(const std::string& text) { return parse_number(text); }
 

@@ -79,6 +79,14 @@ class ConfigNode {
 // A number as configs may write it: decimal, or a multiple of pi ("pi/2", "-pi", "3*pi/4").
 std::optional<double> parse_config_number(const std::string& text);
 
+// `over` merged key by key into `base` (maps recursively, anything else replaced). The
+// result shares unchanged children with the inputs, so they keep their file positions;
+// neither input is modified.
+YAML::Node merged_yaml(const YAML::Node& base, const YAML::Node& over);
+// `map` with the value at path[0].path[1]... replaced by `value`, sharing the rest.
+YAML::Node with_yaml_value(const YAML::Node& map, const std::vector<std::string>& path,
+                           const YAML::Node& value);
+
 // "FILE:LINE: " for messages about a node (or "FILE: " when the line is unknown).
 std::string location(const std::string& file, int line);
 

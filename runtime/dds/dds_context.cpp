@@ -1,0 +1,154 @@
+#include "dds_context.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "edgestamp/msg/edgestamp_typesPubSubTypes.h"
+#include "edgestamp/runtime/error.hpp"
+
+namespace edgestamp {
+
+namespace dds = eprosima::fastdds::dds;
+
+namespace {
+
+constexpr std::array<const char*, 3> kTopicSuffix{"events", "estimates", "truth"};
+
+dds::Duration_t duration_of(double seconds) {
+  if (!(seconds > 0.0) || !std::isfinite(seconds)) return dds::c_TimeInfinite;
+  const double whole = std::floor(seconds);
+  return dds::Duration_t(static_cast<int32_t>(whole),
+                         static_cast<uint32_t>(std::llround((seconds - whole) * 1e9)));
+}
+
+void configure_transports(const DdsSettings& s, dds::DomainParticipantQos& qos) {
+  using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
+  using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+  if (s.transport == Transport::kXml) return;  // the XML profile says
+  qos.transport().use_builtin_transports = false;
+  if (s.transport == Transport::kUdp) {
+    auto udp = std::make_shared<UDPv4TransportDescriptor>();
+    for (const std::string& address : s.interfaces) udp->interfaceWhiteList.push_back(address);
+    qos.transport().user_transports.push_back(udp);
+    // Discovery by unicast initial peers: loopback and many plant networks have no multicast.
+    // Without a port, Fast DDS tries the well-known ports of the first participant ids.
+    for (const std::string& address : s.peers) {
+      eprosima::fastrtps::rtps::Locator_t peer;
+      eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, address);
+      qos.wire_protocol().builtin.initialPeersList.push_back(peer);
+    }
+  } else {
+    qos.transport().user_transports.push_back(std::make_shared<SharedMemTransportDescriptor>());
+  }
+}
+
+void set_intraprocess(Transport transport) {
+  // Same-process endpoints bypass the transport unless told otherwise; `run` with shm or
+  // udp must really use them, so intraprocess delivery is on only when asked for.
+  eprosima::fastrtps::LibrarySettingsAttributes library;
+  library.intraprocess_delivery = transport == Transport::kIntraprocess
+                                      ? eprosima::fastrtps::INTRAPROCESS_FULL
+                                      : eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(library);
+}
+
+template <typename Qos>
+void apply(const TopicQos& t, double rate_hz, Qos& qos) {
+  qos.reliability().kind =
+      t.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = t.depth;
+  qos.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  qos.deadline().period = duration_of(t.deadline_periods / rate_hz);
+  qos.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+  qos.liveliness().lease_duration = duration_of(t.lease_s);
+  if (t.lease_s > 0.0) qos.liveliness().announcement_period = duration_of(t.lease_s / 3.0);
+}
+
+}  // namespace
+
+long long steady_now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+DdsContext::DdsContext(const DdsSettings& settings, const std::string& participant_name,
+                       double rate_hz)
+    : settings_(settings), rate_hz_(rate_hz) {
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  if (!settings_.profiles_file.empty() &&
+      factory->load_XML_profiles_file(settings_.profiles_file) != ReturnCode_t::RETCODE_OK) {
+    throw Error(settings_.profiles_file + ": Fast DDS could not load this XML profiles file");
+  }
+  set_intraprocess(settings_.transport);
+
+  dds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  qos.name(participant_name);
+  configure_transports(settings_, qos);
+  participant_ = factory->create_participant(settings_.domain_id, qos);
+  if (participant_ == nullptr) {
+    throw Error("Fast DDS refused a participant on domain " +
+                std::to_string(settings_.domain_id) + " with transport " +
+                transport_name(settings_.transport));
+  }
+  publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    throw Error("Fast DDS refused a publisher or subscriber");
+  }
+
+  types_[0].reset(new msg::EncoderEventBatchPubSubType());
+  types_[1].reset(new msg::EstimatePubSubType());
+  types_[2].reset(new msg::GroundTruthPubSubType());
+  for (std::size_t i = 0; i < topics_.size(); ++i) {
+    types_[i].register_type(participant_);
+    const std::string name = settings_.topic_prefix + kTopicSuffix[i];
+    topics_[i] = participant_->create_topic(name, types_[i].get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (topics_[i] == nullptr) throw Error("Fast DDS refused the topic '" + name + "'");
+  }
+}
+
+DdsContext::~DdsContext() {
+  if (participant_ == nullptr) return;
+  participant_->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+const TopicQos& DdsContext::qos_of(TopicKind topic) const {
+  return topic == TopicKind::kEstimates ? settings_.estimates : settings_.events;
+}
+
+dds::DataWriter* DdsContext::create_writer(TopicKind topic, dds::DataWriterListener* listener) {
+  dds::DataWriterQos qos = publisher_->get_default_datawriter_qos();
+  apply(qos_of(topic), rate_hz_, qos);
+  dds::DataWriter* writer =
+      publisher_->create_datawriter(topics_[static_cast<std::size_t>(topic)], qos, listener);
+  if (writer == nullptr) {
+    throw Error(std::string("Fast DDS refused a writer on ") +
+                topics_[static_cast<std::size_t>(topic)]->get_name());
+  }
+  return writer;
+}
+
+dds::DataReader* DdsContext::create_reader(TopicKind topic, dds::DataReaderListener* listener) {
+  dds::DataReaderQos qos = subscriber_->get_default_datareader_qos();
+  apply(qos_of(topic), rate_hz_, qos);
+  dds::DataReader* reader =
+      subscriber_->create_datareader(topics_[static_cast<std::size_t>(topic)], qos, listener);
+  if (reader == nullptr) {
+    throw Error(std::string("Fast DDS refused a reader on ") +
+                topics_[static_cast<std::size_t>(topic)]->get_name());
+  }
+  return reader;
+}
+
+}  // namespace edgestamp

@@ -1,0 +1,56 @@
+// One Fast DDS participant with edgestamp's three topics, the transports and QoS of the
+// configuration, and the entities' lifetime: everything is deleted in the destructor, so a
+// node that stops cleanly leaves nothing behind in /dev/shm.
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <array>
+#include <string>
+
+#include "dds_settings.hpp"
+
+namespace edgestamp {
+
+enum class TopicKind { kEvents = 0, kEstimates = 1, kTruth = 2 };
+
+class DdsContext {
+ public:
+  // rate_hz sets the deadline QoS (deadline_periods controller periods). Throws Error when
+  // Fast DDS refuses an entity (the message names it).
+  DdsContext(const DdsSettings& settings, const std::string& participant_name, double rate_hz);
+  ~DdsContext();
+  DdsContext(const DdsContext&) = delete;
+  DdsContext& operator=(const DdsContext&) = delete;
+
+  eprosima::fastdds::dds::DataWriter* create_writer(
+      TopicKind topic, eprosima::fastdds::dds::DataWriterListener* listener = nullptr);
+  eprosima::fastdds::dds::DataReader* create_reader(
+      TopicKind topic, eprosima::fastdds::dds::DataReaderListener* listener);
+
+  const DdsSettings& settings() const { return settings_; }
+
+ private:
+  const TopicQos& qos_of(TopicKind topic) const;
+
+  DdsSettings settings_;
+  double rate_hz_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::array<eprosima::fastdds::dds::TypeSupport, 3> types_;
+  std::array<eprosima::fastdds::dds::Topic*, 3> topics_{};
+};
+
+// Nanoseconds of the steady clock: the time base of publish stamps and latencies.
+long long steady_now_ns();
+
+}  // namespace edgestamp

@@ -1,0 +1,40 @@
+// The `dds` section of a runtime configuration: domain, transport and QoS of the topics.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "edgestamp/runtime/config_node.hpp"
+
+namespace edgestamp {
+
+enum class Transport { kSharedMemory, kUdp, kIntraprocess, kXml };
+
+struct TopicQos {
+  bool reliable = true;         // retransmit a lost sample while it is still in the history
+  int depth = 16;               // keep-last history: bounded memory, a writer never blocks
+  double deadline_periods = 2;  // a writer silent for this many controller periods is late
+  double lease_s = 0.5;         // liveliness: a node silent this long is gone
+};
+
+struct DdsSettings {
+  int domain_id = 0;
+  Transport transport = Transport::kSharedMemory;
+  std::vector<std::string> interfaces{"127.0.0.1"};  // UDP: interface whitelist
+  std::vector<std::string> peers{"127.0.0.1"};       // UDP: unicast initial peers (no multicast)
+  std::string topic_prefix = "edgestamp/";
+  std::string profiles_file;  // Fast DDS XML; with transport `xml` it defines the transports
+  TopicQos events;
+  TopicQos estimates;
+
+  std::string events_topic() const { return topic_prefix + "events"; }
+  std::string estimates_topic() const { return topic_prefix + "estimates"; }
+  std::string truth_topic() const { return topic_prefix + "truth"; }
+};
+
+// Reads the `dds` map (absent: the defaults). Unknown keys are errors.
+DdsSettings read_dds_settings(const std::optional<ConfigNode>& dds);
+
+const char* transport_name(Transport transport);
+
+}  // namespace edgestamp
