@@ -6,6 +6,7 @@ add_library(edgestamp_runtime STATIC
   src/csv_reader.cpp
   src/estimator_spec.cpp
   src/event_log.cpp
+  src/host_status.cpp
   src/plugin_loader.cpp
   src/register_decoder.cpp
   src/replay_card.cpp
@@ -28,9 +29,11 @@ add_library(edgestamp_sim STATIC
   sim/trapezoidal_move_profile.cpp
 )
 add_library(edgestamp::sim ALIAS edgestamp_sim)
-target_include_directories(edgestamp_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sim/include)
+target_include_directories(edgestamp_sim PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/sim/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # edgestamp::Error (header-only) for configuration errors, which callers catch.
-target_include_directories(edgestamp_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(edgestamp_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(edgestamp_sim PUBLIC edgestamp::interface)
 edgestamp_set_warnings(edgestamp_sim)
 
@@ -45,14 +48,29 @@ target_include_directories(edgestamp_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
 target_link_libraries(edgestamp_compare PUBLIC edgestamp_runtime)
 edgestamp_set_warnings(edgestamp_compare)
 
+# The DDS nodes: card, estimator host, monitor, on Fast DDS with the generated wire types.
+add_library(edgestamp_dds STATIC
+  dds/card_node.cpp
+  dds/dds_context.cpp
+  dds/dds_settings.cpp
+  dds/estimate_monitor.cpp
+  dds/estimator_host.cpp
+  dds/runtime_config.cpp
+)
+target_include_directories(edgestamp_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dds)
+target_link_libraries(edgestamp_dds PUBLIC edgestamp_compare edgestamp_runtime edgestamp_idl)
+edgestamp_set_warnings(edgestamp_dds)
+
 add_executable(edgestamp
   cli/main.cpp
   cli/compare_command.cpp
   cli/demo_command.cpp
+  cli/node_commands.cpp
   cli/plugins_command.cpp
+  cli/stop_signal.cpp
 )
-target_link_libraries(edgestamp PRIVATE edgestamp_compare edgestamp_runtime edgestamp_sim
-                      CLI11::CLI11)
+target_link_libraries(edgestamp PRIVATE edgestamp_dds edgestamp_compare edgestamp_runtime
+                      edgestamp_sim CLI11::CLI11)
 edgestamp_set_warnings(edgestamp)
 # The CLI finds the plugin next to itself (../lib), in the build tree and when installed.
 add_dependencies(edgestamp edgestamp_estimators)

@@ -63,3 +63,10 @@ edgestamp_add_test(test_sim sim/test_encoder_errors.cpp sim/test_motion_profiles
 add_test(NAME PluginExportsOnlyTheEntryPoint
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-plugin-symbols
                  $<TARGET_FILE:edgestamp_estimators>)
+
+# The installed package, used as a third party would: install, then build examples/ against it.
+add_test(NAME InstalledPackageBuildsEmbedExample
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
+                 -P ${PROJECT_SOURCE_DIR}/tests/install/build_examples.cmake)
+set_tests_properties(InstalledPackageBuildsEmbedExample PROPERTIES TIMEOUT 300 LABELS install)

@@ -12,5 +12,8 @@ void add_plugins_command(CLI::App& app);
 // `edgestamp compare CONFIG [--out DIR]`: estimators side by side on simulated or replayed data.
 void add_compare_command(CLI::App& app);
 
+// `edgestamp card|host|run|echo|monitor`: the DDS nodes.
+void add_node_commands(CLI::App& app);
+
 // `edgestamp demo ...`: runs estimators on a simulated encoder.
 void add_demo_command(CLI::App& app);

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   add_compare_command(app);
   add_plugins_command(app);
+  add_node_commands(app);
   add_demo_command(app);
 
   try {

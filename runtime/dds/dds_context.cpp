@@ -1,11 +1,11 @@
 #include "dds_context.hpp"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -22,11 +22,11 @@ namespace {
 
 constexpr std::array<const char*, 3> kTopicSuffix{"events", "estimates", "truth"};
 
-dds::Duration_t duration_of(double seconds) {
-  if (!(seconds > 0.0) || !std::isfinite(seconds)) return dds::c_TimeInfinite;
+eprosima::fastrtps::Duration_t duration_of(double seconds) {
+  if (!(seconds > 0.0) || !std::isfinite(seconds)) return eprosima::fastrtps::c_TimeInfinite;
   const double whole = std::floor(seconds);
-  return dds::Duration_t(static_cast<int32_t>(whole),
-                         static_cast<uint32_t>(std::llround((seconds - whole) * 1e9)));
+  return eprosima::fastrtps::Duration_t(
+      static_cast<int32_t>(whole), static_cast<uint32_t>(std::llround((seconds - whole) * 1e9)));
 }
 
 void configure_transports(const DdsSettings& s, dds::DomainParticipantQos& qos) {
@@ -94,11 +94,11 @@ DdsContext::DdsContext(const DdsSettings& settings, const std::string& participa
   dds::DomainParticipantQos qos = factory->get_default_participant_qos();
   qos.name(participant_name);
   configure_transports(settings_, qos);
-  participant_ = factory->create_participant(settings_.domain_id, qos);
+  participant_ =
+      factory->create_participant(static_cast<dds::DomainId_t>(settings_.domain_id), qos);
   if (participant_ == nullptr) {
-    throw Error("Fast DDS refused a participant on domain " +
-                std::to_string(settings_.domain_id) + " with transport " +
-                transport_name(settings_.transport));
+    throw Error("Fast DDS refused a participant on domain " + std::to_string(settings_.domain_id) +
+                " with transport " + transport_name(settings_.transport));
   }
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
@@ -112,7 +112,8 @@ DdsContext::DdsContext(const DdsSettings& settings, const std::string& participa
   for (std::size_t i = 0; i < topics_.size(); ++i) {
     types_[i].register_type(participant_);
     const std::string name = settings_.topic_prefix + kTopicSuffix[i];
-    topics_[i] = participant_->create_topic(name, types_[i].get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    topics_[i] =
+        participant_->create_topic(name, types_[i].get_type_name(), dds::TOPIC_QOS_DEFAULT);
     if (topics_[i] == nullptr) throw Error("Fast DDS refused the topic '" + name + "'");
   }
 }

@@ -1,0 +1,231 @@
+// The DDS nodes: `card`, `host`, `run` (both in one process), `echo` and `monitor`.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "card_node.hpp"
+#include "commands.hpp"
+#include "dds_context.hpp"
+#include "edgestamp/runtime/host_status.hpp"
+#include "estimate_monitor.hpp"
+#include "estimator_host.hpp"
+#include "runtime_config.hpp"
+#include "stop_signal.hpp"
+
+namespace edgestamp {
+namespace {
+
+struct NodeOptions {
+  std::string config;
+  std::string plugin;
+  double seconds = 0.0;  // 0: the card's duration (card, run) or until stopped (host, ...)
+  bool monitor = false;
+  std::uint32_t axis = 0;
+  bool any_axis = true;
+  std::string estimator;
+  std::uint64_t count = 0;
+  int domain_id = -1;
+  std::string transport;
+};
+
+RuntimeConfig load(const NodeOptions& options) {
+  RuntimeConfig config = load_runtime_config(ConfigNode::load_file(options.config));
+  if (options.domain_id >= 0) config.dds.domain_id = options.domain_id;
+  if (!options.transport.empty()) {
+    config.dds.transport = options.transport == "udp"            ? Transport::kUdp
+                           : options.transport == "intraprocess" ? Transport::kIntraprocess
+                                                                 : Transport::kSharedMemory;
+  }
+  return config;
+}
+
+std::shared_ptr<const PluginLibrary> open_plugin(const NodeOptions& options,
+                                                 const RuntimeConfig& config) {
+  return PluginLibrary::open(!options.plugin.empty()  ? options.plugin
+                             : !config.plugin.empty() ? config.plugin
+                                                      : default_plugin_path());
+}
+
+std::uint64_t periods_of(const NodeOptions& options, const RuntimeConfig& config) {
+  return options.seconds > 0.0 ? static_cast<std::uint64_t>(options.seconds * config.rate_hz) : 0;
+}
+
+void report(const CardNodeStats& s) {
+  std::fprintf(
+      stderr,
+      "card: %llu periods, %llu batches, %llu missed periods, %llu events, %llu lost "
+      "in the FIFO, %llu write failures\n",
+      static_cast<unsigned long long>(s.periods), static_cast<unsigned long long>(s.batches),
+      static_cast<unsigned long long>(s.missed_periods), static_cast<unsigned long long>(s.events),
+      static_cast<unsigned long long>(s.events_lost),
+      static_cast<unsigned long long>(s.write_failures));
+}
+
+void report(const HostStats& s) {
+  std::fprintf(stderr,
+               "host: %llu batches, %llu estimates, %llu invalid, %llu missing, %llu duplicate, "
+               "%llu out of order, %llu axis resets, %llu write failures\n",
+               static_cast<unsigned long long>(s.batches),
+               static_cast<unsigned long long>(s.estimates),
+               static_cast<unsigned long long>(s.invalid_batches),
+               static_cast<unsigned long long>(s.missing_batches),
+               static_cast<unsigned long long>(s.duplicates),
+               static_cast<unsigned long long>(s.out_of_order),
+               static_cast<unsigned long long>(s.axis_resets),
+               static_cast<unsigned long long>(s.write_failures));
+}
+
+void run_card(const NodeOptions& options) {
+  const RuntimeConfig config = load(options);
+  DdsContext dds(config.dds, "edgestamp_card", config.rate_hz);
+  CardNode card(config, dds);
+  report(card.run(stop_requested(), periods_of(options, config), true));
+}
+
+void run_host(const NodeOptions& options) {
+  const RuntimeConfig config = load(options);
+  const auto plugin = open_plugin(options, config);
+  DdsContext dds(config.dds, "edgestamp_host", config.rate_hz);
+  EstimatorHost host(config, plugin, dds);
+  wait_for_stop(options.seconds);
+  report(host.stats());
+}
+
+void print_table_every_second(EstimateMonitor& monitor, const std::atomic<bool>& done) {
+  auto next = std::chrono::steady_clock::now();
+  for (;;) {
+    next += std::chrono::seconds(1);
+    while (!done.load() && std::chrono::steady_clock::now() < next) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (done.load()) return;
+    std::printf("\n%s", format_monitor(monitor.take_window(1.0)).c_str());
+    std::fflush(stdout);
+  }
+}
+
+void run_both(const NodeOptions& options) {
+  const RuntimeConfig config = load(options);
+  const auto plugin = open_plugin(options, config);
+  DdsContext host_dds(config.dds, "edgestamp_host", config.rate_hz);
+  EstimatorHost host(config, plugin, host_dds);
+  DdsContext card_dds(config.dds, "edgestamp_card", config.rate_hz);
+  CardNode card(config, card_dds);
+  std::unique_ptr<DdsContext> monitor_dds;
+  std::unique_ptr<EstimateMonitor> monitor;
+  if (options.monitor) {
+    monitor_dds = std::make_unique<DdsContext>(config.dds, "edgestamp_monitor", config.rate_hz);
+    monitor = std::make_unique<EstimateMonitor>(*monitor_dds, true);
+  }
+  if (!card.wait_for_readers(1, 10.0)) {
+    std::fprintf(stderr, "edgestamp: warning: no host matched the events topic within 10 s\n");
+  }
+  if (monitor && !monitor->wait_for_writers(1, 10.0)) {
+    std::fprintf(stderr, "edgestamp: warning: the monitor matched no estimates within 10 s\n");
+  }
+  std::atomic<bool> done{false};
+  std::thread printer;
+  if (monitor) printer = std::thread([&] { print_table_every_second(*monitor, done); });
+  const CardNodeStats card_stats = card.run(stop_requested(), periods_of(options, config), true);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last estimates
+  done = true;
+  if (printer.joinable()) printer.join();
+  report(card_stats);
+  report(host.stats());
+}
+
+void run_echo(const NodeOptions& options) {
+  DdsSettings settings;
+  if (!options.config.empty()) settings = load(options).dds;
+  if (options.domain_id >= 0) settings.domain_id = options.domain_id;
+  DdsContext dds(settings, "edgestamp_echo", 1e3);
+  std::atomic<std::uint64_t> printed{0};
+  std::mutex print_mutex;
+  EstimateMonitor monitor(dds, false, [&](const msg::Estimate& e) {
+    if (!options.any_axis && e.axis() != options.axis) return;
+    if (!options.estimator.empty() && options.estimator != e.estimator().data()) return;
+    if (options.count != 0 && printed.load() >= options.count) return;
+    std::lock_guard<std::mutex> lock(print_mutex);
+    std::printf("axis %u %-12s seq %8llu t %9.4f pos % .6e vel % .6e acc % .6e %s\n", e.axis(),
+                e.estimator().data(), static_cast<unsigned long long>(e.source_sequence_number()),
+                e.sample_time_s(), e.position(), e.velocity(), e.acceleration(),
+                status::describe(e.status()).c_str());
+    std::fflush(stdout);
+    ++printed;
+  });
+  const auto& stop = stop_requested();
+  const auto until =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(options.seconds);
+  while (!stop.load() && (options.count == 0 || printed.load() < options.count) &&
+         (options.seconds <= 0.0 || std::chrono::steady_clock::now() < until)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+void run_monitor(const NodeOptions& options) {
+  DdsSettings settings;
+  if (!options.config.empty()) settings = load(options).dds;
+  if (options.domain_id >= 0) settings.domain_id = options.domain_id;
+  DdsContext dds(settings, "edgestamp_monitor", 1e3);
+  EstimateMonitor monitor(dds, true);
+  std::atomic<bool> done{false};
+  std::thread printer([&] { print_table_every_second(monitor, done); });
+  wait_for_stop(options.seconds);
+  done = true;
+  printer.join();
+}
+
+CLI::App* node_command(CLI::App& app, const char* name, const char* help,
+                       const std::shared_ptr<NodeOptions>& options, bool config_required) {
+  CLI::App* command = app.add_subcommand(name, help);
+  auto* config = command->add_option("config", options->config, "YAML configuration");
+  if (config_required) config->required();
+  command->add_option("--domain", options->domain_id, "DDS domain id (overrides the config)")
+      ->check(CLI::Range(0, 232));
+  command->add_option("--transport", options->transport, "shm, udp or intraprocess")
+      ->check(CLI::IsMember({"shm", "udp", "intraprocess"}));
+  return command;
+}
+
+}  // namespace
+}  // namespace edgestamp
+
+void add_node_commands(CLI::App& app) {
+  using edgestamp::NodeOptions;
+  auto card = std::make_shared<NodeOptions>();
+  auto* c = edgestamp::node_command(app, "card", "Simulated counter card node", card, true);
+  c->add_option("--seconds", card->seconds, "Run time (default: the card's duration_s)");
+  c->callback([card] { edgestamp::run_card(*card); });
+
+  auto host = std::make_shared<NodeOptions>();
+  auto* h = edgestamp::node_command(app, "host", "Estimator host node", host, true);
+  h->add_option("--seconds", host->seconds, "Run time (default: until SIGINT/SIGTERM)");
+  h->add_option("--plugin", host->plugin, "Estimator plugin (overrides the config)");
+  h->callback([host] { edgestamp::run_host(*host); });
+
+  auto run = std::make_shared<NodeOptions>();
+  auto* r = edgestamp::node_command(app, "run", "Card and host in one process", run, true);
+  r->add_option("--seconds", run->seconds, "Run time (default: the card's duration_s)");
+  r->add_option("--plugin", run->plugin, "Estimator plugin (overrides the config)");
+  r->add_flag("--monitor", run->monitor, "Print the monitor table every second");
+  r->callback([run] { edgestamp::run_both(*run); });
+
+  auto echo = std::make_shared<NodeOptions>();
+  auto* e = edgestamp::node_command(app, "echo", "Print estimates as they arrive", echo, false);
+  e->add_option("--axis", echo->axis, "Only this axis")->each([echo](const std::string&) {
+    echo->any_axis = false;
+  });
+  e->add_option("--estimator", echo->estimator, "Only this estimator");
+  e->add_option("--count", echo->count, "Exit after this many estimates");
+  e->add_option("--seconds", echo->seconds, "Exit after this time");
+  e->callback([echo] { edgestamp::run_echo(*echo); });
+
+  auto monitor = std::make_shared<NodeOptions>();
+  auto* m =
+      edgestamp::node_command(app, "monitor", "Live table of estimate quality", monitor, false);
+  m->add_option("--seconds", monitor->seconds, "Exit after this time");
+  m->callback([monitor] { edgestamp::run_monitor(*monitor); });
+}

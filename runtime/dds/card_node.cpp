@@ -1,0 +1,107 @@
+#include "card_node.hpp"
+
+#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+#include "edgestamp/runtime/card_config.hpp"
+#include "edgestamp/runtime/error.hpp"
+
+namespace edgestamp {
+
+void to_message(std::uint32_t axis, const RawBatch& batch, const CardProperties& properties,
+                msg::EncoderEventBatch& out) {
+  const std::size_t capacity = out.events().size();
+  const std::size_t kept = std::min(batch.events.size(), capacity);
+  const std::size_t dropped = batch.events.size() - kept;
+  out.axis(axis);
+  out.sequence_number(batch.sequence);
+  out.sample_ticks(batch.sample_ticks_raw);
+  out.sample_count(batch.sample_count_raw);
+  out.clock_hz(properties.clock_hz);
+  out.rate_hz(properties.rate_hz);
+  out.counts_per_rev(properties.counts_per_rev);
+  out.initial_position_rad(properties.initial_position_rad);
+  out.counter_bits(static_cast<std::uint8_t>(properties.widths.counter_bits));
+  out.timestamp_bits(static_cast<std::uint8_t>(properties.widths.timestamp_bits));
+  out.flags(batch.sample_flags);
+  out.card_skip(batch.card_skip);
+  out.overflow_count(batch.overflow_count + static_cast<std::uint32_t>(dropped));
+  out.event_count(static_cast<std::uint32_t>(kept));
+  for (std::size_t i = 0; i < kept; ++i) {
+    out.events()[i].ticks(batch.events[dropped + i].ticks);
+    out.events()[i].count(batch.events[dropped + i].count);
+  }
+}
+
+CardNode::CardNode(const RuntimeConfig& config, DdsContext& dds) : rate_hz_(config.rate_hz) {
+  for (const AxisEntry& entry : config.axes) {
+    axes_.push_back({entry.id, make_card(entry.card)});
+    if (axes_.back().card->properties().rate_hz != rate_hz_) {
+      entry.card.fail_at("rate_hz", "every axis of a card node runs at the same rate");
+    }
+  }
+  events_writer_ = dds.create_writer(TopicKind::kEvents);
+  truth_writer_ = dds.create_writer(TopicKind::kTruth);
+}
+
+bool CardNode::wait_for_readers(int count, double timeout_s) const {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  eprosima::fastdds::dds::PublicationMatchedStatus status;
+  while (std::chrono::steady_clock::now() < until) {
+    events_writer_->get_publication_matched_status(status);
+    if (status.current_count >= count) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+CardNodeStats CardNode::run(const std::atomic<bool>& stop, std::uint64_t max_periods, bool paced) {
+  using clock = std::chrono::steady_clock;
+  const auto period =
+      std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(1.0 / rate_hz_));
+  CardNodeStats stats;
+  msg::EncoderEventBatch message;
+  msg::GroundTruth truth;
+  RawBatch batch;
+  const auto start = clock::now();
+  for (std::uint64_t k = 0; !stop.load(std::memory_order_relaxed); ++k) {
+    if (max_periods != 0 && k >= max_periods) break;
+    if (paced) {
+      // Absolute deadlines: a late period does not push the following ones back.
+      const auto deadline = start + period * static_cast<long>(k);
+      std::this_thread::sleep_until(deadline);
+      if (clock::now() - deadline > period) ++stats.missed_periods;
+    }
+    bool any = false;
+    for (Axis& axis : axes_) {
+      if (!axis.card->next(batch)) continue;
+      any = true;
+      to_message(axis.id, batch, axis.card->properties(), message);
+      message.publish_time_ns(steady_now_ns());
+      if (events_writer_->write(&message)) {
+        ++stats.batches;
+      } else {
+        ++stats.write_failures;
+      }
+      stats.events += message.event_count();
+      stats.events_lost += message.overflow_count();
+      if (batch.truth) {
+        truth.axis(axis.id);
+        truth.sequence_number(batch.sequence);
+        truth.sample_time_s(batch.t_s);
+        truth.position(batch.truth->position_rad);
+        truth.velocity(batch.truth->velocity_rad_s);
+        truth.acceleration(batch.truth->acceleration_rad_s2);
+        truth_writer_->write(&truth);
+      }
+    }
+    if (!any) break;
+    ++stats.periods;
+  }
+  return stats;
+}
+
+}  // namespace edgestamp

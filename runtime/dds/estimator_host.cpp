@@ -1,0 +1,247 @@
+#include "estimator_host.hpp"
+
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <thread>
+
+#include "edgestamp/runtime/error.hpp"
+#include "edgestamp/runtime/host_status.hpp"
+
+namespace edgestamp {
+
+namespace dds = eprosima::fastdds::dds;
+
+namespace {
+
+bool valid_width(unsigned bits) { return bits == 16 || bits == 32 || bits == 64; }
+
+bool positive(double value) { return std::isfinite(value) && value > 0.0; }
+
+// What the wire may carry but the decoder must never see.
+bool batch_is_valid(const msg::EncoderEventBatch& b) {
+  return b.event_count() <= b.events().size() && valid_width(b.counter_bits()) &&
+         valid_width(b.timestamp_bits()) && positive(b.clock_hz()) && positive(b.rate_hz()) &&
+         b.rate_hz() <= b.clock_hz() && positive(b.counts_per_rev()) &&
+         std::isfinite(b.initial_position_rad());
+}
+
+void fill(const msg::EncoderEventBatch& batch, double rate_hz, const std::string& name,
+          const Estimate& e, std::uint32_t status, msg::Estimate& out) {
+  out.axis(batch.axis());
+  std::array<char, 32> label{};
+  std::strncpy(label.data(), name.c_str(), label.size() - 1);
+  out.estimator(label);
+  out.source_sequence_number(batch.sequence_number());
+  out.sample_time_s(static_cast<double>(batch.sequence_number()) / rate_hz);
+  out.position(e.position);
+  out.velocity(e.velocity);
+  out.acceleration(e.acceleration);
+  out.status(status);
+  out.events_used(e.events_used);
+  out.skip(e.skip);
+  out.events_rejected(e.events_rejected);
+  out.source_publish_time_ns(batch.publish_time_ns());
+}
+
+}  // namespace
+
+AxisPipeline::AxisPipeline(std::uint32_t axis, const std::vector<EstimatorEntry>& estimators,
+                           const PluginLibrary& plugin)
+    : axis_(axis), specs_(estimators), plugin_(plugin), last_(estimators.size()), events_(64) {}
+
+bool AxisPipeline::same_card(const msg::EncoderEventBatch& b) const {
+  return b.clock_hz() == clock_hz_ && b.rate_hz() == rate_hz_ &&
+         b.counts_per_rev() == counts_per_rev_ && b.counter_bits() == counter_bits_ &&
+         b.timestamp_bits() == timestamp_bits_;
+}
+
+void AxisPipeline::restart(const msg::EncoderEventBatch& b, const PluginLibrary* plugin) {
+  clock_hz_ = b.clock_hz();
+  rate_hz_ = b.rate_hz();
+  counts_per_rev_ = b.counts_per_rev();
+  counter_bits_ = b.counter_bits();
+  timestamp_bits_ = b.timestamp_bits();
+  rad_per_count_ = 2.0 * std::numbers::pi / counts_per_rev_;
+  decoder_ = std::make_unique<RegisterDecoder>(RegisterWidths{counter_bits_, timestamp_bits_});
+  if (plugin != nullptr) {
+    // A new clock or resolution means new estimator instances (their Axis is fixed).
+    estimators_.clear();
+    const Axis axis{clock_hz_, rad_per_count_};
+    for (const EstimatorEntry& e : specs_) {
+      estimators_.push_back(plugin->create(e.spec.name, e.spec.strategy, axis, e.spec.parameters));
+    }
+  } else {
+    for (auto& estimator : estimators_) estimator->reset();
+  }
+}
+
+void AxisPipeline::hold(const msg::EncoderEventBatch& batch, std::uint32_t status,
+                        std::vector<msg::Estimate>& out) {
+  // An invalid batch may not even carry a usable rate for its sample time.
+  const double rate_hz = positive(batch.rate_hz()) ? batch.rate_hz()
+                         : rate_hz_ > 0.0          ? rate_hz_
+                                                   : 1.0;
+  for (std::size_t i = 0; i < specs_.size(); ++i) {
+    fill(batch, rate_hz, specs_[i].spec.name, last_[i], status, out[i]);
+  }
+}
+
+std::size_t AxisPipeline::process(const msg::EncoderEventBatch& batch, HostStats& stats,
+                                  std::vector<msg::Estimate>& out) {
+  ++stats.batches;
+  out.resize(specs_.size());
+  if (started_ && batch.sequence_number() <= last_sequence_) {
+    ++(batch.sequence_number() == last_sequence_ ? stats.duplicates : stats.out_of_order);
+    return 0;
+  }
+  if (!batch_is_valid(batch)) {
+    ++stats.invalid_batches;
+    if (started_) last_sequence_ = batch.sequence_number();
+    hold(batch, status::kBadInput | status::kInvalidBatch, out);
+    return specs_.size();
+  }
+
+  std::uint32_t host_status = 0;
+  bool reset = false;
+  if (!started_ || !same_card(batch)) {
+    reset = started_;
+    restart(batch, estimators_.empty() || !same_card(batch) ? &plugin_ : nullptr);
+  } else {
+    if (batch.sequence_number() > last_sequence_ + 1) {
+      stats.missing_batches += batch.sequence_number() - last_sequence_ - 1;
+      host_status |= status::kSequenceGap;
+      reset = true;  // the events in between are gone: the fit windows are broken
+    }
+    // Time must advance by about one period per batch; anything else (a tick going back,
+    // a wrap missed) would decode into a wild jump.
+    const std::uint64_t mask = register_mask(timestamp_bits_);
+    const std::uint64_t step = (batch.sample_ticks() - last_ticks_raw_) & mask;
+    const double expected =
+        clock_hz_ / rate_hz_ * static_cast<double>(batch.sequence_number() - last_sequence_);
+    if (step == 0 || static_cast<double>(step) > 4.0 * expected) {
+      host_status |= status::kBadInput;
+      reset = true;
+    }
+    if (reset) restart(batch, nullptr);
+  }
+  if (reset) {
+    ++stats.axis_resets;
+    host_status |= status::kAxisReset;
+  }
+
+  const std::uint32_t count = batch.event_count();
+  RawEvent raw[64];
+  for (std::uint32_t i = 0; i < count; ++i) {
+    raw[i] = {batch.events()[i].ticks(), batch.events()[i].count()};
+  }
+  Sample sample = decoder_->decode(batch.sample_ticks(), batch.sample_count(), raw, count,
+                                   events_.data(), events_.size(), batch.overflow_count());
+  sample.flags = batch.flags();
+  sample.card_skip = batch.card_skip();
+
+  if (!started_) {
+    position_offset_rad_ =
+        batch.initial_position_rad() - static_cast<double>(sample.sample_count) * rad_per_count_;
+  } else if (reset) {
+    // The decoder starts a new origin; carry the position over by the counter's own step.
+    const std::int64_t moved = sign_extend(batch.sample_count() - last_count_raw_, counter_bits_);
+    position_offset_rad_ +=
+        static_cast<double>(last_count_ + moved - sample.sample_count) * rad_per_count_;
+  }
+  started_ = true;
+  last_sequence_ = batch.sequence_number();
+  last_ticks_raw_ = batch.sample_ticks();
+  last_count_raw_ = batch.sample_count();
+  last_count_ = sample.sample_count;
+
+  for (std::size_t i = 0; i < estimators_.size(); ++i) {
+    Estimate e = estimators_[i]->update(sample);
+    e.position += position_offset_rad_;
+    last_[i] = e;
+    fill(batch, rate_hz_, specs_[i].spec.name, e, e.status | host_status, out[i]);
+  }
+  return estimators_.size();
+}
+
+EstimatorHost::EstimatorHost(const RuntimeConfig& config,
+                             std::shared_ptr<const PluginLibrary> plugin, DdsContext& dds)
+    : estimators_(config.estimators), plugin_(std::move(plugin)) {
+  if (estimators_.empty()) throw Error(config.file + ": estimators: list at least one estimator");
+  for (const EstimatorEntry& e : estimators_) {
+    if (e.spec.name.size() > 31) {
+      throw Error(e.location + "estimator name '" + e.spec.name +
+                  "' is longer than the 31 characters the wire type holds");
+    }
+  }
+  // Check every estimator's parameters now, against the first axis's card.
+  for (const AxisEntry& axis : config.axes) {
+    const double cpr = 4.0 * static_cast<double>(axis.card.integer("lines", 100, 1, 10'000'000));
+    const Axis probe{axis.card.positive_number("clock_hz", 20e6), 2.0 * std::numbers::pi / cpr};
+    for (const EstimatorEntry& e : estimators_) {
+      try {
+        plugin_->create(e.spec.name, e.spec.strategy, probe, e.spec.parameters);
+      } catch (const Error& error) {
+        throw Error(e.location + error.what());
+      }
+    }
+    axes_.emplace(axis.id, std::make_unique<AxisPipeline>(axis.id, estimators_, *plugin_));
+  }
+  writer_ = dds.create_writer(TopicKind::kEstimates);
+  reader_ = dds.create_reader(TopicKind::kEvents, this);
+}
+
+EstimatorHost::~EstimatorHost() {
+  // The listener must not run while this object goes away.
+  if (reader_ != nullptr) reader_->set_listener(nullptr);
+  std::lock_guard<std::mutex> lock(mutex_);
+}
+
+AxisPipeline& EstimatorHost::pipeline(std::uint32_t axis) {
+  auto it = axes_.find(axis);
+  if (it == axes_.end()) {
+    it = axes_.emplace(axis, std::make_unique<AxisPipeline>(axis, estimators_, *plugin_)).first;
+  }
+  return *it->second;
+}
+
+void EstimatorHost::on_data_available(dds::DataReader* reader) {
+  msg::EncoderEventBatch batch;
+  dds::SampleInfo info;
+  std::lock_guard<std::mutex> lock(mutex_);
+  while (reader->take_next_sample(&batch, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    const long long received_ns = steady_now_ns();
+    const std::size_t n = pipeline(batch.axis()).process(batch, stats_, out_);
+    for (std::size_t i = 0; i < n; ++i) {
+      out_[i].host_processing_ns(steady_now_ns() - received_ns);
+      if (writer_->write(&out_[i])) {
+        ++stats_.estimates;
+      } else {
+        ++stats_.write_failures;
+      }
+    }
+  }
+}
+
+HostStats EstimatorHost::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
+}
+
+bool EstimatorHost::wait_for_writers(int count, double timeout_s) const {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  dds::SubscriptionMatchedStatus status;
+  while (std::chrono::steady_clock::now() < until) {
+    reader_->get_subscription_matched_status(status);
+    if (status.current_count >= count) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+}  // namespace edgestamp

@@ -1,0 +1,98 @@
+// `edgestamp host`: subscribes to event batches, checks and decodes them, runs every
+// configured estimator on every axis through the loaded plugin and publishes one estimate
+// per estimator per batch. Lost, repeated, reordered and invalid batches are counted and
+// flagged; they never crash the host and never reach an estimator as garbage.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "dds_context.hpp"
+#include "edgestamp/msg/edgestamp_types.h"
+#include "edgestamp/runtime/plugin_loader.hpp"
+#include "edgestamp/runtime/register_decoder.hpp"
+#include "runtime_config.hpp"
+
+namespace edgestamp {
+
+struct HostStats {
+  std::uint64_t batches = 0;          // received, valid or not
+  std::uint64_t estimates = 0;        // written
+  std::uint64_t invalid_batches = 0;  // refused: widths, clock, counts (estimates flagged)
+  std::uint64_t missing_batches = 0;  // sequence numbers never received
+  std::uint64_t duplicates = 0;       // sequence number seen before: dropped
+  std::uint64_t out_of_order = 0;     // older than the newest seen: dropped
+  std::uint64_t axis_resets = 0;      // continuity lost: decoder and estimators restarted
+  std::uint64_t write_failures = 0;
+};
+
+// Checks and runs one axis's batches; no DDS in here, so it is tested directly.
+class AxisPipeline {
+ public:
+  AxisPipeline(std::uint32_t axis, const std::vector<EstimatorEntry>& estimators,
+               const PluginLibrary& plugin);
+
+  // Fills one estimate per estimator (in configuration order) for `batch`; returns how
+  // many (0 for a duplicate or out-of-order batch, which is dropped).
+  std::size_t process(const msg::EncoderEventBatch& batch, HostStats& stats,
+                      std::vector<msg::Estimate>& out);
+
+ private:
+  bool same_card(const msg::EncoderEventBatch& batch) const;
+  void restart(const msg::EncoderEventBatch& batch, const PluginLibrary* plugin);
+  void hold(const msg::EncoderEventBatch& batch, std::uint32_t status,
+            std::vector<msg::Estimate>& out);
+
+  std::uint32_t axis_;
+  const std::vector<EstimatorEntry>& specs_;
+  const PluginLibrary& plugin_;
+  std::vector<std::unique_ptr<Estimator>> estimators_;
+  std::vector<Estimate> last_;  // held and republished, flagged, for an invalid batch
+  std::unique_ptr<RegisterDecoder> decoder_;
+  std::vector<Event> events_;
+  bool started_ = false;
+  std::uint64_t last_sequence_ = 0;
+  std::uint64_t last_ticks_raw_ = 0;
+  std::uint64_t last_count_raw_ = 0;
+  std::int64_t last_count_ = 0;
+  double rad_per_count_ = 0.0;
+  double position_offset_rad_ = 0.0;
+  double clock_hz_ = 0.0;
+  double rate_hz_ = 0.0;
+  double counts_per_rev_ = 0.0;
+  unsigned counter_bits_ = 0;
+  unsigned timestamp_bits_ = 0;
+};
+
+class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  // Creates the estimators of every configured axis up front, so a bad parameter fails at
+  // start-up; axes that appear later get theirs on their first batch.
+  EstimatorHost(const RuntimeConfig& config, std::shared_ptr<const PluginLibrary> plugin,
+                DdsContext& dds);
+  ~EstimatorHost() override;
+
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override;
+  HostStats stats() const;
+
+  // Waits up to `timeout_s` for `count` matched writers of the events topic.
+  bool wait_for_writers(int count, double timeout_s) const;
+
+ private:
+  AxisPipeline& pipeline(std::uint32_t axis);
+
+  std::vector<EstimatorEntry> estimators_;
+  std::shared_ptr<const PluginLibrary> plugin_;
+  std::map<std::uint32_t, std::unique_ptr<AxisPipeline>> axes_;
+  std::vector<msg::Estimate> out_;
+  eprosima::fastdds::dds::DataWriter* writer_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  mutable std::mutex mutex_;  // the listener thread writes stats_, others read them
+  HostStats stats_;
+};
+
+}  // namespace edgestamp

@@ -1,0 +1,17 @@
+// Status bits the estimator host adds to an estimate (the plugin's own use bits 0..15).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace edgestamp::status {
+
+inline constexpr std::uint32_t kSequenceGap = 1u << 16;   // batches were lost before this one
+inline constexpr std::uint32_t kAxisReset = 1u << 17;     // continuity lost: estimators restarted
+inline constexpr std::uint32_t kInvalidBatch = 1u << 18;  // the batch was refused; values held
+inline constexpr std::uint32_t kStale = 1u << 19;         // the card missed its deadline
+
+// "VALID|WARMING_UP|..." for logs and `edgestamp echo`.
+std::string describe(std::uint32_t status);
+
+}  // namespace edgestamp::status
