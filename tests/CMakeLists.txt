@@ -55,6 +55,12 @@ edgestamp_add_test(test_compare
 target_link_libraries(test_compare PRIVATE edgestamp_compare)
 target_compile_definitions(test_compare PRIVATE EDGESTAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+edgestamp_add_test(test_dds
+  dds/test_axis_pipeline.cpp
+  dds/test_dds_nodes.cpp
+)
+target_link_libraries(test_dds PRIVATE edgestamp_dds)
+
 # Allocation counting replaces malloc for the whole process: its own binary.
 edgestamp_add_test(test_realtime plugin/test_no_allocation.cpp)
 edgestamp_add_test(test_sim sim/test_encoder_errors.cpp sim/test_motion_profiles.cpp sim/test_encoder_simulator.cpp)

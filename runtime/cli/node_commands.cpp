@@ -29,6 +29,7 @@ struct NodeOptions {
   std::uint64_t count = 0;
   int domain_id = -1;
   std::string transport;
+  int wait_for_readers = 0;
 };
 
 RuntimeConfig load(const NodeOptions& options) {
@@ -82,6 +83,10 @@ void run_card(const NodeOptions& options) {
   const RuntimeConfig config = load(options);
   DdsContext dds(config.dds, "edgestamp_card", config.rate_hz);
   CardNode card(config, dds);
+  if (options.wait_for_readers > 0 && !card.wait_for_readers(options.wait_for_readers, 30.0)) {
+    std::fprintf(stderr, "edgestamp: warning: fewer than %d readers matched within 30 s\n",
+                 options.wait_for_readers);
+  }
   report(card.run(stop_requested(), periods_of(options, config), true));
 }
 
@@ -91,6 +96,7 @@ void run_host(const NodeOptions& options) {
   DdsContext dds(config.dds, "edgestamp_host", config.rate_hz);
   EstimatorHost host(config, plugin, dds);
   wait_for_stop(options.seconds);
+  host.flush(1.0);
   report(host.stats());
 }
 
@@ -198,6 +204,8 @@ void add_node_commands(CLI::App& app) {
   auto card = std::make_shared<NodeOptions>();
   auto* c = edgestamp::node_command(app, "card", "Simulated counter card node", card, true);
   c->add_option("--seconds", card->seconds, "Run time (default: the card's duration_s)");
+  c->add_option("--wait-for-readers", card->wait_for_readers,
+                "Start publishing once this many hosts subscribe (up to 30 s)");
   c->callback([card] { edgestamp::run_card(*card); });
 
   auto host = std::make_shared<NodeOptions>();

@@ -101,6 +101,9 @@ CardNodeStats CardNode::run(const std::atomic<bool>& stop, std::uint64_t max_per
     if (!any) break;
     ++stats.periods;
   }
+  // A reliable reader gets the last batches too, even when the node exits right away.
+  events_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  truth_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   return stats;
 }
 

@@ -21,6 +21,8 @@ namespace dds = eprosima::fastdds::dds;
 namespace {
 
 constexpr std::array<const char*, 3> kTopicSuffix{"events", "estimates", "truth"};
+// Instances per topic: axes on the events topic, axes x estimators on the estimates topic.
+constexpr int32_t kMaxInstances = 4096;
 
 eprosima::fastrtps::Duration_t duration_of(double seconds) {
   if (!(seconds > 0.0) || !std::isfinite(seconds)) return eprosima::fastrtps::c_TimeInfinite;
@@ -66,6 +68,11 @@ void apply(const TopicQos& t, double rate_hz, Qos& qos) {
       t.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
   qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   qos.history().depth = t.depth;
+  // Fast DDS's defaults (400 samples, 10 instances) would silently cap the history below
+  // `depth` and refuse an 11th axis-estimator instance.
+  qos.resource_limits().max_instances = kMaxInstances;
+  qos.resource_limits().max_samples_per_instance = t.depth;
+  qos.resource_limits().max_samples = kMaxInstances * t.depth;
   qos.durability().kind = dds::VOLATILE_DURABILITY_QOS;
   qos.deadline().period = duration_of(t.deadline_periods / rate_hz);
   qos.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;

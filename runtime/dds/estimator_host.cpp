@@ -233,6 +233,12 @@ HostStats EstimatorHost::stats() const {
   return stats_;
 }
 
+void EstimatorHost::flush(double timeout_s) const {
+  const double whole = std::floor(timeout_s);
+  writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+      static_cast<int32_t>(whole), static_cast<uint32_t>((timeout_s - whole) * 1e9)));
+}
+
 bool EstimatorHost::wait_for_writers(int count, double timeout_s) const {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   dds::SubscriptionMatchedStatus status;

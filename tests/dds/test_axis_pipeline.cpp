@@ -1,0 +1,156 @@
+// The host's per-axis checks, without DDS: what reaches the estimators, what is flagged.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "card_node.hpp"
+#include "compare_runner.hpp"
+#include "edgestamp/runtime/card_config.hpp"
+#include "edgestamp/runtime/host_status.hpp"
+#include "estimator_host.hpp"
+#include "runtime_config.hpp"
+
+namespace edgestamp {
+namespace {
+
+const char* kConfig = R"(
+card:
+  lines: 100
+  duration_s: 3
+  errors: {seed: 3}
+  profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}
+estimators:
+  - {name: naive, type: naive_difference}
+  - {name: ts3, type: time_stamping, events: 5, order: 2, skip: 3}
+)";
+
+class AxisPipelineTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    plugin_ = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+    config_ = load_runtime_config(ConfigNode::from_string(kConfig, "test.yaml"));
+    auto card = make_card(config_.axes[0].card);
+    RawBatch raw;
+    while (card->next(raw)) {
+      batches_.emplace_back();
+      to_message(0, raw, card->properties(), batches_.back());
+      truth_.push_back(*raw.truth);
+    }
+    pipeline_ = std::make_unique<AxisPipeline>(0, config_.estimators, *plugin_);
+  }
+
+  std::size_t feed(const msg::EncoderEventBatch& batch) {
+    return pipeline_->process(batch, stats_, out_);
+  }
+
+  // Every estimate finite; the time stamping estimate close to the truth once warmed up.
+  void expect_sane(std::size_t k) {
+    for (const msg::Estimate& e : out_) {
+      EXPECT_TRUE(std::isfinite(e.position()) && std::isfinite(e.velocity()) &&
+                  std::isfinite(e.acceleration()))
+          << "sample " << k;
+    }
+    EXPECT_NEAR(out_[1].velocity(), truth_[k].velocity_rad_s, 1.5) << "sample " << k;
+    EXPECT_NEAR(out_[1].position(), truth_[k].position_rad, 0.02) << "sample " << k;
+  }
+
+  std::shared_ptr<PluginLibrary> plugin_;
+  RuntimeConfig config_;
+  std::vector<msg::EncoderEventBatch> batches_;
+  std::vector<TruthSample> truth_;
+  std::unique_ptr<AxisPipeline> pipeline_;
+  HostStats stats_;
+  std::vector<msg::Estimate> out_;
+};
+
+TEST_F(AxisPipelineTest, CleanStreamGivesWhatCompareComputes) {
+  const CompareConfig compare = load_compare_config(ConfigNode::from_string(kConfig, "test.yaml"));
+  const ScenarioRun reference = run_scenario(compare.scenarios[0], compare, *plugin_);
+  ASSERT_EQ(reference.estimators[1].estimates.size(), batches_.size());
+  for (std::size_t k = 0; k < batches_.size(); ++k) {
+    ASSERT_EQ(feed(batches_[k]), 2u);
+    for (std::size_t i = 0; i < 2; ++i) {
+      const Estimate& expected = reference.estimators[i].estimates[k];
+      ASSERT_EQ(out_[i].position(), expected.position) << k;
+      ASSERT_EQ(out_[i].velocity(), expected.velocity) << k;
+      ASSERT_EQ(out_[i].acceleration(), expected.acceleration) << k;
+      ASSERT_EQ(out_[i].status(), expected.status) << k;
+      ASSERT_EQ(out_[i].source_sequence_number(), k);
+    }
+  }
+  EXPECT_EQ(stats_.batches, batches_.size());
+  EXPECT_EQ(stats_.axis_resets + stats_.invalid_batches + stats_.missing_batches, 0u);
+}
+
+TEST_F(AxisPipelineTest, DuplicatesAndReorderedBatchesAreDroppedAndCounted) {
+  for (std::size_t k = 0; k < 500; ++k) feed(batches_[k]);
+  EXPECT_EQ(feed(batches_[499]), 0u);
+  EXPECT_EQ(stats_.duplicates, 1u);
+  EXPECT_EQ(feed(batches_[200]), 0u);
+  EXPECT_EQ(stats_.out_of_order, 1u);
+  ASSERT_EQ(feed(batches_[500]), 2u);
+  EXPECT_EQ(out_[1].status() & 0xFFFF0000u, 0u) << status::describe(out_[1].status());
+  expect_sane(500);
+}
+
+TEST_F(AxisPipelineTest, ASequenceGapResetsTheAxisAndKeepsThePosition) {
+  for (std::size_t k = 0; k < 1000; ++k) feed(batches_[k]);
+  ASSERT_EQ(feed(batches_[1005]), 2u);  // 1000..1004 lost
+  EXPECT_EQ(stats_.missing_batches, 5u);
+  EXPECT_TRUE(out_[1].status() & status::kSequenceGap);
+  EXPECT_TRUE(out_[1].status() & status::kAxisReset);
+  EXPECT_NEAR(out_[1].position(), truth_[1005].position_rad, 0.02);  // no jump in position
+  for (std::size_t k = 1006; k < 1200; ++k) feed(batches_[k]);
+  EXPECT_EQ(out_[1].status(), status::kValid) << status::describe(out_[1].status());
+  expect_sane(1199);
+}
+
+TEST_F(AxisPipelineTest, TicksGoingBackwardsResetInsteadOfDecodingAJump) {
+  for (std::size_t k = 0; k < 800; ++k) feed(batches_[k]);
+  msg::EncoderEventBatch bad = batches_[800];
+  bad.sample_ticks(batches_[799].sample_ticks() - 1000);
+  bad.event_count(0);
+  ASSERT_EQ(feed(bad), 2u);
+  EXPECT_TRUE(out_[1].status() & status::kBadInput);
+  EXPECT_TRUE(out_[1].status() & status::kAxisReset);
+  for (std::size_t k = 801; k < 1000; ++k) feed(batches_[k]);
+  expect_sane(999);
+}
+
+TEST_F(AxisPipelineTest, InvalidBatchesAreFlaggedAndHeldNeverDecoded) {
+  for (std::size_t k = 0; k < 600; ++k) feed(batches_[k]);
+  const double held_velocity = out_[1].velocity();
+  std::vector<msg::EncoderEventBatch> bad(5, batches_[600]);
+  bad[0].counter_bits(24);
+  bad[1].timestamp_bits(0);
+  bad[2].clock_hz(std::numeric_limits<double>::quiet_NaN());
+  bad[3].event_count(65);
+  bad[4].rate_hz(-1.0);
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    bad[i].sequence_number(600 + i);
+    ASSERT_EQ(feed(bad[i]), 2u) << i;
+    EXPECT_EQ(out_[1].status(), status::kBadInput | status::kInvalidBatch) << i;
+    EXPECT_EQ(out_[1].velocity(), held_velocity) << i;
+    EXPECT_TRUE(std::isfinite(out_[1].sample_time_s())) << i;
+  }
+  EXPECT_EQ(stats_.invalid_batches, 5u);
+  for (std::size_t k = 605; k < 800; ++k) feed(batches_[k]);
+  expect_sane(799);
+}
+
+TEST_F(AxisPipelineTest, ABatchFromAnotherCardRestartsTheEstimators) {
+  for (std::size_t k = 0; k < 600; ++k) feed(batches_[k]);
+  msg::EncoderEventBatch other = batches_[600];
+  other.counter_bits(16);
+  other.sample_count(other.sample_count() & 0xFFFF);
+  for (auto& e : other.events()) e.count(e.count() & 0xFFFF);
+  ASSERT_EQ(feed(other), 2u);
+  EXPECT_TRUE(out_[1].status() & status::kAxisReset);
+  EXPECT_TRUE(out_[1].status() & status::kWarmingUp);
+  EXPECT_EQ(stats_.axis_resets, 1u);
+}
+
+}  // namespace
+}  // namespace edgestamp
