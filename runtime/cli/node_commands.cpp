@@ -87,6 +87,9 @@ void run_card(const NodeOptions& options) {
     std::fprintf(stderr, "edgestamp: warning: fewer than %d readers matched within 30 s\n",
                  options.wait_for_readers);
   }
+  // The readers' side of discovery completes a moment after the writer's; samples sent
+  // before it would be missed by a volatile reader.
+  if (options.wait_for_readers > 0) std::this_thread::sleep_for(std::chrono::milliseconds(250));
   report(card.run(stop_requested(), periods_of(options, config), true));
 }
 
@@ -126,10 +129,11 @@ void run_both(const NodeOptions& options) {
     monitor_dds = std::make_unique<DdsContext>(config.dds, "edgestamp_monitor", config.rate_hz);
     monitor = std::make_unique<EstimateMonitor>(*monitor_dds, true);
   }
-  if (!card.wait_for_readers(1, 10.0)) {
+  if (!card.wait_for_readers(1, 10.0) || !host.wait_for_writers(1, 10.0)) {
     std::fprintf(stderr, "edgestamp: warning: no host matched the events topic within 10 s\n");
   }
-  if (monitor && !monitor->wait_for_writers(1, 10.0)) {
+  if (monitor &&
+      (!monitor->wait_for_writers(1, 10.0) || !host.wait_for_estimate_readers(1, 10.0))) {
     std::fprintf(stderr, "edgestamp: warning: the monitor matched no estimates within 10 s\n");
   }
   std::atomic<bool> done{false};

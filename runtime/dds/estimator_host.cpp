@@ -1,5 +1,6 @@
 #include "estimator_host.hpp"
 
+#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
@@ -231,6 +232,17 @@ void EstimatorHost::on_data_available(dds::DataReader* reader) {
 HostStats EstimatorHost::stats() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return stats_;
+}
+
+bool EstimatorHost::wait_for_estimate_readers(int count, double timeout_s) const {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  dds::PublicationMatchedStatus status;
+  while (std::chrono::steady_clock::now() < until) {
+    writer_->get_publication_matched_status(status);
+    if (status.current_count >= count) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
 }
 
 void EstimatorHost::flush(double timeout_s) const {

@@ -81,6 +81,8 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
 
   // Waits up to `timeout_s` for `count` matched writers of the events topic.
   bool wait_for_writers(int count, double timeout_s) const;
+  // Waits up to `timeout_s` for `count` matched readers of the estimates topic.
+  bool wait_for_estimate_readers(int count, double timeout_s) const;
   // Blocks until every estimate written has been acknowledged (reliable) or `timeout_s`.
   void flush(double timeout_s) const;
 

@@ -69,7 +69,11 @@ TEST_P(InProcess, EveryBatchYieldsOneEstimatePerEstimatorInOrderAsCompareCompute
   EstimatorHost host(config, plugin, host_dds);
   DdsContext card_dds(config.dds, "test_card", config.rate_hz);
   CardNode card(config, card_dds);
+  // Discovery is two-sided: a reader that has not matched the writer yet misses what the
+  // writer sends in between, so both sides of both links must have matched.
   ASSERT_TRUE(card.wait_for_readers(1, 10.0));
+  ASSERT_TRUE(host.wait_for_writers(1, 10.0));
+  ASSERT_TRUE(host.wait_for_estimate_readers(1, 10.0));
   ASSERT_TRUE(subscriber.wait_for_writers(1, 10.0));
 
   const std::atomic<bool> never{false};
@@ -86,7 +90,10 @@ TEST_P(InProcess, EveryBatchYieldsOneEstimatePerEstimatorInOrderAsCompareCompute
   for (std::size_t i = 0; i < reference.estimators.size(); ++i) {
     const auto& expected = reference.estimators[i].estimates;
     const auto& got = received[reference.estimators[i].name];
-    ASSERT_EQ(got.size(), expected.size()) << reference.estimators[i].name;
+    ASSERT_EQ(got.size(), expected.size())
+        << reference.estimators[i].name << ": first sequence "
+        << (got.empty() ? 0 : got.front().source_sequence_number()) << ", last "
+        << (got.empty() ? 0 : got.back().source_sequence_number());
     for (std::size_t k = 0; k < got.size(); ++k) {
       ASSERT_EQ(got[k].source_sequence_number(), k);  // in order, none lost, none twice
       ASSERT_EQ(got[k].velocity(), expected[k].velocity) << k;
