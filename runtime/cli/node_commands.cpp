@@ -1,6 +1,7 @@
 // The DDS nodes: `card`, `host`, `run` (both in one process), `echo` and `monitor`.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -111,7 +112,11 @@ void print_table_every_second(EstimateMonitor& monitor, const std::atomic<bool>&
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     if (done.load()) return;
-    std::printf("\n%s", format_monitor(monitor.take_window(1.0)).c_str());
+    const std::vector<MonitorRow> rows = monitor.take_window(1.0);
+    const bool quiet = std::all_of(rows.begin(), rows.end(),
+                                   [](const MonitorRow& r) { return r.rate_hz == 0.0; });
+    if (rows.empty() || quiet) continue;  // nothing arrived this second
+    std::printf("\n%s", format_monitor(rows).c_str());
     std::fflush(stdout);
   }
 }
