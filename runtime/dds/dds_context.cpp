@@ -23,6 +23,8 @@ namespace {
 constexpr std::array<const char*, 3> kTopicSuffix{"events", "estimates", "truth"};
 // Instances per topic: axes on the events topic, axes x estimators on the estimates topic.
 constexpr int32_t kMaxInstances = 4096;
+// Participants per host a UDP peer entry reaches (card, host, monitors, controllers...).
+constexpr std::uint32_t kPeerParticipants = 16;
 
 eprosima::fastrtps::Duration_t duration_of(double seconds) {
   if (!(seconds > 0.0) || !std::isfinite(seconds)) return eprosima::fastrtps::c_TimeInfinite;
@@ -41,11 +43,15 @@ void configure_transports(const DdsSettings& s, dds::DomainParticipantQos& qos) 
     for (const std::string& address : s.interfaces) udp->interfaceWhiteList.push_back(address);
     qos.transport().user_transports.push_back(udp);
     // Discovery by unicast initial peers: loopback and many plant networks have no multicast.
-    // Without a port, Fast DDS tries the well-known ports of the first participant ids.
+    // Each peer is tried at the well-known metatraffic unicast ports (RTPS 9.6.1.1:
+    // 7400 + 250 domain + 10 + 2 participant id) of the first kPeerParticipants ids.
     for (const std::string& address : s.peers) {
-      eprosima::fastrtps::rtps::Locator_t peer;
-      eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, address);
-      qos.wire_protocol().builtin.initialPeersList.push_back(peer);
+      for (std::uint32_t id = 0; id < kPeerParticipants; ++id) {
+        eprosima::fastrtps::rtps::Locator_t peer;
+        eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, address);
+        peer.port = 7400 + 250 * static_cast<std::uint32_t>(s.domain_id) + 10 + 2 * id;
+        qos.wire_protocol().builtin.initialPeersList.push_back(peer);
+      }
     }
   } else {
     qos.transport().user_transports.push_back(std::make_shared<SharedMemTransportDescriptor>());

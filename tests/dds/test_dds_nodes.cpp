@@ -15,8 +15,14 @@
 #include <sstream>
 #include <thread>
 
+#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
+
+#include <cmath>
+
 #include "card_node.hpp"
 #include "compare_runner.hpp"
+#include "edgestamp/runtime/card_config.hpp"
+#include "edgestamp/runtime/host_status.hpp"
 #include "estimate_monitor.hpp"
 #include "estimator_host.hpp"
 #include "runtime_config.hpp"
@@ -107,7 +113,96 @@ TEST_P(InProcess, EveryBatchYieldsOneEstimatePerEstimatorInOrderAsCompareCompute
   EXPECT_EQ(host_stats.missing_batches + host_stats.duplicates + host_stats.invalid_batches, 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Transports, InProcess, ::testing::Values("shm", "intraprocess"));
+INSTANTIATE_TEST_SUITE_P(Transports, InProcess, ::testing::Values("shm", "udp", "intraprocess"));
+
+// Batches a faulty or foreign card might publish, injected on the events topic itself.
+TEST(Injection, TheHostSurvivesBadBatchesFlagsThemAndRecovers) {
+  const std::string yaml = config_text(unique_domain(3), "shm", 2.0);
+  const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
+  const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+
+  std::mutex mutex;
+  std::vector<msg::Estimate> ts3;
+  DdsContext subscriber_dds(config.dds, "test_subscriber", config.rate_hz);
+  EstimateMonitor subscriber(subscriber_dds, false, [&](const msg::Estimate& e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (std::string(e.estimator().data()) == "ts3") ts3.push_back(e);
+  });
+  DdsContext host_dds(config.dds, "test_host", config.rate_hz);
+  EstimatorHost host(config, plugin, host_dds);
+  DdsContext card_dds(config.dds, "test_injector", config.rate_hz);
+  auto* writer = card_dds.create_writer(TopicKind::kEvents);
+  eprosima::fastdds::dds::PublicationMatchedStatus matched;
+  for (int i = 0; i < 500 && matched.current_count < 1; ++i) {
+    writer->get_publication_matched_status(matched);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(host.wait_for_writers(1, 10.0));
+  ASSERT_TRUE(host.wait_for_estimate_readers(1, 10.0));
+  ASSERT_TRUE(subscriber.wait_for_writers(1, 10.0));
+
+  // A clean simulated stream, with faults spliced in.
+  auto card = make_card(config.axes[0].card);
+  std::vector<msg::EncoderEventBatch> batches;
+  std::vector<TruthSample> truth;
+  RawBatch raw;
+  while (card->next(raw)) {
+    batches.emplace_back();
+    to_message(0, raw, card->properties(), batches.back());
+    truth.push_back(*raw.truth);
+  }
+  std::vector<msg::EncoderEventBatch> wire;
+  for (std::size_t k = 0; k < 1500; ++k) {
+    if (k == 700 || k == 701) continue;  // a sequence gap
+    wire.push_back(batches[k]);
+    if (k == 500) wire.push_back(batches[k]);    // a duplicate
+    if (k == 900) wire.push_back(batches[850]);  // an old batch arriving late
+  }
+  msg::EncoderEventBatch backwards = batches[1100];  // time going backwards
+  backwards.sample_ticks(batches[1098].sample_ticks());
+  backwards.event_count(0);
+  msg::EncoderEventBatch widths = batches[1200];  // invalid register width
+  widths.counter_bits(24);
+  for (auto& b : wire) {
+    if (b.sequence_number() == 1100) b = backwards;
+    if (b.sequence_number() == 1200) b = widths;
+  }
+  for (const auto& b : wire) {
+    ASSERT_TRUE(writer->write(const_cast<msg::EncoderEventBatch*>(&b)));
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < until) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!ts3.empty() && ts3.back().source_sequence_number() == 1499) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+
+  const HostStats stats = host.stats();
+  EXPECT_EQ(stats.duplicates, 1u);
+  EXPECT_EQ(stats.out_of_order, 1u);
+  EXPECT_EQ(stats.missing_batches, 2u);
+  EXPECT_EQ(stats.invalid_batches, 1u);
+  EXPECT_GE(stats.axis_resets, 2u);  // the gap and the backwards tick
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_EQ(ts3.size(), 1498u);  // one per accepted batch: 1500 - 2 lost
+  std::map<std::uint64_t, std::uint32_t> status_of;
+  for (const auto& e : ts3) {
+    ASSERT_TRUE(std::isfinite(e.position()) && std::isfinite(e.velocity()) &&
+                std::isfinite(e.acceleration()));
+    status_of[e.source_sequence_number()] = e.status();
+  }
+  EXPECT_TRUE(status_of[702] & status::kSequenceGap);
+  EXPECT_TRUE(status_of[1100] & status::kAxisReset);
+  EXPECT_EQ(status_of[1200], status::kBadInput | status::kInvalidBatch);
+  // Sane again afterwards: VALID, close to the truth.
+  const msg::Estimate& last = ts3.back();
+  EXPECT_EQ(last.status(), status::kValid);
+  EXPECT_NEAR(last.velocity(), truth[1499].velocity_rad_s, 1.5);
+  EXPECT_NEAR(last.position(), truth[1499].position_rad, 0.02);
+}
 
 pid_t spawn(const std::vector<std::string>& args, const std::string& out, const std::string& err) {
   posix_spawn_file_actions_t actions;
