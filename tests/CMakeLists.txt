@@ -16,8 +16,10 @@ target_include_directories(edgestamp_test_support PUBLIC support)
 target_link_libraries(edgestamp_test_support PUBLIC edgestamp::interface edgestamp::sim)
 edgestamp_set_warnings(edgestamp_test_support)
 
+# edgestamp_add_test(name [SERIAL] sources...): SERIAL tests run alone (RUN_SERIAL).
 function(edgestamp_add_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 1 arg "SERIAL" "" "")
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE edgestamp_strategies edgestamp_runtime
                         edgestamp_test_support Eigen3::Eigen GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
@@ -30,7 +32,11 @@ function(edgestamp_add_test name)
                    edgestamp_test_wrong_abi edgestamp)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   edgestamp_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(arg_SERIAL)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 edgestamp_add_test(test_plugin
@@ -60,6 +66,7 @@ edgestamp_add_test(test_dds
   dds/test_dds_nodes.cpp
 )
 target_link_libraries(test_dds PRIVATE edgestamp_dds)
+edgestamp_add_test(test_node_processes SERIAL dds/test_node_processes.cpp)
 
 # Allocation counting replaces malloc for the whole process: its own binary.
 edgestamp_add_test(test_realtime plugin/test_no_allocation.cpp)
