@@ -3,6 +3,7 @@
 // extrapolation after it). Fixed-size Eigen types only: nothing is allocated.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -19,13 +20,36 @@ struct PolynomialAtZero {
   double acceleration;  // p''(0)
 };
 
+// p(tau) = sum_j q[j] u^j with u = (tau - centre_s) / half_span_s: the fitted polynomial in
+// the centred, scaled time it was solved in.
+struct FittedPolynomial {
+  std::uint32_t order = 0;
+  double centre_s = 0.0;
+  double half_span_s = 1.0;
+  std::array<double, kMaxFitOrder + 1> q{};
+};
+
+// Position, velocity and acceleration at time tau_s, by Horner's rule with derivatives.
+inline PolynomialAtZero evaluate(const FittedPolynomial& p, double tau_s) {
+  const double u0 = (tau_s - p.centre_s) / p.half_span_s;
+  double value = 0.0;
+  double slope = 0.0;
+  double curvature = 0.0;
+  for (std::uint32_t j = p.order + 1; j-- > 0;) {
+    curvature = curvature * u0 + 2.0 * slope;
+    slope = slope * u0 + value;
+    value = value * u0 + p.q[j];
+  }
+  return {value, slope / p.half_span_s, curvature / (p.half_span_s * p.half_span_s)};
+}
+
 namespace detail {
 
 // Smallest pivot of the normal equations, relative to the largest, that we still trust.
 inline constexpr double kRankTolerance = 1e-12;
 
 template <int Order>
-bool fit_fixed_order(const double* tau_s, const double* x, std::uint32_t n, PolynomialAtZero& out) {
+bool fit_fixed_order(const double* tau_s, const double* x, std::uint32_t n, FittedPolynomial& out) {
   using Vector = Eigen::Matrix<double, Order + 1, 1>;
   using Matrix = Eigen::Matrix<double, Order + 1, Order + 1>;
 
@@ -59,30 +83,21 @@ bool fit_fixed_order(const double* tau_s, const double* x, std::uint32_t n, Poly
   if (!(pivots.minCoeff() > kRankTolerance * pivots.maxCoeff())) return false;
   const Vector q = ldlt.solve(rhs);
 
-  // Horner with derivatives at the sample instant, u0 = (0 - centre) / half_span.
-  const double u0 = -centre_s / half_span_s;
-  double p = 0.0;
-  double dp = 0.0;
-  double ddp = 0.0;
-  for (int j = Order; j >= 0; --j) {
-    ddp = ddp * u0 + 2.0 * dp;
-    dp = dp * u0 + p;
-    p = p * u0 + q[j];
-  }
-  out.position = p;
-  out.velocity = dp / half_span_s;
-  out.acceleration = ddp / (half_span_s * half_span_s);
-  return std::isfinite(out.position) && std::isfinite(out.velocity) &&
-         std::isfinite(out.acceleration);
+  if (!q.allFinite()) return false;
+  out.order = Order;
+  out.centre_s = centre_s;
+  out.half_span_s = half_span_s;
+  for (int j = 0; j <= Order; ++j) out.q[static_cast<std::size_t>(j)] = q[j];
+  return true;
 }
 
 }  // namespace detail
 
 // Fits x(tau) of the given order (1..kMaxFitOrder) through n >= order + 1 points, tau in
-// seconds relative to the evaluation instant. False when the points do not determine the
-// polynomial (too few distinct times); `out` is then unspecified.
+// seconds. False when the points do not determine the polynomial (too few distinct times);
+// `out` is then unspecified.
 inline bool fit_polynomial(std::uint32_t order, const double* tau_s, const double* x,
-                           std::uint32_t n, PolynomialAtZero& out) {
+                           std::uint32_t n, FittedPolynomial& out) {
   if (n < order + 1) return false;
   switch (order) {
     case 1:
@@ -96,6 +111,16 @@ inline bool fit_polynomial(std::uint32_t order, const double* tau_s, const doubl
     default:
       return false;
   }
+}
+
+// The fit evaluated at tau = 0 (times given relative to the evaluation instant).
+inline bool fit_polynomial(std::uint32_t order, const double* tau_s, const double* x,
+                           std::uint32_t n, PolynomialAtZero& out) {
+  FittedPolynomial p;
+  if (!fit_polynomial(order, tau_s, x, n, p)) return false;
+  out = evaluate(p, 0.0);
+  return std::isfinite(out.position) && std::isfinite(out.velocity) &&
+         std::isfinite(out.acceleration);
 }
 
 }  // namespace edgestamp

@@ -31,6 +31,7 @@ TimeStampingEstimator::TimeStampingEstimator(const Axis& axis, const TimeStampin
 
 void TimeStampingEstimator::reset() noexcept {
   window_.reset();
+  fit_ = FitCache{};
   started_ = false;
   have_event_ = false;
   last_estimate_ = Estimate{};
@@ -166,25 +167,45 @@ void TimeStampingEstimator::estimate_from(const EventSet& k_set, std::int64_t sa
     return;
   }
 
-  // Positions relative to the newest edge keep the numbers small for the fit.
-  const std::int64_t reference_edge = k_set[0].edge;
+  // The polynomial changes only when K does (a new event): between events, the samples
+  // evaluate the same fit at a later instant, which costs a few multiplications.
+  const EdgeEvent newest = k_set[0];
+  if (!fit_.valid || fit_.newest.ticks != newest.ticks || fit_.newest.edge != newest.edge ||
+      fit_.size != available) {
+    refit(k_set, available);
+  }
+  if (fit_.polynomial.order < config_.order) status |= status::kWarmingUp;
+  PolynomialAtZero at{0.0, 0.0, 0.0};  // order 0: hold the newest edge
+  if (fit_.polynomial.order >= 1) {
+    at = evaluate(fit_.polynomial,
+                  static_cast<double>(sample_ticks - newest.ticks) / axis_.clock_hz);
+  }
+  out.position = static_cast<double>(newest.edge) + at.position;
+  out.velocity = at.velocity;
+  out.acceleration = fit_.polynomial.order >= 2 ? at.acceleration : 0.0;
+}
+
+template <typename EventSet>
+void TimeStampingEstimator::refit(const EventSet& k_set, std::uint32_t available) {
+  // Times and positions relative to the newest event keep the numbers small; the fit then
+  // does not depend on the sample instant (the paper's t := t - t_c is the same polynomial,
+  // shifted), and centring and scaling in fit_polynomial keep it well conditioned.
+  const EdgeEvent newest = k_set[0];
   std::array<double, kMaxFitEvents> tau_s;  // only [0, available) is written and read
   std::array<double, kMaxFitEvents> x_counts;
   for (std::uint32_t i = 0; i < available; ++i) {
-    tau_s[i] = static_cast<double>(k_set[i].ticks - sample_ticks) / axis_.clock_hz;
-    x_counts[i] = static_cast<double>(k_set[i].edge - reference_edge);
+    tau_s[i] = static_cast<double>(k_set[i].ticks - newest.ticks) / axis_.clock_hz;
+    x_counts[i] = static_cast<double>(k_set[i].edge - newest.edge);
   }
-
   std::uint32_t order = std::min(config_.order, available - 1);
-  PolynomialAtZero fit{0.0, 0.0, 0.0};
-  while (order >= 1 && !fit_polynomial(order, tau_s.data(), x_counts.data(), available, fit)) {
+  while (order >= 1 &&
+         !fit_polynomial(order, tau_s.data(), x_counts.data(), available, fit_.polynomial)) {
     --order;  // too few distinct time stamps for this order
   }
-  if (order < config_.order) status |= status::kWarmingUp;
-  if (order == 0) fit = PolynomialAtZero{0.0, 0.0, 0.0};  // hold the newest edge
-  out.position = static_cast<double>(reference_edge) + fit.position;
-  out.velocity = fit.velocity;
-  out.acceleration = order >= 2 ? fit.acceleration : 0.0;
+  if (order == 0) fit_.polynomial = FittedPolynomial{};
+  fit_.valid = true;
+  fit_.newest = newest;
+  fit_.size = available;
 }
 
 void TimeStampingEstimator::apply_standstill_bound(std::int64_t sample_ticks, Estimate& out,

@@ -7,6 +7,7 @@
 
 #include "edgestamp/estimator.hpp"
 #include "edgestamp/skip_event_window.hpp"
+#include "polynomial_fit.hpp"
 
 namespace edgestamp {
 
@@ -47,6 +48,8 @@ class TimeStampingEstimator final : public Estimator {
   template <typename EventSet>
   void estimate_from(const EventSet& k_set, std::int64_t sample_ticks, Estimate& out,
                      std::uint32_t& status);
+  template <typename EventSet>
+  void refit(const EventSet& k_set, std::uint32_t available);
   void apply_standstill_bound(std::int64_t sample_ticks, Estimate& out, std::uint32_t& status);
   void clamp_to_count_interval(std::int64_t sample_count, Estimate& out, std::uint32_t& status);
 
@@ -59,6 +62,15 @@ class TimeStampingEstimator final : public Estimator {
   std::int64_t last_event_ticks_ = 0;  // time of the newest accepted event
   bool have_event_ = false;
   Estimate last_estimate_{};
+
+  // The fit of the current K, kept until K changes.
+  struct FitCache {
+    bool valid = false;
+    EdgeEvent newest{};
+    std::uint32_t size = 0;
+    FittedPolynomial polynomial;
+  };
+  FitCache fit_;
 };
 
 }  // namespace edgestamp
