@@ -2,8 +2,7 @@
 // plain Fast DDS and run one step of a position loop (position_loop.hpp) per estimate of one
 // axis and estimator, driving a simulated motor that must follow the encoder's load.
 //
-//   controller [--domain 42] [--axis 0] [--estimator ts_skip3] [--seconds S (0: until SIGINT)]
-//              [--prefix edgestamp/] [--rate-hz 1000] [--max-rms 0.005]
+//   controller --domain 42 --axis 0 --estimator ts_skip3 --seconds 8   (options.hpp)
 //
 // Exit status 0 when estimates were used and the RMS tracking error is below --max-rms [rad].
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
@@ -20,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -76,8 +76,10 @@ class ControlLoop : public fdds::DataReaderListener {
     if (s.last_instance_handle == instance_) ++misses_pending_;
   }
 
-  // The host stopped asserting liveliness (crashed, hung, cable): a real drive would stop the
-  // motor here instead of holding the last torque.
+  // The host stopped asserting liveliness (crashed, hung): a real drive would stop the motor
+  // here. Fast DDS 2.9 renews all automatic writers on any participant's assertion, so while
+  // the card runs a dead host shows only when its participant lease (20 s) ends: the deadline
+  // is the fast alarm.
   void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
     std::lock_guard<std::mutex> lock(mutex_);
     if (s.not_alive_count_change > 0) ++liveliness_lost_;
@@ -131,6 +133,7 @@ class ControlLoop : public fdds::DataReaderListener {
     const bool valid = (e.status() & EDGESTAMP_STATUS_VALID) != 0;
     if (!valid) ++not_valid_;
 
+    if (started_ && e.source_sequence_number() < last_sequence_) started_ = false;  // new card
     if (!started_) {
       // Take over a motor already moving with the load once the estimator has warmed up (its
       // first estimates are valid but rough): the RMS is the steady tracking, no start-up.
@@ -139,7 +142,7 @@ class ControlLoop : public fdds::DataReaderListener {
       motor_.velocity = e.velocity();
       started_ = true;
     } else {
-      if (e.source_sequence_number() <= last_sequence_) return;  // nothing new
+      if (e.source_sequence_number() == last_sequence_) return;  // a duplicate
       // The motor runs on the card's sample clock, not on arrival times: DDS latency delays
       // an update, it does not stretch the physics. A gap is periods on the old torque.
       const auto periods = e.source_sequence_number() - last_sequence_;
@@ -192,15 +195,11 @@ class ControlLoop : public fdds::DataReaderListener {
 int main(int argc, char** argv) {
   controller::Options options;
   if (!controller::parse(argc, argv, options)) {
-    std::fprintf(stderr,
-                 "usage: controller [--domain N] [--axis N] [--estimator NAME] "
-                 "[--seconds S] [--prefix P] [--rate-hz HZ] [--max-rms RAD]\n");
+    std::fputs(controller::kUsage, stderr);
     return 2;
   }
-  struct sigaction action {};
-  action.sa_handler = on_signal;
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
+  std::signal(SIGINT, on_signal);  // stop the wait below; the entities are deleted cleanly
+  std::signal(SIGTERM, on_signal);
 
   ControlLoop loop(options);  // first: it outlives every entity that calls it
   auto* factory = fdds::DomainParticipantFactory::get_instance();

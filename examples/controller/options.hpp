@@ -16,6 +16,10 @@ struct Options {
   double max_rms = 5e-3;    // [rad]: a third of one encoder count (400 counts/rev)
 };
 
+inline constexpr const char* kUsage =
+    "usage: controller [--domain N] [--axis N] [--estimator NAME] [--seconds S (0: until "
+    "SIGINT)]\n                  [--prefix P] [--rate-hz HZ] [--max-rms RAD]\n";
+
 // --flag value pairs; false on an unknown flag, a missing value or a number that is not one.
 inline bool parse(int argc, char** argv, Options& o) try {
   for (int i = 1; i + 1 < argc; i += 2) {

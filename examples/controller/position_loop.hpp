@@ -2,7 +2,7 @@
 // it follow the load the encoder measures. main.cpp runs one step of it per estimate.
 #pragma once
 
-#include <cmath>
+#include <numbers>
 
 namespace controller {
 
@@ -38,7 +38,7 @@ struct Gains {
 // obeys J e'' + (b + Kd) e' + Kp e = 0. Both poles at 2 pi f (critically damped: no
 // overshoot) gives Kp = J w^2 and Kd = 2 J w - b.
 inline Gains gains_for(const Motor& motor, double bandwidth_hz) {
-  const double w = 2.0 * M_PI * bandwidth_hz;
+  const double w = 2.0 * std::numbers::pi * bandwidth_hz;
   return {motor.inertia * w * w, 2.0 * motor.inertia * w - motor.friction};
 }
 

@@ -68,6 +68,12 @@ void set_intraprocess(Transport transport) {
   eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(library);
 }
 
+void apply_writer_timing(dds::DataWriterQos& qos) {
+  // Fast DDS's 3 s heartbeat makes a repair, and a writer's wait for acknowledgments at
+  // shutdown, take seconds; 100 ms keeps both short at negligible traffic.
+  qos.reliable_writer_qos().times.heartbeatPeriod = duration_of(0.1);
+}
+
 template <typename Qos>
 void apply(const TopicQos& t, double rate_hz, Qos& qos) {
   qos.reliability().kind =
@@ -144,6 +150,7 @@ const TopicQos& DdsContext::qos_of(TopicKind topic) const {
 dds::DataWriter* DdsContext::create_writer(TopicKind topic, dds::DataWriterListener* listener) {
   dds::DataWriterQos qos = publisher_->get_default_datawriter_qos();
   apply(qos_of(topic), rate_hz_, qos);
+  apply_writer_timing(qos);
   dds::DataWriter* writer =
       publisher_->create_datawriter(topics_[static_cast<std::size_t>(topic)], qos, listener);
   if (writer == nullptr) {

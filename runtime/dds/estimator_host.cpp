@@ -96,7 +96,9 @@ std::size_t AxisPipeline::process(const msg::EncoderEventBatch& batch, HostStats
                                   std::vector<msg::Estimate>& out) {
   ++stats.batches;
   out.resize(specs_.size());
-  if (started_ && batch.sequence_number() <= last_sequence_) {
+  // A card that restarts counts from 0 again: a new run of the axis, not a stale batch.
+  const bool card_restarted = started_ && batch.sequence_number() == 0 && last_sequence_ > 0;
+  if (started_ && !card_restarted && batch.sequence_number() <= last_sequence_) {
     ++(batch.sequence_number() == last_sequence_ ? stats.duplicates : stats.out_of_order);
     return 0;
   }
@@ -112,6 +114,9 @@ std::size_t AxisPipeline::process(const msg::EncoderEventBatch& batch, HostStats
   if (!started_ || !same_card(batch)) {
     reset = started_;
     restart(batch, estimators_.empty() || !same_card(batch) ? &plugin_ : nullptr);
+  } else if (card_restarted) {
+    reset = true;
+    restart(batch, nullptr);
   } else {
     if (batch.sequence_number() > last_sequence_ + 1) {
       stats.missing_batches += batch.sequence_number() - last_sequence_ - 1;
@@ -145,7 +150,8 @@ std::size_t AxisPipeline::process(const msg::EncoderEventBatch& batch, HostStats
   sample.flags = batch.flags();
   sample.card_skip = batch.card_skip();
 
-  if (!started_) {
+  if (!started_ || card_restarted) {
+    // Sequence 0: the card says where its count is (initial_position_rad).
     position_offset_rad_ =
         batch.initial_position_rad() - static_cast<double>(sample.sample_count) * rad_per_count_;
   } else if (reset) {

@@ -140,6 +140,16 @@ TEST_F(AxisPipelineTest, InvalidBatchesAreFlaggedAndHeldNeverDecoded) {
   expect_sane(799);
 }
 
+TEST_F(AxisPipelineTest, ARestartedCardCountingFromZeroIsANewRunNotAStaleBatch) {
+  for (std::size_t k = 0; k < 600; ++k) feed(batches_[k]);
+  for (std::size_t k = 0; k < 300; ++k) {
+    ASSERT_EQ(feed(batches_[k]), 2u) << k;  // the card's second run
+  }
+  EXPECT_EQ(stats_.axis_resets, 1u);
+  EXPECT_EQ(stats_.duplicates + stats_.out_of_order, 0u);
+  expect_sane(299);
+}
+
 TEST_F(AxisPipelineTest, ABatchFromAnotherCardRestartsTheEstimators) {
   for (std::size_t k = 0; k < 600; ++k) feed(batches_[k]);
   msg::EncoderEventBatch other = batches_[600];
