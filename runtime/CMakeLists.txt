@@ -55,6 +55,7 @@ add_library(edgestamp_dds STATIC
   dds/dds_settings.cpp
   dds/estimate_monitor.cpp
   dds/estimator_host.cpp
+  dds/latency_bench.cpp
   dds/runtime_config.cpp
 )
 target_include_directories(edgestamp_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dds)
@@ -65,6 +66,7 @@ add_executable(edgestamp
   cli/main.cpp
   cli/compare_command.cpp
   cli/demo_command.cpp
+  cli/latency_command.cpp
   cli/node_commands.cpp
   cli/plugins_command.cpp
   cli/stop_signal.cpp

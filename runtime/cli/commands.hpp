@@ -15,5 +15,8 @@ void add_compare_command(CLI::App& app);
 // `edgestamp card|host|run|echo|monitor`: the DDS nodes.
 void add_node_commands(CLI::App& app);
 
+// `edgestamp latency [CONFIG]`: end-to-end DDS latency, pipeline against a raw relay.
+void add_latency_command(CLI::App& app);
+
 // `edgestamp demo ...`: runs estimators on a simulated encoder.
 void add_demo_command(CLI::App& app);

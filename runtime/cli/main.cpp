@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   add_plugins_command(app);
   add_node_commands(app);
   add_demo_command(app);
+  add_latency_command(app);
 
   try {
     app.parse(argc, argv);

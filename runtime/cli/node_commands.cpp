@@ -113,8 +113,8 @@ void print_table_every_second(EstimateMonitor& monitor, const std::atomic<bool>&
     }
     if (done.load()) return;
     const std::vector<MonitorRow> rows = monitor.take_window(1.0);
-    const bool quiet = std::all_of(rows.begin(), rows.end(),
-                                   [](const MonitorRow& r) { return r.rate_hz == 0.0; });
+    const bool quiet =
+        std::all_of(rows.begin(), rows.end(), [](const MonitorRow& r) { return r.rate_hz == 0.0; });
     if (rows.empty() || quiet) continue;  // nothing arrived this second
     std::printf("\n%s", format_monitor(rows).c_str());
     std::fflush(stdout);

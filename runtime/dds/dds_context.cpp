@@ -23,8 +23,10 @@ namespace {
 constexpr std::array<const char*, 3> kTopicSuffix{"events", "estimates", "truth"};
 // Instances per topic: axes on the events topic, axes x estimators on the estimates topic.
 constexpr int32_t kMaxInstances = 4096;
-// Participants per host a UDP peer entry reaches (card, host, monitors, controllers...).
-constexpr std::uint32_t kPeerParticipants = 16;
+// Participant ids a UDP peer entry reaches. Fast DDS numbers a process's participants
+// without reusing ids, so a process that creates many (the latency benchmark: 3 per path and
+// transport) needs more than the handful a plant's nodes use.
+constexpr std::uint32_t kPeerParticipants = 32;
 
 eprosima::fastrtps::Duration_t duration_of(double seconds) {
   if (!(seconds > 0.0) || !std::isfinite(seconds)) return eprosima::fastrtps::c_TimeInfinite;

@@ -224,8 +224,10 @@ void EstimatorHost::on_data_available(dds::DataReader* reader) {
     if (!info.valid_data) continue;
     const long long received_ns = steady_now_ns();
     const std::size_t n = pipeline(batch.axis()).process(batch, stats_, out_);
+    // Checks, decoding and every estimator of the batch; the writes are not included.
+    const long long processing_ns = steady_now_ns() - received_ns;
     for (std::size_t i = 0; i < n; ++i) {
-      out_[i].host_processing_ns(steady_now_ns() - received_ns);
+      out_[i].host_processing_ns(processing_ns);
       if (writer_->write(&out_[i])) {
         ++stats_.estimates;
       } else {

@@ -1,0 +1,131 @@
+// `edgestamp latency [CONFIG]`: end-to-end latency of the DDS pipeline next to a raw Fast DDS
+// relay, per transport, in the columns of Fast DDS's LatencyTest.
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "edgestamp/runtime/error.hpp"
+#include "latency_bench.hpp"
+#include "stop_signal.hpp"
+
+namespace edgestamp {
+namespace {
+
+struct LatencyCli {
+  LatencyOptions options;
+  std::vector<std::string> transports{"intraprocess", "shm", "udp"};
+  std::string json;
+};
+
+// Percentiles beyond the sample count are just the maximum: below this, p99.99 says nothing.
+constexpr std::size_t kSamplesForP9999 = 10000;
+
+Transport transport_of(const std::string& name) {
+  return name == "udp"            ? Transport::kUdp
+         : name == "intraprocess" ? Transport::kIntraprocess
+                                  : Transport::kSharedMemory;
+}
+
+std::string cell(double value, const char* format = "%9.2f") {
+  char text[32];
+  if (!std::isfinite(value)) return "        -";
+  std::snprintf(text, sizeof text, format, value);
+  return text;
+}
+
+std::string format_table(const LatencyReport& r) {
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "latency [us]: batch publish -> last of %zu estimates received, %s, %s\n",
+                r.estimates_per_batch,
+                r.rate_hz > 0.0 ? (cell(r.rate_hz, "%.0f") + " Hz paced").c_str() : "ping-pong",
+                r.order.c_str());
+  out += line;
+  std::snprintf(line, sizeof line, "%-9s %-13s %8s %6s %9s %9s %9s %9s %9s %9s %9s %9s %9s\n",
+                "path", "transport", "samples", "lost", "stdev", "mean", "min", "p50", "p90", "p99",
+                "p99.99", "max", "host p50");
+  out += line;
+  for (const LatencyStats& s : r.rows) {
+    std::snprintf(line, sizeof line, "%-9s %-13s %8zu %6zu", s.path.c_str(), s.transport.c_str(),
+                  s.samples, s.lost);
+    out += line;
+    for (double v : {s.stdev_us, s.mean_us, s.min_us, s.p50_us, s.p90_us, s.p99_us, s.p9999_us,
+                     s.max_us, s.host_p50_us}) {
+      out += " " + cell(v);
+    }
+    out += "\n";
+  }
+  for (const LatencyRatio& ratio : latency_ratios(r)) {
+    out += "ratio pipeline/raw " + ratio.transport + ": p50 " + cell(ratio.p50, "%.2f") + ", p99 " +
+           cell(ratio.p99, "%.2f") + "\n";
+  }
+  std::snprintf(line, sizeof line, "domain %d, timeout %.3g s per sample, run time %.1f s\n",
+                r.domain_id, r.timeout_s, r.seconds);
+  return out + line;
+}
+
+void run_latency_command(const LatencyCli& cli) {
+  LatencyOptions options = cli.options;
+  options.transports.clear();
+  for (const std::string& name : cli.transports) options.transports.push_back(transport_of(name));
+  // SIGINT/SIGTERM end the run through the DDS destructors: no segments left in /dev/shm.
+  options.stop = &stop_requested();
+  if (options.samples < kSamplesForP9999) {
+    std::fprintf(stderr, "edgestamp: warning: p99.99 needs at least %zu samples\n",
+                 kSamplesForP9999);
+  }
+  if (options.rate_hz > 0.0) {
+    const double seconds = 2.0 * static_cast<double>(options.warmup + options.samples) *
+                           static_cast<double>(options.transports.size()) / options.rate_hz;
+    std::fprintf(stderr, "edgestamp: latency: about %.0f s at %.0f Hz\n", seconds, options.rate_hz);
+  }
+  const LatencyReport report = run_latency(options);
+  std::printf("%s", format_table(report).c_str());
+  std::size_t lost = 0;
+  for (const LatencyStats& s : report.rows) lost += s.lost;
+  if (lost > 0) {
+    std::fprintf(stderr, "edgestamp: warning: %zu samples lost (no estimate within %.3g s)\n", lost,
+                 report.timeout_s);
+  }
+  if (!cli.json.empty()) {
+    std::ofstream out(cli.json);
+    out << latency_json(report);
+    if (!out) throw Error(cli.json + ": cannot write the JSON report");
+  }
+}
+
+}  // namespace
+}  // namespace edgestamp
+
+void add_latency_command(CLI::App& app) {
+  auto cli = std::make_shared<edgestamp::LatencyCli>();
+  edgestamp::LatencyOptions& o = cli->options;
+  CLI::App* c = app.add_subcommand(
+      "latency", "End-to-end latency of the DDS pipeline against a raw Fast DDS relay");
+  c->add_option("config", o.config, "YAML with card and estimators (default: examples/demo.yaml)");
+  c->add_option("--rate", o.rate_hz, "Batches per second; 0: ping-pong (default 1000)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--samples", o.samples, "Measured samples per path and transport (default 10000)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--warmup", o.warmup, "Discarded samples per path and transport (default 500)");
+  c->add_option("--block", o.block, "Samples per block; raw and pipeline alternate (default 1000)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--timeout", o.timeout_s, "Seconds after which a sample is lost (default 0.5)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--transport", cli->transports,
+                "Comma-separated: intraprocess, shm, udp (default: all three)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"intraprocess", "shm", "udp"}));
+  c->add_option("--domain", o.domain_id, "DDS domain id (default: from the process id)")
+      ->check(CLI::Range(0, 232));
+  c->add_option("--plugin", o.plugin, "Estimator plugin (overrides the config)");
+  c->add_option("--json", cli->json, "Also write the results as JSON to this file");
+  c->callback([cli] { edgestamp::run_latency_command(*cli); });
+}

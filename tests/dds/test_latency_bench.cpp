@@ -1,0 +1,133 @@
+// `edgestamp latency` as a library. Benchmarks never gate on a time: these tests check that
+// every sample arrives and that the statistics and the JSON are consistent, never how fast.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "latency_bench.hpp"
+
+namespace edgestamp {
+namespace {
+
+// Above the ids the other DDS tests derive (10..222), so parallel tests never share one.
+int unique_domain() { return 223 + static_cast<int>(::getpid() % 10); }
+
+const LatencyStats* row(const LatencyReport& report, const std::string& path,
+                        const std::string& transport) {
+  for (const LatencyStats& s : report.rows) {
+    if (s.path == path && s.transport == transport) return &s;
+  }
+  return nullptr;
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+// Enough of a parse for hand-written JSON: brackets balance outside strings, no NaN/inf.
+bool balanced(const std::string& json) {
+  std::string open;
+  bool in_string = false;
+  for (char c : json) {
+    if (c == '"') in_string = !in_string;
+    if (in_string) continue;
+    if (c == '{' || c == '[') open += c;
+    if (c == '}' || c == ']') {
+      if (open.empty() || open.back() != (c == '}' ? '{' : '[')) return false;
+      open.pop_back();
+    }
+  }
+  return open.empty() && !in_string && !contains(json, "nan") && !contains(json, "inf");
+}
+
+void expect_keys(const std::string& json) {
+  EXPECT_TRUE(balanced(json)) << json;
+  for (const char* key :
+       {"\"results\"", "\"ratios\"", "\"path\"", "\"transport\"", "\"samples\"", "\"lost\"",
+        "\"min_us\"", "\"mean_us\"", "\"stdev_us\"", "\"p50_us\"", "\"p90_us\"", "\"p99_us\"",
+        "\"p9999_us\"", "\"max_us\"", "\"p50\"", "\"p99\"", "\"rate_hz\"", "\"order\""}) {
+    EXPECT_TRUE(contains(json, key)) << key << " missing in\n" << json;
+  }
+}
+
+TEST(LatencyBench, ShortPingPongRunMeasuresBothPathsOverShmAndIntraprocessLosingNothing) {
+  LatencyOptions options;
+  options.plugin = EDGESTAMP_PLUGIN_PATH;
+  options.transports = {Transport::kSharedMemory, Transport::kIntraprocess};
+  options.rate_hz = 0.0;
+  options.warmup = 50;
+  options.samples = 300;
+  options.block = 100;
+  options.timeout_s = 5.0;  // a loaded CI machine must not turn a slow sample into a loss
+  options.domain_id = unique_domain();
+  const LatencyReport report = run_latency(options);
+
+  EXPECT_EQ(report.estimates_per_batch, 3u);  // the embedded demo config's estimators
+  ASSERT_EQ(report.rows.size(), 4u);
+  for (const char* transport : {"shm", "intraprocess"}) {
+    for (const char* path : {"raw", "pipeline"}) {
+      const LatencyStats* s = row(report, path, transport);
+      ASSERT_NE(s, nullptr) << path << " " << transport;
+      SCOPED_TRACE(std::string(path) + " " + transport);
+      EXPECT_EQ(s->samples, 300u);
+      EXPECT_EQ(s->lost, 0u);
+      for (double v : {s->min_us, s->mean_us, s->stdev_us, s->p50_us, s->p90_us, s->p99_us,
+                       s->p9999_us, s->max_us, s->host_p50_us}) {
+        EXPECT_TRUE(std::isfinite(v));
+      }
+      EXPECT_GT(s->min_us, 0.0);
+      EXPECT_LE(s->min_us, s->p50_us);
+      EXPECT_LE(s->p50_us, s->p90_us);
+      EXPECT_LE(s->p90_us, s->p99_us);
+      EXPECT_LE(s->p99_us, s->p9999_us);
+      EXPECT_LE(s->p9999_us, s->max_us);
+      EXPECT_LE(s->min_us, s->mean_us);
+      EXPECT_LE(s->mean_us, s->max_us);
+    }
+  }
+  // The host reports its processing time in every estimate; the relay does none.
+  EXPECT_GT(row(report, "pipeline", "shm")->host_p50_us, 0.0);
+  EXPECT_EQ(row(report, "raw", "shm")->host_p50_us, 0.0);
+  EXPECT_EQ(latency_ratios(report).size(), 2u);
+  expect_keys(latency_json(report));
+}
+
+TEST(LatencyBench, StatisticsAreNearestRankPercentiles) {
+  std::vector<double> values;
+  for (int i = 100; i >= 1; --i) values.push_back(i);  // unsorted on purpose
+  const LatencyStats s = latency_stats("raw", "shm", values, 2, std::vector<double>(100, 0.5));
+  EXPECT_EQ(s.samples, 100u);
+  EXPECT_EQ(s.lost, 2u);
+  EXPECT_EQ(s.min_us, 1.0);
+  EXPECT_EQ(s.p50_us, 50.0);
+  EXPECT_EQ(s.p90_us, 90.0);
+  EXPECT_EQ(s.p99_us, 99.0);
+  EXPECT_EQ(s.p9999_us, 100.0);
+  EXPECT_EQ(s.max_us, 100.0);
+  EXPECT_DOUBLE_EQ(s.mean_us, 50.5);
+  EXPECT_NEAR(s.stdev_us, 29.011, 1e-3);
+  EXPECT_EQ(s.host_p50_us, 0.5);
+}
+
+TEST(LatencyBench, JsonHoldsEveryRowAndRatioAndNullWhereNothingArrived) {
+  LatencyReport report;
+  report.rate_hz = 1000.0;
+  report.order = "blocks";
+  report.rows.push_back(latency_stats("raw", "udp", {10.0, 20.0}, 0, {0.0, 0.0}));
+  report.rows.push_back(latency_stats("pipeline", "udp", {30.0, 40.0}, 0, {1.0, 2.0}));
+  report.rows.push_back(latency_stats("raw", "shm", {}, 5, {}));
+  report.rows.push_back(latency_stats("pipeline", "shm", {}, 5, {}));
+  const std::string json = latency_json(report);
+  expect_keys(json);
+  EXPECT_TRUE(contains(json, "\"p50\": 3.000")) << json;  // 30 / 10
+  EXPECT_TRUE(contains(json, "\"p99\": 2.000")) << json;  // 40 / 20
+  EXPECT_TRUE(contains(json, "\"p50_us\": null")) << json;
+  EXPECT_EQ(std::count(json.begin(), json.end(), '{'), 1 + 4 + 2);  // top, rows, ratios
+}
+
+}  // namespace
+}  // namespace edgestamp
