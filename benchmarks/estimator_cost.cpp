@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "allocation_counter.hpp"
 #include "edgestamp/runtime/plugin_loader.hpp"
 #include "edgestamp/sim/encoder_simulator.hpp"
 #include "strategy_registry.hpp"
@@ -25,8 +26,20 @@ const std::vector<edgestamp::sim::Batch>& stream() {
   return batches;
 }
 
+// Allocations of one pass over the stream, counted outside the timed loop (the benchmark
+// library itself allocates now and then while it times). Must be 0: update() is real-time.
+double allocations_per_update(Estimator& estimator) {
+  const auto& batches = stream();
+  const std::uint64_t before = edgestamp::bench::allocations();
+  for (const auto& batch : batches) benchmark::DoNotOptimize(estimator.update(batch.view()));
+  estimator.reset();
+  return static_cast<double>(edgestamp::bench::allocations() - before) /
+         static_cast<double>(batches.size());
+}
+
 void run_updates(benchmark::State& state, Estimator& estimator) {
   const auto& batches = stream();
+  state.counters["allocs_per_update"] = allocations_per_update(estimator);
   std::size_t k = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(estimator.update(batches[k].view()));
