@@ -57,6 +57,7 @@ add_library(edgestamp_dds STATIC
   dds/estimator_host.cpp
   dds/latency_bench.cpp
   dds/runtime_config.cpp
+  dds/scale_bench.cpp
 )
 target_include_directories(edgestamp_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dds)
 target_link_libraries(edgestamp_dds PUBLIC edgestamp_compare edgestamp_runtime edgestamp_idl)
@@ -69,6 +70,7 @@ add_executable(edgestamp
   cli/latency_command.cpp
   cli/node_commands.cpp
   cli/plugins_command.cpp
+  cli/scale_command.cpp
   cli/stop_signal.cpp
 )
 target_link_libraries(edgestamp PRIVATE edgestamp_dds edgestamp_compare edgestamp_runtime

@@ -65,6 +65,7 @@ edgestamp_add_test(test_dds
   dds/test_axis_pipeline.cpp
   dds/test_dds_nodes.cpp
   dds/test_latency_bench.cpp
+  dds/test_scale_bench.cpp
 )
 target_link_libraries(test_dds PRIVATE edgestamp_dds)
 edgestamp_add_test(test_node_processes SERIAL dds/test_node_processes.cpp)

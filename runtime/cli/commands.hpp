@@ -18,5 +18,8 @@ void add_node_commands(CLI::App& app);
 // `edgestamp latency [CONFIG]`: end-to-end DDS latency, pipeline against a raw relay.
 void add_latency_command(CLI::App& app);
 
+// `edgestamp scale [CONFIG]`: the largest K axes one host process carries per rate.
+void add_scale_command(CLI::App& app);
+
 // `edgestamp demo ...`: runs estimators on a simulated encoder.
 void add_demo_command(CLI::App& app);

@@ -1,7 +1,9 @@
 // `edgestamp latency [CONFIG]`: end-to-end latency of the DDS pipeline next to a raw Fast DDS
-// relay, per transport, in the columns of Fast DDS's LatencyTest.
+// relay, per transport, in the columns of Fast DDS's LatencyTest; with --zero-copy also the
+// pipeline on data-sharing with loaned samples.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -48,13 +50,15 @@ std::string format_table(const LatencyReport& r) {
                 r.rate_hz > 0.0 ? (cell(r.rate_hz, "%.0f") + " Hz paced").c_str() : "ping-pong",
                 r.order.c_str());
   out += line;
-  std::snprintf(line, sizeof line, "%-9s %-13s %8s %6s %9s %9s %9s %9s %9s %9s %9s %9s %9s\n",
-                "path", "transport", "samples", "lost", "stdev", "mean", "min", "p50", "p90", "p99",
-                "p99.99", "max", "host p50");
+  int width = 9;  // the path column, as wide as "pipeline-zero-copy" when that row is there
+  for (const LatencyStats& s : r.rows) width = std::max(width, static_cast<int>(s.path.size()));
+  std::snprintf(line, sizeof line, "%-*s %-13s %8s %6s %9s %9s %9s %9s %9s %9s %9s %9s %9s\n",
+                width, "path", "transport", "samples", "lost", "stdev", "mean", "min", "p50", "p90",
+                "p99", "p99.99", "max", "host p50");
   out += line;
   for (const LatencyStats& s : r.rows) {
-    std::snprintf(line, sizeof line, "%-9s %-13s %8zu %6zu", s.path.c_str(), s.transport.c_str(),
-                  s.samples, s.lost);
+    std::snprintf(line, sizeof line, "%-*s %-13s %8zu %6zu", width, s.path.c_str(),
+                  s.transport.c_str(), s.samples, s.lost);
     out += line;
     for (double v : {s.stdev_us, s.mean_us, s.min_us, s.p50_us, s.p90_us, s.p99_us, s.p9999_us,
                      s.max_us, s.host_p50_us}) {
@@ -63,8 +67,8 @@ std::string format_table(const LatencyReport& r) {
     out += "\n";
   }
   for (const LatencyRatio& ratio : latency_ratios(r)) {
-    out += "ratio pipeline/raw " + ratio.transport + ": p50 " + cell(ratio.p50, "%.2f") + ", p99 " +
-           cell(ratio.p99, "%.2f") + "\n";
+    out += "ratio " + ratio.path + "/raw " + ratio.transport + ": p50 " + cell(ratio.p50, "%.2f") +
+           ", p99 " + cell(ratio.p99, "%.2f") + "\n";
   }
   std::snprintf(line, sizeof line, "domain %d, timeout %.3g s per sample, run time %.1f s\n",
                 r.domain_id, r.timeout_s, r.seconds);
@@ -82,7 +86,8 @@ void run_latency_command(const LatencyCli& cli) {
                  kSamplesForP9999);
   }
   if (options.rate_hz > 0.0) {
-    const double seconds = 2.0 * static_cast<double>(options.warmup + options.samples) *
+    const double paths = options.zero_copy ? 3.0 : 2.0;
+    const double seconds = paths * static_cast<double>(options.warmup + options.samples) *
                            static_cast<double>(options.transports.size()) / options.rate_hz;
     std::fprintf(stderr, "edgestamp: latency: about %.0f s at %.0f Hz\n", seconds, options.rate_hz);
   }
@@ -126,6 +131,9 @@ void add_latency_command(CLI::App& app) {
   c->add_option("--domain", o.domain_id, "DDS domain id (default: from the process id)")
       ->check(CLI::Range(0, 232));
   c->add_option("--plugin", o.plugin, "Estimator plugin (overrides the config)");
+  c->add_flag("--zero-copy", o.zero_copy,
+              "Also run the pipeline on data-sharing with loaned samples (pipeline-zero-copy), "
+              "against the same raw relay with the default QoS");
   c->add_option("--json", cli->json, "Also write the results as JSON to this file");
   c->callback([cli] { edgestamp::run_latency_command(*cli); });
 }

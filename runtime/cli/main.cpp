@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   add_node_commands(app);
   add_demo_command(app);
   add_latency_command(app);
+  add_scale_command(app);
 
   try {
     app.parse(argc, argv);

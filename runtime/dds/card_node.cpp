@@ -66,6 +66,8 @@ CardNodeStats CardNode::run(const std::atomic<bool>& stop, std::uint64_t max_per
   msg::EncoderEventBatch message;
   msg::GroundTruth truth;
   RawBatch batch;
+  // dds.zero_copy turns data-sharing on (DdsContext); loaned samples go with it.
+  const bool loans = events_writer_->get_qos().data_sharing().kind() == eprosima::fastdds::dds::ON;
   const auto start = clock::now();
   for (std::uint64_t k = 0; !stop.load(std::memory_order_relaxed); ++k) {
     if (max_periods != 0 && k >= max_periods) break;
@@ -79,23 +81,27 @@ CardNodeStats CardNode::run(const std::atomic<bool>& stop, std::uint64_t max_per
     for (Axis& axis : axes_) {
       if (!axis.card->next(batch)) continue;
       any = true;
-      to_message(axis.id, batch, axis.card->properties(), message);
-      message.publish_time_ns(steady_now_ns());
-      if (events_writer_->write(&message)) {
-        ++stats.batches;
-      } else {
-        ++stats.write_failures;
-      }
-      stats.events += message.event_count();
-      stats.events_lost += message.overflow_count();
+      std::uint32_t events = 0;
+      std::uint32_t lost = 0;
+      const bool written =
+          write_sample(events_writer_, loans, message, [&](msg::EncoderEventBatch& m) {
+            to_message(axis.id, batch, axis.card->properties(), m);
+            m.publish_time_ns(steady_now_ns());
+            events = m.event_count();
+            lost = m.overflow_count();
+          });
+      ++(written ? stats.batches : stats.write_failures);
+      stats.events += events;
+      stats.events_lost += lost;
       if (batch.truth) {
-        truth.axis(axis.id);
-        truth.sequence_number(batch.sequence);
-        truth.sample_time_s(batch.t_s);
-        truth.position(batch.truth->position_rad);
-        truth.velocity(batch.truth->velocity_rad_s);
-        truth.acceleration(batch.truth->acceleration_rad_s2);
-        truth_writer_->write(&truth);
+        write_sample(truth_writer_, loans, truth, [&](msg::GroundTruth& t) {
+          t.axis(axis.id);
+          t.sequence_number(batch.sequence);
+          t.sample_time_s(batch.t_s);
+          t.position(batch.truth->position_rad);
+          t.velocity(batch.truth->velocity_rad_s);
+          t.acceleration(batch.truth->acceleration_rad_s2);
+        });
       }
     }
     if (!any) break;

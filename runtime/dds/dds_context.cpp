@@ -28,6 +28,20 @@ constexpr int32_t kMaxInstances = 4096;
 // transport) needs more than the handful a plant's nodes use.
 constexpr std::uint32_t kPeerParticipants = 32;
 
+// Fast DDS 2.9 refuses data-sharing for keyed types (check_datasharing_compatible: "Data
+// sharing cannot be used with keyed data types"), so zero_copy registers the same types, same
+// names and layout, without their key. Nothing in edgestamp reads instance handles.
+template <typename Generated>
+class Keyless final : public Generated {
+ public:
+  Keyless() { this->m_isGetKeyDefined = false; }
+};
+
+template <typename Generated>
+eprosima::fastdds::dds::TopicDataType* type_support(bool zero_copy) {
+  return zero_copy ? new Keyless<Generated>() : new Generated();
+}
+
 eprosima::fastrtps::Duration_t duration_of(double seconds) {
   if (!(seconds > 0.0) || !std::isfinite(seconds)) return eprosima::fastrtps::c_TimeInfinite;
   const double whole = std::floor(seconds);
@@ -74,6 +88,19 @@ void apply_writer_timing(dds::DataWriterQos& qos) {
   // Fast DDS's 3 s heartbeat makes a repair, and a writer's wait for acknowledgments at
   // shutdown, take seconds; 100 ms keeps both short at negligible traffic.
   qos.reliable_writer_qos().times.heartbeatPeriod = duration_of(0.1);
+}
+
+template <typename Qos>
+void apply_sharing(bool zero_copy, Qos& qos) {
+  // on() rather than automatic(): a configuration that cannot share fails at creation instead
+  // of silently copying. Fast DDS 2.9 ignores the directory (boost's default, /dev/shm) and
+  // derives the sharing domain from the host, so readers elsewhere still get the transport.
+  // Off otherwise, which keyed types get anyway; said here so that zero_copy is the switch.
+  if (zero_copy) {
+    qos.data_sharing().on("");
+  } else {
+    qos.data_sharing().off();
+  }
 }
 
 template <typename Qos>
@@ -127,9 +154,9 @@ DdsContext::DdsContext(const DdsSettings& settings, const std::string& participa
     throw Error("Fast DDS refused a publisher or subscriber");
   }
 
-  types_[0].reset(new msg::EncoderEventBatchPubSubType());
-  types_[1].reset(new msg::EstimatePubSubType());
-  types_[2].reset(new msg::GroundTruthPubSubType());
+  types_[0].reset(type_support<msg::EncoderEventBatchPubSubType>(settings_.zero_copy));
+  types_[1].reset(type_support<msg::EstimatePubSubType>(settings_.zero_copy));
+  types_[2].reset(type_support<msg::GroundTruthPubSubType>(settings_.zero_copy));
   for (std::size_t i = 0; i < topics_.size(); ++i) {
     types_[i].register_type(participant_);
     const std::string name = settings_.topic_prefix + kTopicSuffix[i];
@@ -145,6 +172,10 @@ DdsContext::~DdsContext() {
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
+std::string DdsContext::sharing_hint() const {
+  return settings_.zero_copy ? " (dds.zero_copy: data-sharing needs bounded keyless types)" : "";
+}
+
 const TopicQos& DdsContext::qos_of(TopicKind topic) const {
   return topic == TopicKind::kEstimates ? settings_.estimates : settings_.events;
 }
@@ -153,11 +184,12 @@ dds::DataWriter* DdsContext::create_writer(TopicKind topic, dds::DataWriterListe
   dds::DataWriterQos qos = publisher_->get_default_datawriter_qos();
   apply(qos_of(topic), rate_hz_, qos);
   apply_writer_timing(qos);
+  apply_sharing(settings_.zero_copy, qos);
   dds::DataWriter* writer =
       publisher_->create_datawriter(topics_[static_cast<std::size_t>(topic)], qos, listener);
   if (writer == nullptr) {
     throw Error(std::string("Fast DDS refused a writer on ") +
-                topics_[static_cast<std::size_t>(topic)]->get_name());
+                topics_[static_cast<std::size_t>(topic)]->get_name() + sharing_hint());
   }
   return writer;
 }
@@ -165,11 +197,12 @@ dds::DataWriter* DdsContext::create_writer(TopicKind topic, dds::DataWriterListe
 dds::DataReader* DdsContext::create_reader(TopicKind topic, dds::DataReaderListener* listener) {
   dds::DataReaderQos qos = subscriber_->get_default_datareader_qos();
   apply(qos_of(topic), rate_hz_, qos);
+  apply_sharing(settings_.zero_copy, qos);
   dds::DataReader* reader =
       subscriber_->create_datareader(topics_[static_cast<std::size_t>(topic)], qos, listener);
   if (reader == nullptr) {
     throw Error(std::string("Fast DDS refused a reader on ") +
-                topics_[static_cast<std::size_t>(topic)]->get_name());
+                topics_[static_cast<std::size_t>(topic)]->get_name() + sharing_hint());
   }
   return reader;
 }

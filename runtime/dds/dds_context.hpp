@@ -37,9 +37,12 @@ class DdsContext {
       TopicKind topic, eprosima::fastdds::dds::DataReaderListener* listener);
 
   const DdsSettings& settings() const { return settings_; }
+  // Writers write loaned samples and readers take loans (settings.zero_copy).
+  bool loans() const { return settings_.zero_copy; }
 
  private:
   const TopicQos& qos_of(TopicKind topic) const;
+  std::string sharing_hint() const;
 
   DdsSettings settings_;
   double rate_hz_;
@@ -49,6 +52,27 @@ class DdsContext {
   std::array<eprosima::fastdds::dds::TypeSupport, 3> types_;
   std::array<eprosima::fastdds::dds::Topic*, 3> topics_{};
 };
+
+// Writes one sample that `fill(T&)` builds. With `loan` it is built in place in the writer's
+// own memory (with data-sharing the shared segment its readers map), so a plain type is
+// neither copied nor serialized; otherwise in `scratch`, which write() serializes. A refused
+// loan (every pooled sample still in use) falls back to the copy rather than drop the sample.
+template <typename T, typename Fill>
+bool write_sample(eprosima::fastdds::dds::DataWriter* writer, bool loan, T& scratch, Fill&& fill) {
+  using eprosima::fastdds::dds::DataWriter;
+  void* memory = nullptr;
+  // Constructed: every byte of the shared sample is defined, never a stale batch's events.
+  if (loan && writer->loan_sample(
+                  memory, DataWriter::LoanInitializationKind::CONSTRUCTED_LOAN_INITIALIZATION) ==
+                  ReturnCode_t::RETCODE_OK) {
+    fill(*static_cast<T*>(memory));
+    if (writer->write(memory)) return true;
+    writer->discard_loan(memory);  // not published: a loan left out would shrink the pool
+    return false;
+  }
+  fill(scratch);
+  return writer->write(&scratch);
+}
 
 // Nanoseconds of the steady clock: the time base of publish stamps and latencies.
 long long steady_now_ns();

@@ -63,6 +63,7 @@ DdsSettings read_dds_settings(const std::optional<ConfigNode>& dds) {
   }
   s.events = read_qos(*dds, "events");
   s.estimates = read_qos(*dds, "estimates");
+  s.zero_copy = dds->boolean("zero_copy", s.zero_copy);
   dds->reject_unknown();
   return s;
 }

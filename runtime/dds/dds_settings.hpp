@@ -26,6 +26,12 @@ struct DdsSettings {
   std::string profiles_file;  // Fast DDS XML; with transport `xml` it defines the transports
   TopicQos events;
   TopicQos estimates;
+  // Fast DDS data-sharing with loaned samples: on one host, samples are built in place in the
+  // writer's shared-memory pool and read from there, without a copy or CDR serialization.
+  // Fast DDS 2.9 shares only keyless types, so the topics are then registered without their
+  // key: every node of a domain must agree on it (a keyless endpoint never matches a keyed
+  // one), and depth and deadline count for the whole topic rather than per axis.
+  bool zero_copy = false;
 
   std::string events_topic() const { return topic_prefix + "events"; }
   std::string estimates_topic() const { return topic_prefix + "estimates"; }

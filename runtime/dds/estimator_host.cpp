@@ -1,9 +1,11 @@
 #include "estimator_host.hpp"
 
+#include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -47,6 +49,29 @@ void fill(const msg::EncoderEventBatch& batch, double rate_hz, const std::string
   out.skip(e.skip);
   out.events_rejected(e.events_rejected);
   out.source_publish_time_ns(batch.publish_time_ns());
+}
+
+// What the pipeline reads of a batch: the header and the valid events, ~100 bytes of the
+// 1.1 kB the fixed array takes. An event_count beyond the array is kept, for the checks.
+void copy_used(const msg::EncoderEventBatch& from, msg::EncoderEventBatch& to) {
+  to.axis(from.axis());
+  to.sequence_number(from.sequence_number());
+  to.sample_ticks(from.sample_ticks());
+  to.sample_count(from.sample_count());
+  to.clock_hz(from.clock_hz());
+  to.rate_hz(from.rate_hz());
+  to.counts_per_rev(from.counts_per_rev());
+  to.initial_position_rad(from.initial_position_rad());
+  to.counter_bits(from.counter_bits());
+  to.timestamp_bits(from.timestamp_bits());
+  to.reserved(from.reserved());
+  to.flags(from.flags());
+  to.card_skip(from.card_skip());
+  to.overflow_count(from.overflow_count());
+  to.event_count(from.event_count());
+  const std::size_t n = std::min<std::size_t>(from.event_count(), from.events().size());
+  std::copy_n(from.events().begin(), n, to.events().begin());
+  to.publish_time_ns(from.publish_time_ns());
 }
 
 }  // namespace
@@ -198,6 +223,7 @@ EstimatorHost::EstimatorHost(const RuntimeConfig& config,
     }
     axes_.emplace(axis.id, std::make_unique<AxisPipeline>(axis.id, estimators_, *plugin_));
   }
+  loans_ = dds.loans();
   writer_ = dds.create_writer(TopicKind::kEstimates);
   reader_ = dds.create_reader(TopicKind::kEvents, this);
 }
@@ -217,22 +243,53 @@ AxisPipeline& EstimatorHost::pipeline(std::uint32_t axis) {
 }
 
 void EstimatorHost::on_data_available(dds::DataReader* reader) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (loans_) {
+    take_loans(reader);
+  } else {
+    take_copies(reader);
+  }
+}
+
+void EstimatorHost::take_copies(dds::DataReader* reader) {
   msg::EncoderEventBatch batch;
   dds::SampleInfo info;
-  std::lock_guard<std::mutex> lock(mutex_);
   while (reader->take_next_sample(&batch, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;
-    const long long received_ns = steady_now_ns();
-    const std::size_t n = pipeline(batch.axis()).process(batch, stats_, out_);
-    // Checks, decoding and every estimator of the batch; the writes are not included.
-    const long long processing_ns = steady_now_ns() - received_ns;
-    for (std::size_t i = 0; i < n; ++i) {
-      out_[i].host_processing_ns(processing_ns);
-      if (writer_->write(&out_[i])) {
-        ++stats_.estimates;
-      } else {
-        ++stats_.write_failures;
-      }
+    handle(batch, steady_now_ns());
+  }
+}
+
+void EstimatorHost::take_loans(dds::DataReader* reader) {
+  FASTDDS_SEQUENCE(BatchSeq, msg::EncoderEventBatch);
+  BatchSeq batches;
+  dds::SampleInfoSeq infos;
+  while (reader->take(batches, infos) == ReturnCode_t::RETCODE_OK) {
+    for (dds::LoanableCollection::size_type i = 0; i < batches.length(); ++i) {
+      if (!infos[i].valid_data) continue;
+      copy_used(batches[i], batch_);
+      // A data-sharing writer keeps `depth` samples in its pool and then reuses the oldest:
+      // a reader that far behind may have read one half overwritten. Checked after the copy,
+      // so the pipeline sees exactly what was sent; a dropped batch shows as a sequence gap.
+      if (!reader->is_sample_valid(&batches[i], &infos[i])) continue;
+      handle(batch_, steady_now_ns());  // as with copies: reading the sample is not counted
+    }
+    reader->return_loan(batches, infos);
+  }
+}
+
+void EstimatorHost::handle(const msg::EncoderEventBatch& batch, long long received_ns) {
+  const std::size_t n = pipeline(batch.axis()).process(batch, stats_, out_);
+  // Checks, decoding and every estimator of the batch; the writes are not included.
+  const long long processing_ns = steady_now_ns() - received_ns;
+  for (std::size_t i = 0; i < n; ++i) {
+    out_[i].host_processing_ns(processing_ns);
+    // With a loan the estimate (112 B) goes straight into the shared sample: the pipeline
+    // fills out_ for all estimators at once, so it is not built there in the first place.
+    if (write_sample(writer_, loans_, out_[i], [&](msg::Estimate& e) { e = out_[i]; })) {
+      ++stats_.estimates;
+    } else {
+      ++stats_.write_failures;
     }
   }
 }

@@ -88,11 +88,17 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
 
  private:
   AxisPipeline& pipeline(std::uint32_t axis);
+  // Runs one batch through its axis's pipeline and writes the estimates; mutex_ held.
+  void handle(const msg::EncoderEventBatch& batch, long long received_ns);
+  void take_copies(eprosima::fastdds::dds::DataReader* reader);
+  void take_loans(eprosima::fastdds::dds::DataReader* reader);
 
   std::vector<EstimatorEntry> estimators_;
   std::shared_ptr<const PluginLibrary> plugin_;
   std::map<std::uint32_t, std::unique_ptr<AxisPipeline>> axes_;
   std::vector<msg::Estimate> out_;
+  msg::EncoderEventBatch batch_;  // what a loaned batch's pipeline reads, copied out
+  bool loans_ = false;            // dds.zero_copy: loaned samples on data-sharing
   eprosima::fastdds::dds::DataWriter* writer_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   mutable std::mutex mutex_;  // the listener thread writes stats_, others read them

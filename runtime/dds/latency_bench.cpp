@@ -1,6 +1,7 @@
 #include "latency_bench.hpp"
 
 #include <unistd.h>
+#include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -73,12 +74,14 @@ bool matched(Entity* entity) {
   return true;
 }
 
-// The subscriber role, identical for both paths: stamps every estimate as it is taken and,
-// once all `per_batch` estimates of a batch are in, records that batch's latency.
+// The subscriber role, identical for every path: stamps every estimate as it is taken and,
+// once all `per_batch` estimates of a batch are in, records that batch's latency. With
+// dds.zero_copy it takes loans, as a controller on data-sharing would.
 class Receiver final : public dds::DataReaderListener {
  public:
   Receiver(DdsContext& dds, std::size_t per_batch, std::size_t batches)
       : per_batch_(per_batch),
+        loans_(dds.loans()),
         count_(batches, 0),
         latency_ns_(batches, kNotYet),
         host_ns_(batches, 0) {
@@ -90,17 +93,16 @@ class Receiver final : public dds::DataReaderListener {
   }
 
   void on_data_available(dds::DataReader* reader) override {
+    if (loans_) {
+      take_loans(reader);
+      return;
+    }
     msg::Estimate e;
     dds::SampleInfo info;
     while (reader->take_next_sample(&e, &info) == ReturnCode_t::RETCODE_OK) {
       const long long now = steady_now_ns();
       if (!info.valid_data) continue;
-      const std::uint64_t k = e.source_sequence_number();
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (k >= count_.size() || ++count_[k] != per_batch_) continue;
-      latency_ns_[k] = now - e.source_publish_time_ns();
-      host_ns_[k] = e.host_processing_ns();
-      done_.notify_all();
+      record(e.source_sequence_number(), now - e.source_publish_time_ns(), e.host_processing_ns());
     }
   }
 
@@ -115,7 +117,35 @@ class Receiver final : public dds::DataReaderListener {
   dds::DataReader* reader() const { return reader_; }
 
  private:
+  void take_loans(dds::DataReader* reader) {
+    FASTDDS_SEQUENCE(EstimateSeq, msg::Estimate);
+    EstimateSeq estimates;
+    dds::SampleInfoSeq infos;
+    while (reader->take(estimates, infos) == ReturnCode_t::RETCODE_OK) {
+      const long long now = steady_now_ns();
+      for (dds::LoanableCollection::size_type i = 0; i < estimates.length(); ++i) {
+        if (!infos[i].valid_data) continue;
+        const msg::Estimate& e = estimates[i];
+        const std::uint64_t k = e.source_sequence_number();
+        const long long latency_ns = now - e.source_publish_time_ns();
+        const long long host_ns = e.host_processing_ns();
+        // Overwritten in the writer's pool while being read: not what was sent, so lost.
+        if (reader->is_sample_valid(&estimates[i], &infos[i])) record(k, latency_ns, host_ns);
+      }
+      reader->return_loan(estimates, infos);
+    }
+  }
+
+  void record(std::uint64_t k, long long latency_ns, long long host_ns) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (k >= count_.size() || ++count_[k] != per_batch_) return;
+    latency_ns_[k] = latency_ns;
+    host_ns_[k] = host_ns;
+    done_.notify_all();
+  }
+
   std::size_t per_batch_;
+  bool loans_;
   mutable std::mutex mutex_;
   std::condition_variable done_;
   std::vector<std::size_t> count_;  // estimates received per batch (index = sequence)
@@ -178,6 +208,7 @@ struct Path {
   std::unique_ptr<RawRelay> relay;      // raw
   std::unique_ptr<CounterCard> card;
   dds::DataWriter* events = nullptr;
+  bool loans = false;  // the card writes loaned samples (dds.zero_copy)
   std::uint32_t axis = 0;
   RawBatch raw;
   msg::EncoderEventBatch message;
@@ -185,13 +216,21 @@ struct Path {
   std::size_t lost_in_row = 0;
 };
 
-std::unique_ptr<Path> make_path(const std::string& name, Transport transport, int domain,
-                                const RuntimeConfig& config,
+std::unique_ptr<Path> make_path(const std::string& name, Transport transport, bool zero_copy,
+                                int domain, const RuntimeConfig& config,
                                 const std::shared_ptr<const PluginLibrary>& plugin,
                                 std::size_t batches) {
   DdsSettings s = config.dds;
   s.domain_id = domain;
   s.transport = transport;
+  // Per path, whatever the configuration says: raw and pipeline are the default path.
+  s.zero_copy = zero_copy;
+  if (zero_copy) {
+    // Keyless topics keep `depth` samples for the whole topic, not per instance, and the
+    // writer's pool is the only buffer (no transport queue behind it): the same history per
+    // estimator as the keyed paths, or a receiver stall of 5 ms overwrites estimates.
+    s.estimates.depth *= static_cast<int>(config.estimators.size());
+  }
   s.profiles_file.clear();  // the benchmark defines the transports, not an XML profile
   // Topics of their own: both paths live in one domain and must not hear each other.
   s.topic_prefix += "latency/" + name + "/";
@@ -208,6 +247,7 @@ std::unique_ptr<Path> make_path(const std::string& name, Transport transport, in
   }
   p->card_dds = std::make_unique<DdsContext>(s, role + "_card", config.rate_hz);
   p->events = p->card_dds->create_writer(TopicKind::kEvents);
+  p->loans = zero_copy;
   p->card = make_card(config.axes[0].card);
   p->axis = config.axes[0].id;
   // Both sides of both links: a sample sent before its reader matched would be lost.
@@ -243,14 +283,25 @@ void run_block(Path& p, std::size_t count, const LatencyOptions& o) {
       throw Error("latency: the card ran out after " + std::to_string(k) +
                   " batches: raise card.duration_s");
     }
-    to_message(p.axis, p.raw, p.card->properties(), p.message);
+    if (!p.loans) to_message(p.axis, p.raw, p.card->properties(), p.message);
     // Absolute deadlines, as the card node paces: a late batch does not delay the rest.
     if (paced) std::this_thread::sleep_until(start + period * static_cast<long>(i));
     last_write = Clock::now();
-    p.message.publish_time_ns(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(last_write.time_since_epoch())
-            .count());
-    p.events->write(&p.message);  // a refused write shows as a lost sample
+    const long long stamp =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(last_write.time_since_epoch()).count();
+    // A refused write shows as a lost sample.
+    if (p.loans) {
+      // Stamped first: taking the loan and building the batch in it count in this path's
+      // latency, as the serialization inside write() counts in the others' (building, tens
+      // of ns, is outside theirs: a bias against this path, not for it).
+      write_sample(p.events, true, p.message, [&](msg::EncoderEventBatch& m) {
+        to_message(p.axis, p.raw, p.card->properties(), m);
+        m.publish_time_ns(stamp);
+      });
+    } else {
+      p.message.publish_time_ns(stamp);
+      p.events->write(&p.message);
+    }
     if (!paced) note(p.receiver->wait(k, last_write + timeout));
   }
   if (!paced) return;
@@ -340,7 +391,8 @@ LatencyReport run_latency(const LatencyOptions& o) {
   report.timeout_s = o.timeout_s;
   report.order = "per transport: " + std::to_string(o.warmup) +
                  " warm-up batches per path (discarded), then blocks of " +
-                 std::to_string(report.block) + " alternating raw, pipeline";
+                 std::to_string(report.block) + " alternating raw, pipeline" +
+                 (o.zero_copy ? ", pipeline-zero-copy" : "");
   // UDP first: Fast DDS numbers a process's participants without reusing numbers, and UDP
   // discovery (unicast peers at the ports of the first 16) never finds the 17th on.
   std::vector<Transport> transports = o.transports;
@@ -348,14 +400,20 @@ LatencyReport run_latency(const LatencyOptions& o) {
                         [](Transport t) { return t == Transport::kUdp; });
   const auto start = Clock::now();
   for (Transport transport : transports) {
-    // Both paths alive at once, on topics of their own, so that they take turns in blocks
+    // All paths alive at once, on topics of their own, so that they take turns in blocks
     // under the same machine load; the transports run one after the other because Fast
     // DDS's intraprocess switch is process-wide.
     const std::size_t batches = o.warmup + o.samples;
-    const auto raw = make_path("raw", transport, report.domain_id, config, nullptr, batches);
-    const auto pipeline =
-        make_path("pipeline", transport, report.domain_id, config, plugin, batches);
-    const std::array<Path*, 2> paths{raw.get(), pipeline.get()};
+    std::vector<std::unique_ptr<Path>> owned;
+    owned.push_back(make_path("raw", transport, false, report.domain_id, config, nullptr, batches));
+    owned.push_back(
+        make_path("pipeline", transport, false, report.domain_id, config, plugin, batches));
+    if (o.zero_copy) {
+      owned.push_back(make_path("pipeline-zero-copy", transport, true, report.domain_id, config,
+                                plugin, batches));
+    }
+    std::vector<Path*> paths;
+    for (const auto& p : owned) paths.push_back(p.get());
     for (Path* p : paths) run_block(*p, o.warmup, o);
     for (std::size_t done = 0; done < o.samples; done += report.block) {
       for (Path* p : paths) run_block(*p, std::min(report.block, o.samples - done), o);

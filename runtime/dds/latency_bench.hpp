@@ -1,6 +1,7 @@
 // `edgestamp latency`: end-to-end latency of the DDS pipeline (card publishes a batch, the
 // host decodes and estimates and publishes the estimates, a subscriber receives them) next
-// to a raw Fast DDS relay with the same payloads, QoS and transport, measured in the same run.
+// to a raw Fast DDS relay with the same payloads, QoS and transport, measured in the same run;
+// optionally also the pipeline with data-sharing and loaned samples (dds.zero_copy).
 // All roles are participants of this one process, so one steady clock times both ends.
 #pragma once
 
@@ -27,12 +28,15 @@ struct LatencyOptions {
   std::size_t block = 1000;     // samples per block; the paths alternate block by block
   double timeout_s = 0.5;       // per sample: later (or never) is lost
   int domain_id = -1;           // < 0: default_latency_domain()
+  // Also run "pipeline-zero-copy": the pipeline with dds.zero_copy (data-sharing, loans),
+  // against the same raw relay with the default QoS. raw and pipeline never use it.
+  bool zero_copy = false;
   const std::atomic<bool>* stop = nullptr;  // set: abandon the run (throws Error)
 };
 
 // One row of the table: latency of one path over one transport, in microseconds.
 struct LatencyStats {
-  std::string path;         // "raw" or "pipeline"
+  std::string path;         // "raw", "pipeline" or "pipeline-zero-copy"
   std::string transport;    // "intraprocess", "shm", "udp"
   std::size_t samples = 0;  // received within the timeout
   std::size_t lost = 0;     // not received within the timeout (samples + lost = requested)
@@ -42,7 +46,7 @@ struct LatencyStats {
 };
 
 struct LatencyReport {
-  std::vector<LatencyStats> rows;       // per transport: raw, then pipeline
+  std::vector<LatencyStats> rows;       // per transport: raw, pipeline[, pipeline-zero-copy]
   std::size_t estimates_per_batch = 0;  // the pipeline's estimators = the relay's replies
   int domain_id = 0;
   double rate_hz = 0.0;
@@ -60,8 +64,9 @@ LatencyReport run_latency(const LatencyOptions& options);
 LatencyStats latency_stats(std::string path, std::string transport, std::vector<double> latency_us,
                            std::size_t lost, std::vector<double> host_us);
 
-// pipeline / raw per transport, the figure that matters (NaN where a path got nothing).
+// path / raw per transport, the figure that matters (NaN where a path got nothing).
 struct LatencyRatio {
+  std::string path;  // "pipeline" or "pipeline-zero-copy"
   std::string transport;
   double p50 = 0.0;
   double p99 = 0.0;
@@ -77,8 +82,8 @@ inline std::vector<LatencyRatio> latency_ratios(const LatencyReport& report) {
   for (const LatencyStats& raw : report.rows) {
     if (raw.path != "raw") continue;
     for (const LatencyStats& s : report.rows) {
-      if (s.path != "pipeline" || s.transport != raw.transport) continue;
-      ratios.push_back({raw.transport, s.p50_us / raw.p50_us, s.p99_us / raw.p99_us});
+      if (s.path == "raw" || s.transport != raw.transport) continue;
+      ratios.push_back({s.path, raw.transport, s.p50_us / raw.p50_us, s.p99_us / raw.p99_us});
     }
   }
   return ratios;
@@ -103,7 +108,7 @@ inline std::string count(const char* key, std::size_t value) {
 
 }  // namespace latency_json_detail
 
-// The report as JSON: the run's settings, one object per row, the ratios per transport.
+// The report as JSON: the run's settings, one object per row, the ratios per path and transport.
 inline std::string latency_json(const LatencyReport& r) {
   using latency_json_detail::count;
   using latency_json_detail::number;
@@ -133,8 +138,8 @@ inline std::string latency_json(const LatencyReport& r) {
   out += "\n  ],\n  \"ratios\": [";
   const std::vector<LatencyRatio> ratios = latency_ratios(r);
   for (std::size_t i = 0; i < ratios.size(); ++i) {
-    out +=
-        std::string(i == 0 ? "" : ",") + "\n    {\"transport\": \"" + ratios[i].transport + "\", ";
+    out += std::string(i == 0 ? "" : ",") + "\n    {\"path\": \"" + ratios[i].path +
+           "\", \"transport\": \"" + ratios[i].transport + "\", ";
     number(out, "p50", ratios[i].p50);
     number(out, "p99", ratios[i].p99, "}");
   }

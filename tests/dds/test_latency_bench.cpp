@@ -5,9 +5,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
+#include "dds_context.hpp"
+#include "edgestamp/runtime/config_node.hpp"
+#include "edgestamp/runtime/error.hpp"
 #include "latency_bench.hpp"
 
 namespace edgestamp {
@@ -94,6 +99,85 @@ TEST(LatencyBench, ShortPingPongRunMeasuresBothPathsOverShmAndIntraprocessLosing
   EXPECT_EQ(row(report, "raw", "shm")->host_p50_us, 0.0);
   EXPECT_EQ(latency_ratios(report).size(), 2u);
   expect_keys(latency_json(report));
+}
+
+// Fast DDS names a data-sharing segment fast_datasharing_<GUID prefix>_<entity>, the prefix as
+// "01.0f.hh.hh.pp.pp...": bytes 4 and 5 are the low 16 bits of the process id.
+std::vector<std::string> own_datasharing_segments() {
+  char mine[32];
+  const unsigned pid = static_cast<unsigned>(::getpid());
+  std::snprintf(mine, sizeof mine, ".%02x.%02x.", pid & 0xffu, (pid >> 8) & 0xffu);
+  std::vector<std::string> found;
+  for (const auto& entry : std::filesystem::directory_iterator("/dev/shm")) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("fast_datasharing_", 0) == 0 && name.find(mine) == 28) found.push_back(name);
+  }
+  return found;
+}
+
+TEST(LatencyBench, ZeroCopyAddsAPipelineOnDataSharingThatLosesNothingAndLeavesNoSegment) {
+  LatencyOptions options;
+  options.plugin = EDGESTAMP_PLUGIN_PATH;
+  options.transports = {Transport::kSharedMemory};
+  options.rate_hz = 0.0;
+  options.warmup = 50;
+  options.samples = 300;
+  options.block = 100;
+  options.timeout_s = 5.0;
+  options.domain_id = unique_domain();
+  options.zero_copy = true;
+  const LatencyReport report = run_latency(options);
+
+  ASSERT_EQ(report.rows.size(), 3u);
+  for (const char* path : {"raw", "pipeline", "pipeline-zero-copy"}) {
+    const LatencyStats* s = row(report, path, "shm");
+    ASSERT_NE(s, nullptr) << path;
+    SCOPED_TRACE(path);
+    EXPECT_EQ(s->samples, 300u);
+    EXPECT_EQ(s->lost, 0u);
+    for (double v : {s->min_us, s->mean_us, s->stdev_us, s->p50_us, s->p90_us, s->p99_us,
+                     s->p9999_us, s->max_us, s->host_p50_us}) {
+      EXPECT_TRUE(std::isfinite(v));
+    }
+    EXPECT_GT(s->min_us, 0.0);
+    EXPECT_LE(s->p50_us, s->p99_us);
+    EXPECT_LE(s->p99_us, s->max_us);
+  }
+  // The host computed the estimates it wrote into loaned samples.
+  EXPECT_GT(row(report, "pipeline-zero-copy", "shm")->host_p50_us, 0.0);
+  const std::vector<LatencyRatio> ratios = latency_ratios(report);
+  ASSERT_EQ(ratios.size(), 2u);
+  EXPECT_EQ(ratios[0].path, "pipeline");
+  EXPECT_EQ(ratios[1].path, "pipeline-zero-copy");
+  const std::string json = latency_json(report);
+  expect_keys(json);
+  EXPECT_TRUE(contains(json, "\"path\": \"pipeline-zero-copy\", \"transport\": \"shm\"")) << json;
+  // Every entity is deleted with its path: the writers' pools are gone from /dev/shm.
+  EXPECT_TRUE(own_datasharing_segments().empty()) << own_datasharing_segments().front();
+
+  // The check above can see a pool: a zero-copy writer has one while it lives, a default
+  // one never (keyed types, data-sharing off).
+  for (bool zero_copy : {false, true}) {
+    DdsSettings s;
+    s.domain_id = unique_domain();
+    s.topic_prefix = "edgestamp/test/zero_copy_probe/";
+    s.zero_copy = zero_copy;
+    DdsContext dds(s, "edgestamp_zero_copy_probe", 1000.0);
+    dds.create_writer(TopicKind::kEvents);
+    EXPECT_EQ(own_datasharing_segments().empty(), !zero_copy) << zero_copy;
+  }
+  EXPECT_TRUE(own_datasharing_segments().empty());
+}
+
+TEST(LatencyBench, ZeroCopyIsADdsSettingOffUnlessSetToABoolean) {
+  const auto dds = [](const std::string& text) {
+    return read_dds_settings(ConfigNode::from_string(text, "test.yaml"));
+  };
+  EXPECT_FALSE(read_dds_settings(std::nullopt).zero_copy);
+  EXPECT_FALSE(dds("domain_id: 3").zero_copy);
+  EXPECT_TRUE(dds("zero_copy: true").zero_copy);
+  EXPECT_FALSE(dds("zero_copy: false").zero_copy);
+  EXPECT_THROW(dds("zero_copy: sometimes"), Error);
 }
 
 TEST(LatencyBench, StatisticsAreNearestRankPercentiles) {

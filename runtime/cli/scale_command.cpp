@@ -1,0 +1,243 @@
+// `edgestamp scale [CONFIG]`: how many axes one host process carries at each rate, with the
+// per-batch time distribution and where the CPU time goes (see runtime/dds/scale_bench.hpp).
+#include <sched.h>
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "commands.hpp"
+#include "edgestamp/runtime/error.hpp"
+#include "scale_bench.hpp"
+#include "stop_signal.hpp"
+
+namespace edgestamp {
+namespace {
+
+struct ScaleCli {
+  ScaleOptions options;
+  std::string transport = "shm";
+  bool no_consumer = false;
+  int cpu = -1;
+  std::string json;
+};
+
+// --cpu N: every thread of the process on one core, before any participant exists; the
+// threads Fast DDS creates later inherit the mask of the thread that creates them.
+void pin_process(int cpu) {
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(static_cast<std::size_t>(cpu), &one);
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+    const auto tid = static_cast<pid_t>(std::stol(task.path().filename().string()));
+    if (sched_setaffinity(tid, sizeof one, &one) != 0) {
+      throw Error("--cpu " + std::to_string(cpu) + ": sched_setaffinity refused that core");
+    }
+  }
+}
+
+std::string num(double value, const char* format = "%.1f") {
+  if (!std::isfinite(value)) return "-";
+  char text[32];
+  std::snprintf(text, sizeof text, format, value);
+  return text;
+}
+
+// Everything but the threads measured: Fast DDS's event, discovery and other receive threads.
+double other_pct(const ScaleRun& r) {
+  return r.cpu_pct - r.card_pct - r.host_pct - (r.with_consumer ? r.consumer_pct : 0.0);
+}
+
+std::string format_tables(const ScaleReport& report) {
+  std::string out;
+  char line[320];
+  std::snprintf(
+      line, sizeof line,
+      "scale: K axes x %zu estimators, card + host%s in one process, %s, %s; %.3g s "
+      "measured after %.3g s warm-up per run\n",
+      report.estimators, report.consumer ? " + consumer" : "", report.transport.c_str(),
+      report.cpu >= 0 ? ("pinned to cpu " + std::to_string(report.cpu)).c_str() : "not pinned",
+      report.seconds, report.warmup_s);
+  out += line;
+  out +=
+      "host_miss: batches whose last estimate was written > 1 period after the batch's publish "
+      "stamp (the criterion); ctl_miss: estimates the consumer took > 1 period after it.\n"
+      "CPU: % of one core over the window; take/proc/write: the host thread's wall time\n";
+  std::snprintf(line, sizeof line,
+                "%7s %5s %9s %10s %4s %4s %4s %9s %9s %8s %6s %6s %6s %6s %6s %6s %6s %6s  %s\n",
+                "rate_Hz", "K", "batches", "estimates", "lost", "dup", "fail", "card_miss",
+                "host_miss", "ctl_miss", "cpu%", "card%", "host%", "ctl%", "other%", "take%",
+                "proc%", "write%", "result");
+  out += line;
+  for (const ScaleRun& r : report.runs) {
+    std::snprintf(
+        line, sizeof line,
+        "%7.0f %5zu %9llu %10llu %4llu %4llu %4llu %9llu %9llu %8s %6s %6s %6s %6s %6s "
+        "%6s %6s %6s  %s\n",
+        r.rate_hz, r.axes, static_cast<unsigned long long>(r.batches),
+        static_cast<unsigned long long>(r.estimates), static_cast<unsigned long long>(r.lost),
+        static_cast<unsigned long long>(r.duplicates), static_cast<unsigned long long>(r.failures),
+        static_cast<unsigned long long>(r.card_missed),
+        static_cast<unsigned long long>(r.host_misses),
+        r.with_consumer ? std::to_string(r.consumer_misses).c_str() : "-", num(r.cpu_pct).c_str(),
+        num(r.card_pct).c_str(), num(r.host_pct).c_str(),
+        num(r.with_consumer ? r.consumer_pct : NAN).c_str(), num(other_pct(r)).c_str(),
+        num(r.take_pct).c_str(), num(r.process_pct).c_str(), num(r.write_pct).c_str(),
+        r.passed()    ? "pass"
+        : r.completed ? "FAIL"
+                      : "FAIL (card behind)");
+    out += line;
+  }
+  out += "\nper-batch times [us], p50 / p99 / max\n";
+  std::snprintf(line, sizeof line, "%7s %5s  %-22s %-22s %-22s %-22s %-22s\n", "rate_Hz", "K",
+                "process", "host take->done", "publish->take", "publish->done",
+                "publish->ctl (each)");
+  out += line;
+  const auto triple = [](const Distribution& d) {
+    return num(d.p50_us) + " / " + num(d.p99_us) + " / " + num(d.max_us, "%.0f");
+  };
+  for (const ScaleRun& r : report.runs) {
+    std::snprintf(line, sizeof line, "%7.0f %5zu  %-22s %-22s %-22s %-22s %-22s\n", r.rate_hz,
+                  r.axes, triple(r.process).c_str(), triple(r.host).c_str(),
+                  triple(r.deliver).c_str(), triple(r.done).c_str(), triple(r.consumer).c_str());
+    out += line;
+  }
+  for (const ScaleSearch& s : report.searches) {
+    std::snprintf(line, sizeof line, "largest K without a miss at %.0f Hz: %zu%s\n", s.rate_hz,
+                  s.largest_passed,
+                  s.smallest_failed == 0
+                      ? " (the limit; none failed)"
+                      : (" (" + std::to_string(s.smallest_failed) + " failed)").c_str());
+    out += line;
+  }
+  std::snprintf(line, sizeof line, "domain %d, run time %.1f s\n", report.domain_id, report.wall_s);
+  return out + line;
+}
+
+std::string json_number(double value) { return std::isfinite(value) ? num(value, "%.3f") : "null"; }
+
+std::string scale_json(const ScaleReport& report) {
+  std::string out = "{\n  \"benchmark\": \"edgestamp scale\",\n  \"estimators\": " +
+                    std::to_string(report.estimators) + ", \"transport\": \"" + report.transport +
+                    "\", \"cpu\": " + std::to_string(report.cpu) +
+                    ", \"consumer\": " + (report.consumer ? "true" : "false") +
+                    ", \"seconds\": " + json_number(report.seconds) +
+                    ", \"warmup_s\": " + json_number(report.warmup_s) +
+                    ", \"domain_id\": " + std::to_string(report.domain_id) +
+                    ", \"wall_s\": " + json_number(report.wall_s) + ",\n  \"runs\": [";
+  for (std::size_t i = 0; i < report.runs.size(); ++i) {
+    const ScaleRun& r = report.runs[i];
+    out += std::string(i == 0 ? "" : ",") + "\n    {";
+    const std::pair<const char*, double> numbers[] = {
+        {"rate_hz", r.rate_hz},
+        {"axes", static_cast<double>(r.axes)},
+        {"seconds", r.seconds},
+        {"batches", static_cast<double>(r.batches)},
+        {"estimates", static_cast<double>(r.estimates)},
+        {"written", static_cast<double>(r.written)},
+        {"received", static_cast<double>(r.received)},
+        {"lost", static_cast<double>(r.lost)},
+        {"duplicates", static_cast<double>(r.duplicates)},
+        {"failures", static_cast<double>(r.failures)},
+        {"card_periods", static_cast<double>(r.card_periods)},
+        {"card_missed", static_cast<double>(r.card_missed)},
+        {"host_misses", static_cast<double>(r.host_misses)},
+        {"consumer_misses", static_cast<double>(r.consumer_misses)},
+        {"cpu_pct", r.cpu_pct},
+        {"card_pct", r.card_pct},
+        {"host_pct", r.host_pct},
+        {"consumer_pct", r.consumer_pct},
+        {"take_pct", r.take_pct},
+        {"process_pct", r.process_pct},
+        {"write_pct", r.write_pct}};
+    for (const auto& [key, value] : numbers) {
+      out += "\"" + std::string(key) + "\": " + json_number(value) + ", ";
+    }
+    const std::pair<const char*, const Distribution*> times[] = {{"process_us", &r.process},
+                                                                 {"host_us", &r.host},
+                                                                 {"deliver_us", &r.deliver},
+                                                                 {"done_us", &r.done},
+                                                                 {"consumer_us", &r.consumer}};
+    for (const auto& [key, d] : times) {
+      out += "\"" + std::string(key) + "\": {\"p50\": " + json_number(d->p50_us) +
+             ", \"p99\": " + json_number(d->p99_us) + ", \"max\": " + json_number(d->max_us) +
+             ", \"mean\": " + json_number(d->mean_us) + "}, ";
+    }
+    out += std::string("\"completed\": ") + (r.completed ? "true" : "false") +
+           ", \"passed\": " + (r.passed() ? "true" : "false") + "}";
+  }
+  out += "\n  ],\n  \"searches\": [";
+  for (std::size_t i = 0; i < report.searches.size(); ++i) {
+    const ScaleSearch& s = report.searches[i];
+    out += std::string(i == 0 ? "" : ",") + "\n    {\"rate_hz\": " + json_number(s.rate_hz) +
+           ", \"largest_passed\": " + std::to_string(s.largest_passed) +
+           ", \"smallest_failed\": " + std::to_string(s.smallest_failed) + "}";
+  }
+  return out + "\n  ]\n}\n";
+}
+
+void run_scale_command(const ScaleCli& cli) {
+  ScaleOptions options = cli.options;
+  options.transport = cli.transport == "udp"            ? Transport::kUdp
+                      : cli.transport == "intraprocess" ? Transport::kIntraprocess
+                                                        : Transport::kSharedMemory;
+  options.consumer = !cli.no_consumer;
+  // SIGINT/SIGTERM end the run through the DDS destructors: no segments left in /dev/shm.
+  options.stop = &stop_requested();
+  options.on_run = [](const ScaleRun& r) {
+    std::fprintf(stderr, "edgestamp: scale: %.0f Hz, K = %zu: %s (host p99 %s us, cpu %s %%)\n",
+                 r.rate_hz, r.axes, r.passed() ? "pass" : "FAIL", num(r.host.p99_us).c_str(),
+                 num(r.cpu_pct).c_str());
+  };
+  if (cli.cpu >= 0) pin_process(cli.cpu);
+  ScaleReport report = run_scale(options);
+  report.cpu = cli.cpu;
+  std::printf("%s", format_tables(report).c_str());
+  if (!cli.json.empty()) {
+    std::ofstream out(cli.json);
+    out << scale_json(report);
+    if (!out) throw Error(cli.json + ": cannot write the JSON report");
+  }
+}
+
+}  // namespace
+}  // namespace edgestamp
+
+void add_scale_command(CLI::App& app) {
+  auto cli = std::make_shared<edgestamp::ScaleCli>();
+  edgestamp::ScaleOptions& o = cli->options;
+  CLI::App* c = app.add_subcommand(
+      "scale", "How many axes one host process carries: K axes x estimators, paced card");
+  c->add_option("config", o.config, "YAML with card and estimators (default: the demo config)");
+  c->add_option("--rate", o.rates_hz, "Comma-separated rates in Hz (default 1000,4000)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  c->add_option("--axes", o.axes, "Comma-separated K per rate (default 16,64,256)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  c->add_option("--seconds", o.seconds, "Measured seconds per run (default 30)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--warmup", o.warmup_s, "Discarded seconds before each run (default 1)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_flag("--find-max", o.find_max,
+              "Per rate: double K from --from until a run misses; report the largest that passed");
+  c->add_option("--from", o.find_from, "First K of --find-max (default 16)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--transport", cli->transport, "shm (default), udp or intraprocess")
+      ->check(CLI::IsMember({"shm", "udp", "intraprocess"}));
+  c->add_flag("--no-consumer", cli->no_consumer,
+              "No reader of the estimates (their writes then go nowhere)");
+  c->add_option("--cpu", cli->cpu, "Pin the whole process to this core (default: not pinned)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--domain", o.domain_id, "DDS domain id (default: from the process id)")
+      ->check(CLI::Range(0, 232));
+  c->add_option("--plugin", o.plugin, "Estimator plugin (overrides the config)");
+  c->add_option("--json", cli->json, "Also write the results as JSON to this file");
+  c->callback([cli] { edgestamp::run_scale_command(*cli); });
+}

@@ -1,0 +1,417 @@
+#include "scale_bench.hpp"
+
+#include <pthread.h>
+#include <time.h>
+#include <unistd.h>
+#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <chrono>
+#include <exception>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "card_node.hpp"
+#include "dds_context.hpp"
+#include "edgestamp/runtime/error.hpp"
+#include "estimator_host.hpp"
+#include "latency_bench.hpp"
+#include "runtime_config.hpp"
+
+namespace edgestamp {
+
+namespace dds = eprosima::fastdds::dds;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The latency benchmark's embedded config (examples/demo.yaml without dds); rate_hz and
+// axes are set per run.
+constexpr const char* kDemoConfig =
+    "card: {type: simulated, lines: 100, clock_hz: 20e6, rate_hz: 1000, duration_s: 3600,\n"
+    "  errors: {cycle_deg: 3, pulse_width_deg: 7, phase_deg: 2, seed: 1},\n"
+    "  profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}}\n"
+    "estimators:\n"
+    "  - {name: naive, type: naive_difference}\n"
+    "  - {name: ts_skip0, type: time_stamping, events: 5, order: 2, skip: 0}\n"
+    "  - {name: ts_skip3, type: time_stamping, events: 5, order: 2, skip: 3}\n";
+
+constexpr double kMatchTimeoutS = 10.0;
+constexpr long long kUnknown = -1;
+
+long long cpu_ns(clockid_t clock) {
+  timespec t{};
+  if (clock_gettime(clock, &t) != 0) return kUnknown;
+  return static_cast<long long>(t.tv_sec) * 1'000'000'000LL + t.tv_nsec;
+}
+
+double pct(long long part_ns, long long whole_ns) {
+  if (part_ns < 0 || whole_ns <= 0) return std::numeric_limits<double>::quiet_NaN();
+  return 100.0 * static_cast<double>(part_ns) / static_cast<double>(whole_ns);
+}
+
+Distribution distribution(const TimeHistogram& h) {
+  return {h.percentile_us(0.50), h.percentile_us(0.99), h.max_us(), h.mean_us()};
+}
+
+// The measured batches: by sequence number, exactly rate x seconds per axis after warm-up.
+struct Window {
+  std::uint64_t first_seq = 0, end_seq = 0;
+  long long period_ns = 0;
+  bool has(std::uint64_t seq) const { return seq >= first_seq && seq < end_seq; }
+};
+
+// A reader's listener that learns which thread Fast DDS calls it on, so that the thread's
+// CPU clock can be read from outside. Callbacks and readers of the results share `mutex_`.
+class TimedListener : public dds::DataReaderListener {
+ public:
+  ~TimedListener() override {
+    if (reader_ != nullptr) reader_->set_listener(nullptr);  // no callback while we go away
+    std::lock_guard<std::mutex> lock(mutex_);
+  }
+  void start(const Window& window) {  // before the card starts, so before the first batch
+    std::lock_guard<std::mutex> lock(mutex_);
+    window_ = window;
+  }
+  // CPU time of the callback thread (kUnknown: no callback yet). With intraprocess delivery
+  // that is the writer's thread: the host's time then shows in the card's.
+  long long thread_cpu_ns() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return known_ ? cpu_ns(clock_) : kUnknown;
+  }
+  dds::DataReader* reader() const { return reader_; }
+
+ protected:
+  void note_thread() {  // with mutex_ held
+    if (!known_) known_ = pthread_getcpuclockid(pthread_self(), &clock_) == 0;
+  }
+  mutable std::mutex mutex_;
+  Window window_;
+  dds::DataReader* reader_ = nullptr;
+
+ private:
+  bool known_ = false;
+  clockid_t clock_{};
+};
+
+// EstimatorHost's take / process / write loop with stamps between the steps (see header).
+class InstrumentedHost final : public TimedListener {
+ public:
+  struct Result {
+    HostStats stats;
+    TimeHistogram process, host, done, deliver;
+    std::uint64_t batches = 0, estimates = 0, misses = 0;
+    long long take_ns = 0, process_ns = 0, write_ns = 0;
+  };
+
+  InstrumentedHost(const RuntimeConfig& config, const PluginLibrary& plugin, DdsContext& dds)
+      : estimators_(config.estimators) {
+    for (const AxisEntry& axis : config.axes) {
+      axes_.emplace(axis.id, std::make_unique<AxisPipeline>(axis.id, estimators_, plugin));
+    }
+    writer_ = dds.create_writer(TopicKind::kEstimates);
+    reader_ = dds.create_reader(TopicKind::kEvents, this);
+  }
+
+  void on_data_available(dds::DataReader* reader) override {
+    msg::EncoderEventBatch batch;
+    dds::SampleInfo info;
+    std::lock_guard<std::mutex> lock(mutex_);
+    note_thread();
+    for (;;) {
+      const long long t0 = steady_now_ns();
+      const bool taken = reader->take_next_sample(&batch, &info) == ReturnCode_t::RETCODE_OK;
+      const long long t1 = steady_now_ns();
+      if (!taken) break;
+      if (!info.valid_data) continue;
+      // A std::map lookup, as EstimatorHost::pipeline does: part of the per-batch cost.
+      const auto it = axes_.find(batch.axis());
+      if (it == axes_.end()) {
+        ++r_.stats.invalid_batches;
+        continue;
+      }
+      const std::size_t n = it->second->process(batch, r_.stats, out_);
+      const long long t2 = steady_now_ns();
+      for (std::size_t i = 0; i < n; ++i) {
+        out_[i].host_processing_ns(t2 - t1);
+        ++(writer_->write(&out_[i]) ? r_.stats.estimates : r_.stats.write_failures);
+      }
+      const long long t3 = steady_now_ns();
+      if (!window_.has(batch.sequence_number())) continue;
+      const long long published = batch.publish_time_ns();
+      r_.take_ns += t1 - t0;
+      r_.process_ns += t2 - t1;
+      r_.write_ns += t3 - t2;
+      ++r_.batches;
+      r_.estimates += n;
+      r_.process.add(t2 - t1);
+      r_.host.add(t3 - t1);
+      r_.done.add(t3 - published);
+      r_.deliver.add(t1 - published);
+      if (t3 - published > window_.period_ns) ++r_.misses;
+    }
+  }
+
+  Result result() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return r_;
+  }
+  dds::DataWriter* writer() const { return writer_; }
+
+ private:
+  std::vector<EstimatorEntry> estimators_;  // the pipelines refer to it
+  std::map<std::uint32_t, std::unique_ptr<AxisPipeline>> axes_;
+  std::vector<msg::Estimate> out_;
+  dds::DataWriter* writer_ = nullptr;
+  Result r_;
+};
+
+// The controller's stand-in: takes every estimate and times each from its batch's publish
+// stamp. Per estimate, not per set: behind a backlog Fast DDS hands out a keyed reader's
+// samples instance by instance, so an axis's estimates do not arrive set by set. A set is
+// late exactly when one of its estimates is; a repeat or a loss shows as received != written.
+class Consumer final : public TimedListener {
+ public:
+  struct Result {
+    TimeHistogram latency;
+    std::uint64_t received = 0, misses = 0;
+  };
+
+  explicit Consumer(DdsContext& dds) { reader_ = dds.create_reader(TopicKind::kEstimates, this); }
+
+  void on_data_available(dds::DataReader* reader) override {
+    msg::Estimate e;
+    dds::SampleInfo info;
+    std::lock_guard<std::mutex> lock(mutex_);
+    note_thread();
+    while (reader->take_next_sample(&e, &info) == ReturnCode_t::RETCODE_OK) {
+      const long long latency = steady_now_ns() - e.source_publish_time_ns();
+      if (!info.valid_data) continue;
+      ++r_.received;
+      if (!window_.has(e.source_sequence_number())) continue;
+      r_.latency.add(latency);
+      if (latency > window_.period_ns) ++r_.misses;
+    }
+  }
+
+  Result result() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return r_;
+  }
+
+ private:
+  Result r_;
+};
+
+template <typename Status, typename Entity>
+bool matched(Entity* entity) {
+  const auto until = Clock::now() + std::chrono::duration<double>(kMatchTimeoutS);
+  for (Status status;; std::this_thread::sleep_for(std::chrono::milliseconds(10))) {
+    if constexpr (std::is_same_v<Status, dds::PublicationMatchedStatus>) {
+      entity->get_publication_matched_status(status);
+    } else {
+      entity->get_subscription_matched_status(status);
+    }
+    if (status.current_count >= 1) return true;
+    if (Clock::now() >= until) return false;
+  }
+}
+
+// Waits while `count()` is below `target` and still grows, at most `cap_s`: a backlog
+// drains, a dead link gives up after half a second without progress.
+template <typename Count>
+void drain(Count count, std::uint64_t target, double cap_s) {
+  const auto until = Clock::now() + std::chrono::duration<double>(cap_s);
+  auto progress = Clock::now();
+  for (std::uint64_t seen = count(); seen < target && Clock::now() < until;) {
+    if (Clock::now() - progress > std::chrono::milliseconds(500)) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (const std::uint64_t now = count(); now != seen) {
+      progress = Clock::now();
+      seen = now;
+    }
+  }
+}
+
+// Sleeps in short steps, so that a stop request (or the card finishing) ends it promptly.
+void sleep_until(Clock::time_point t, const std::atomic<bool>* stop) {
+  for (auto now = Clock::now(); now < t && !(stop != nullptr && stop->load()); now = Clock::now()) {
+    std::this_thread::sleep_for(std::min<Clock::duration>(t - now, std::chrono::milliseconds(20)));
+  }
+}
+
+ScaleRun run_once(const ConfigNode& root, const PluginLibrary& plugin, double rate_hz,
+                  std::size_t axes, const ScaleOptions& o, int domain, int index) {
+  YAML::Node yaml = with_yaml_value(root.yaml(), {"card", "rate_hz"}, YAML::Node(rate_hz));
+  yaml = with_yaml_value(yaml, {"axes"}, YAML::Node(axes));
+  const RuntimeConfig config =
+      load_runtime_config(ConfigNode(yaml, std::make_shared<const std::string>(root.file()), ""));
+  DdsSettings s = config.dds;
+  s.domain_id = domain;
+  s.transport = o.transport;
+  s.profiles_file.clear();  // the benchmark defines the transports, not an XML profile
+  // Topics of this process and run alone: runs and processes in one domain never mix.
+  s.topic_prefix += "scale/" + std::to_string(::getpid()) + "/" + std::to_string(index) + "/";
+
+  // Contexts first: they must outlive the listeners that use their entities.
+  std::unique_ptr<DdsContext> consumer_dds;
+  if (o.consumer)
+    consumer_dds = std::make_unique<DdsContext>(s, "edgestamp_scale_consumer", rate_hz);
+  DdsContext host_dds(s, "edgestamp_scale_host", rate_hz);
+  DdsContext card_dds(s, "edgestamp_scale_card", rate_hz);
+  std::unique_ptr<Consumer> consumer;
+  if (o.consumer) consumer = std::make_unique<Consumer>(*consumer_dds);
+  InstrumentedHost host(config, plugin, host_dds);
+  CardNode card(config, card_dds);
+  // Every link matched both ways: a batch sent before its reader matched would be lost.
+  if (!card.wait_for_readers(1, kMatchTimeoutS) ||
+      !matched<dds::SubscriptionMatchedStatus>(host.reader()) ||
+      (consumer && (!matched<dds::PublicationMatchedStatus>(host.writer()) ||
+                    !matched<dds::SubscriptionMatchedStatus>(consumer->reader())))) {
+    throw Error("scale: card, host and consumer did not match within 10 s over " +
+                std::string(transport_name(o.transport)) + " on domain " + std::to_string(domain));
+  }
+
+  Window w;
+  w.period_ns = std::llround(1e9 / rate_hz);
+  w.first_seq = static_cast<std::uint64_t>(std::llround(o.warmup_s * rate_hz));
+  w.end_seq = w.first_seq + static_cast<std::uint64_t>(std::llround(o.seconds * rate_hz));
+  const auto from = Clock::now() + std::chrono::nanoseconds(std::llround(o.warmup_s * 1e9));
+  const auto to = from + std::chrono::nanoseconds(std::llround(o.seconds * 1e9));
+  host.start(w);
+  if (consumer) consumer->start(w);
+
+  std::atomic<bool> card_stop{false}, card_done{false}, release{false};
+  CardNodeStats card_stats;
+  std::exception_ptr card_error;
+  std::thread card_thread([&] {
+    try {
+      card_stats = card.run(card_stop, w.end_seq, true);
+    } catch (...) {
+      card_error = std::current_exception();
+    }
+    card_done = true;
+    // Alive until its CPU clock has been read: the last period ends just as the window does.
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  });
+  clockid_t card_clock{};
+  pthread_getcpuclockid(card_thread.native_handle(), &card_clock);
+  sleep_until(from, o.stop);
+  const long long t0 = steady_now_ns(), process0 = cpu_ns(CLOCK_PROCESS_CPUTIME_ID),
+                  card0 = cpu_ns(card_clock), host0 = host.thread_cpu_ns(),
+                  consumer0 = consumer ? consumer->thread_cpu_ns() : kUnknown;
+  sleep_until(to, o.stop);
+  const auto since = [](long long now, long long then) {
+    return now == kUnknown || then == kUnknown ? kUnknown : now - then;
+  };
+  const long long wall = steady_now_ns() - t0,
+                  process_cpu = cpu_ns(CLOCK_PROCESS_CPUTIME_ID) - process0,
+                  card_cpu = cpu_ns(card_clock) - card0,
+                  host_cpu = since(host.thread_cpu_ns(), host0),
+                  consumer_cpu = consumer ? since(consumer->thread_cpu_ns(), consumer0) : kUnknown;
+  // Bounded: a card that cannot keep its rate would run on for as long as it lags. 3 s
+  // leaves room for its final wait for acknowledgments (2 s at most).
+  sleep_until(to + std::chrono::seconds(3), &card_done);
+  const bool card_finished = card_done;
+  card_stop = true;
+  release = true;
+  card_thread.join();
+  if (card_error) std::rethrow_exception(card_error);
+  if (o.stop != nullptr && o.stop->load()) throw Error("scale: interrupted");
+
+  // Let the host and the consumer finish what was sent before counting.
+  drain([&] { return host.result().stats.batches; }, card_stats.batches, 5.0);
+  if (consumer) {
+    host.writer()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    const std::uint64_t written = host.result().stats.estimates;
+    drain([&] { return consumer->result().received; }, written, 5.0);
+  }
+
+  const InstrumentedHost::Result h = host.result();
+  ScaleRun r;
+  r.rate_hz = rate_hz;
+  r.axes = axes;
+  r.seconds = static_cast<double>(wall) / 1e9;
+  r.batches = h.batches;
+  r.estimates = h.estimates;
+  r.written = h.stats.estimates;
+  r.lost = h.stats.missing_batches;
+  r.duplicates = h.stats.duplicates + h.stats.out_of_order;
+  r.failures = card_stats.write_failures + h.stats.invalid_batches + h.stats.write_failures;
+  r.card_periods = card_stats.periods;
+  r.card_missed = card_stats.missed_periods;
+  r.completed = card_finished && card_stats.periods == w.end_seq;
+  r.host_misses = h.misses;
+  r.process = distribution(h.process);
+  r.host = distribution(h.host);
+  r.done = distribution(h.done);
+  r.deliver = distribution(h.deliver);
+  r.cpu_pct = pct(process_cpu, wall);
+  r.card_pct = pct(card_cpu, wall);
+  r.host_pct = pct(host_cpu, wall);
+  r.consumer_pct = pct(consumer_cpu, wall);
+  r.take_pct = pct(h.take_ns, wall);
+  r.process_pct = pct(h.process_ns, wall);
+  r.write_pct = pct(h.write_ns, wall);
+  r.with_consumer = consumer != nullptr;
+  const Consumer::Result c = consumer ? consumer->result() : Consumer::Result{};  // NaN: none
+  r.received = c.received;
+  r.consumer_misses = c.misses;
+  r.consumer = distribution(c.latency);
+  return r;
+}
+
+}  // namespace
+
+ScaleReport run_scale(const ScaleOptions& o) {
+  const auto finite = [](double v) { return v >= 0.0 && std::isfinite(v); };
+  bool ok = finite(o.seconds) && o.seconds > 0.0 && finite(o.warmup_s) && !o.rates_hz.empty() &&
+            (o.find_max || !o.axes.empty());
+  for (double rate : o.rates_hz) ok = ok && finite(rate) && rate > 0.0;
+  if (!ok) throw Error("scale: seconds and rates must be > 0, warm-up >= 0, K given");
+  const ConfigNode root = o.config.empty()
+                              ? ConfigNode::from_string(kDemoConfig, "<embedded demo config>")
+                              : ConfigNode::load_file(o.config);
+  const RuntimeConfig probe = load_runtime_config(root);
+  if (probe.estimators.empty()) throw Error(probe.file + ": estimators: list at least one");
+  const std::size_t limit = kScaleInstanceLimit / probe.estimators.size();
+  for (std::size_t k : o.find_max ? std::vector<std::size_t>{o.find_from} : o.axes) {
+    if (k == 0 || k > limit) {
+      throw Error("scale: K = " + std::to_string(k) + " is outside 1.." + std::to_string(limit) +
+                  " (" + std::to_string(kScaleInstanceLimit) + " estimate instances per topic)");
+    }
+  }
+  const auto plugin = PluginLibrary::open(!o.plugin.empty()       ? o.plugin
+                                          : !probe.plugin.empty() ? probe.plugin
+                                                                  : default_plugin_path());
+  ScaleReport report;
+  report.estimators = probe.estimators.size();
+  report.transport = transport_name(o.transport);
+  report.domain_id = o.domain_id >= 0 ? o.domain_id : default_latency_domain();
+  report.consumer = o.consumer;
+  report.seconds = o.seconds;
+  report.warmup_s = o.warmup_s;
+  const auto start = Clock::now();
+  int index = 0;
+  const auto run = [&](double rate, std::size_t k) {
+    report.runs.push_back(run_once(root, *plugin, rate, k, o, report.domain_id, index++));
+    if (o.on_run) o.on_run(report.runs.back());
+    return report.runs.back().passed();
+  };
+  for (double rate : o.rates_hz) {
+    if (o.find_max) {
+      const auto passes = [&](std::size_t k) { return run(rate, k); };
+      report.searches.push_back(find_max_axes(rate, o.find_from, limit, passes));
+    } else {
+      for (std::size_t k : o.axes) run(rate, k);
+    }
+  }
+  report.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  return report;
+}
+
+}  // namespace edgestamp
