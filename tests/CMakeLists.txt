@@ -65,10 +65,11 @@ edgestamp_add_test(test_dds
   dds/test_axis_pipeline.cpp
   dds/test_dds_nodes.cpp
   dds/test_latency_bench.cpp
-  dds/test_scale_bench.cpp
 )
 target_link_libraries(test_dds PRIVATE edgestamp_dds)
-edgestamp_add_test(test_node_processes SERIAL dds/test_node_processes.cpp)
+# Real-time runs that want the machine to themselves.
+edgestamp_add_test(test_node_processes SERIAL dds/test_node_processes.cpp dds/test_scale_bench.cpp)
+target_link_libraries(test_node_processes PRIVATE edgestamp_dds)
 
 # Allocation counting replaces malloc for the whole process: its own binary.
 edgestamp_add_test(test_realtime plugin/test_no_allocation.cpp)
