@@ -88,6 +88,7 @@ std::size_t shm_port_segments(int domain) {
 
 TEST(MultiProcess, CardHostAndSubscriberLoseNothingInFiveSecondsAtOneKilohertz) {
   const test::TempDir dir;
+  const std::size_t segments_before = shm_port_segments(unique_domain());
   const std::string config = dir.write("nodes.yaml", config_text(unique_domain()));
   const std::string cli = EDGESTAMP_CLI_PATH;
   const auto path = [&](const char* name) { return (dir.path() / name).string(); };
@@ -132,7 +133,9 @@ TEST(MultiProcess, CardHostAndSubscriberLoseNothingInFiveSecondsAtOneKilohertz) 
     ASSERT_EQ(seqs.size(), 5000u) << name;
     for (std::size_t k = 0; k < seqs.size(); ++k) ASSERT_EQ(seqs[k], k) << name;
   }
-  EXPECT_EQ(shm_port_segments(unique_domain()), 0u) << "a node left shared memory behind";
+  // Another program on this domain (a developer's run) would own segments of its own.
+  EXPECT_LE(shm_port_segments(unique_domain()), segments_before)
+      << "a node left shared memory behind";
 }
 
 }  // namespace
