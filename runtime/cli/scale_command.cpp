@@ -67,7 +67,7 @@ std::string format_tables(const ScaleReport& report) {
   out += line;
   out +=
       "host_miss: batches whose last estimate was written > 1 period after the batch's publish "
-      "stamp; ctl_miss: estimates the consumer took > 1 period after it.\n"
+      "stamp (the criterion); ctl_miss: estimates the consumer took > 1 period after it.\n"
       "CPU: % of one core over the window; take/proc/write: the host thread's wall time\n";
   std::snprintf(line, sizeof line,
                 "%7s %5s %9s %10s %4s %4s %4s %9s %9s %8s %6s %6s %6s %6s %6s %6s %6s %6s  %s\n",
@@ -108,11 +108,6 @@ std::string format_tables(const ScaleReport& report) {
                   triple(r.deliver).c_str(), triple(r.done).c_str(), triple(r.consumer).c_str());
     out += line;
   }
-  std::snprintf(line, sizeof line,
-                "pass: no batch lost, repeated or refused; host_miss and card_miss at most %g of "
-                "batches and periods\n",
-                report.allowed_misses);
-  out += line;
   for (const ScaleSearch& s : report.searches) {
     std::snprintf(line, sizeof line, "largest K without a miss at %.0f Hz: %zu%s\n", s.rate_hz,
                   s.largest_passed,
@@ -134,7 +129,6 @@ std::string scale_json(const ScaleReport& report) {
                     ", \"consumer\": " + (report.consumer ? "true" : "false") +
                     ", \"seconds\": " + json_number(report.seconds) +
                     ", \"warmup_s\": " + json_number(report.warmup_s) +
-                    ", \"allowed_misses\": " + num(report.allowed_misses, "%g") +
                     ", \"domain_id\": " + std::to_string(report.domain_id) +
                     ", \"wall_s\": " + json_number(report.wall_s) + ",\n  \"runs\": [";
   for (std::size_t i = 0; i < report.runs.size(); ++i) {
@@ -190,7 +184,9 @@ std::string scale_json(const ScaleReport& report) {
 
 void run_scale_command(const ScaleCli& cli) {
   ScaleOptions options = cli.options;
-  options.transport = cli.transport == "udp" ? Transport::kUdp : Transport::kSharedMemory;
+  options.transport = cli.transport == "udp"            ? Transport::kUdp
+                      : cli.transport == "intraprocess" ? Transport::kIntraprocess
+                                                        : Transport::kSharedMemory;
   options.consumer = !cli.no_consumer;
   // SIGINT/SIGTERM end the run through the DDS destructors: no segments left in /dev/shm.
   options.stop = &stop_requested();
@@ -233,11 +229,8 @@ void add_scale_command(CLI::App& app) {
               "Per rate: double K from --from until a run misses; report the largest that passed");
   c->add_option("--from", o.find_from, "First K of --find-max (default 16)")
       ->check(CLI::PositiveNumber);
-  c->add_option("--allow-miss", o.allowed_misses,
-                "Fraction of deadlines and card periods a passing run may miss (default 0)")
-      ->check(CLI::Range(0.0, 0.999));
-  c->add_option("--transport", cli->transport, "shm (default) or udp")
-      ->check(CLI::IsMember({"shm", "udp"}));
+  c->add_option("--transport", cli->transport, "shm (default), udp or intraprocess")
+      ->check(CLI::IsMember({"shm", "udp", "intraprocess"}));
   c->add_flag("--no-consumer", cli->no_consumer,
               "No reader of the estimates (their writes then go nowhere)");
   c->add_option("--cpu", cli->cpu, "Pin the whole process to this core (default: not pinned)")

@@ -113,7 +113,6 @@ class InstrumentedHost final : public TimedListener {
     for (const AxisEntry& axis : config.axes) {
       axes_.emplace(axis.id, std::make_unique<AxisPipeline>(axis.id, estimators_, plugin));
     }
-    loans_ = dds.loans();
     writer_ = dds.create_writer(TopicKind::kEstimates);
     reader_ = dds.create_reader(TopicKind::kEvents, this);
   }
@@ -139,10 +138,7 @@ class InstrumentedHost final : public TimedListener {
       const long long t2 = steady_now_ns();
       for (std::size_t i = 0; i < n; ++i) {
         out_[i].host_processing_ns(t2 - t1);
-        // As EstimatorHost writes: into a loaned sample with dds.zero_copy.
-        const auto copy = [&](msg::Estimate& e) { e = out_[i]; };
-        ++(write_sample(writer_, loans_, out_[i], copy) ? r_.stats.estimates
-                                                        : r_.stats.write_failures);
+        ++(writer_->write(&out_[i]) ? r_.stats.estimates : r_.stats.write_failures);
       }
       const long long t3 = steady_now_ns();
       if (!window_.has(batch.sequence_number())) continue;
@@ -171,7 +167,6 @@ class InstrumentedHost final : public TimedListener {
   std::map<std::uint32_t, std::unique_ptr<AxisPipeline>> axes_;
   std::vector<msg::Estimate> out_;
   dds::DataWriter* writer_ = nullptr;
-  bool loans_ = false;
   Result r_;
 };
 
@@ -363,7 +358,6 @@ ScaleRun run_once(const ConfigNode& root, const PluginLibrary& plugin, double ra
   r.process_pct = pct(h.process_ns, wall);
   r.write_pct = pct(h.write_ns, wall);
   r.with_consumer = consumer != nullptr;
-  r.allowed_misses = o.allowed_misses;
   const Consumer::Result c = consumer ? consumer->result() : Consumer::Result{};  // NaN: none
   r.received = c.received;
   r.consumer_misses = c.misses;
@@ -378,11 +372,7 @@ ScaleReport run_scale(const ScaleOptions& o) {
   bool ok = finite(o.seconds) && o.seconds > 0.0 && finite(o.warmup_s) && !o.rates_hz.empty() &&
             (o.find_max || !o.axes.empty());
   for (double rate : o.rates_hz) ok = ok && finite(rate) && rate > 0.0;
-  ok = ok && finite(o.allowed_misses) && o.allowed_misses < 1.0;
-  if (!ok) throw Error("scale: seconds and rates > 0, warm-up >= 0, misses in [0, 1), K given");
-  if (o.transport != Transport::kSharedMemory && o.transport != Transport::kUdp) {
-    throw Error("scale: the transport must be shm or udp (see ScaleOptions::transport)");
-  }
+  if (!ok) throw Error("scale: seconds and rates must be > 0, warm-up >= 0, K given");
   const ConfigNode root = o.config.empty()
                               ? ConfigNode::from_string(kDemoConfig, "<embedded demo config>")
                               : ConfigNode::load_file(o.config);
@@ -405,7 +395,6 @@ ScaleReport run_scale(const ScaleOptions& o) {
   report.consumer = o.consumer;
   report.seconds = o.seconds;
   report.warmup_s = o.warmup_s;
-  report.allowed_misses = o.allowed_misses;
   const auto start = Clock::now();
   int index = 0;
   const auto run = [&](double rate, std::size_t k) {

@@ -9,9 +9,8 @@
 // driven by the same take / process / write loop as EstimatorHost, with steady-clock stamps
 // between the steps, so that a batch's time splits into DDS delivery (publish -> take),
 // estimation (process) and estimate writes, and the host thread's CPU time can be read.
-// EstimatorHost itself offers none of that from outside, so its loop is mirrored here and
-// must follow it: estimates are written as it writes them (loaned with dds.zero_copy);
-// batches are taken as copies (EstimatorHost takes loans then and copies the used ~100 B).
+// EstimatorHost itself offers none of that from outside; when its DDS path changes (loaned
+// samples), this loop must follow it to stay representative.
 //
 // What limits K is measured, not assumed: per run the CPU time of the card's thread (K batch
 // and K truth writes per period), of the host's receive thread (K takes and process calls,
@@ -116,17 +115,11 @@ struct ScaleRun {
   bool with_consumer = false;
   bool completed = true;  // false: the card fell behind past the bound or ran out
 
-  double allowed_misses = 0.0;  // ScaleOptions::allowed_misses of the run
-
   // The criterion and then some: no deadline missed at the host, no card period
-  // missed (or at most the allowed fraction), nothing lost, repeated or refused, every
-  // period run.
+  // missed, nothing lost, repeated or refused, every period run.
   bool passed() const {
-    const auto within = [this](std::uint64_t misses, std::uint64_t of) {
-      return static_cast<double>(misses) <= allowed_misses * static_cast<double>(of);
-    };
-    return completed && within(host_misses, batches) && within(card_missed, card_periods) &&
-           lost == 0 && duplicates == 0 && failures == 0 && (!with_consumer || received == written);
+    return completed && host_misses == 0 && card_missed == 0 && lost == 0 && duplicates == 0 &&
+           failures == 0 && (!with_consumer || received == written);
   }
 };
 
@@ -149,12 +142,6 @@ struct ScaleOptions {
   double warmup_s = 1.0;                       // per run, before the measurement: discarded
   bool find_max = false;                       // per rate: see find_max_axes
   std::size_t find_from = 16;
-  // Fraction of batches (host deadlines) and periods (card) a passing run may miss. 0, the
-  // issue's criterion, measures jitter as much as capacity: on a shared VM a single late
-  // wake-up in 30 s fails a run at any K; a small fraction finds the throughput limit.
-  double allowed_misses = 0.0;
-  // shm or udp. Not intraprocess: Fast DDS 2.9 deadlocked deleting this benchmark's
-  // participants (a WLP liveliness assertion delivered intraprocess during teardown).
   Transport transport = Transport::kSharedMemory;
   bool consumer = true;                     // a reader of the estimates, as a controller would be
   int domain_id = -1;                       // < 0: default_latency_domain()
@@ -170,7 +157,7 @@ struct ScaleReport {
   int domain_id = 0;
   int cpu = -1;  // the core the caller pinned the process to; < 0: not pinned
   bool consumer = true;
-  double seconds = 0.0, warmup_s = 0.0, allowed_misses = 0.0;
+  double seconds = 0.0, warmup_s = 0.0;
   double wall_s = 0.0;  // the whole command
 };
 

@@ -113,36 +113,6 @@ TEST(ScaleBench, RefusesOptionsItCannotRun) {
   o = short_options();
   o.rates_hz = {-1.0};
   EXPECT_THROW(run_scale(o), Error);
-  o = short_options();
-  o.allowed_misses = 1.0;
-  EXPECT_THROW(run_scale(o), Error);
-  o = short_options();
-  o.transport = Transport::kIntraprocess;  // see ScaleOptions::transport
-  EXPECT_THROW(run_scale(o), Error);
-}
-
-TEST(ScaleBench, TheCriterionIsNoMissUnlessAFractionIsAllowedAndNeverALoss) {
-  ScaleRun r;
-  r.batches = 10000;
-  r.card_periods = 1000;
-  EXPECT_TRUE(r.passed());
-  r.host_misses = 1;  // one late estimate set in the whole run fails it ...
-  EXPECT_FALSE(r.passed());
-  r.allowed_misses = 1e-4;  // ... unless the fraction allows it
-  EXPECT_TRUE(r.passed());
-  r.card_missed = 1;  // 1 of 1000 periods > 1e-4
-  EXPECT_FALSE(r.passed());
-  r.card_missed = 0;
-  r.lost = 1;  // losses are never allowed
-  EXPECT_FALSE(r.passed());
-  r.lost = 0;
-  r.with_consumer = true;
-  r.written = 3;
-  r.received = 2;
-  EXPECT_FALSE(r.passed());
-  r.received = 3;
-  r.completed = false;
-  EXPECT_FALSE(r.passed());
 }
 
 TEST(ScaleBench, HistogramPercentilesAreWithinTheBucketResolution) {
