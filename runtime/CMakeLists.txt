@@ -53,6 +53,7 @@ add_library(edgestamp_dds STATIC
   dds/card_node.cpp
   dds/dds_context.cpp
   dds/dds_settings.cpp
+  dds/frames.cpp
   dds/estimate_monitor.cpp
   dds/estimator_host.cpp
   dds/latency_bench.cpp

@@ -64,6 +64,7 @@ target_compile_definitions(test_compare PRIVATE EDGESTAMP_SOURCE_DIR="${PROJECT_
 edgestamp_add_test(test_dds
   dds/test_axis_pipeline.cpp
   dds/test_dds_nodes.cpp
+  dds/test_frames.cpp
   dds/test_latency_bench.cpp
 )
 target_link_libraries(test_dds PRIVATE edgestamp_dds)

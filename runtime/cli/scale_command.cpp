@@ -3,6 +3,7 @@
 #include <sched.h>
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -23,6 +24,7 @@ namespace {
 struct ScaleCli {
   ScaleOptions options;
   std::string transport = "shm";
+  std::string samples;  // empty: the config's dds.samples
   bool no_consumer = false;
   int cpu = -1;
   std::string json;
@@ -59,34 +61,37 @@ std::string format_tables(const ScaleReport& report) {
   char line[320];
   std::snprintf(
       line, sizeof line,
-      "scale: K axes x %zu estimators, card + host%s in one process, %s, %s; %.3g s "
+      "scale: K axes x %zu estimators, card + host%s in one process, %s, samples %s, %s; %.3g s "
       "measured after %.3g s warm-up per run\n",
       report.estimators, report.consumer ? " + consumer" : "", report.transport.c_str(),
+      report.samples.c_str(),
       report.cpu >= 0 ? ("pinned to cpu " + std::to_string(report.cpu)).c_str() : "not pinned",
       report.seconds, report.warmup_s);
   out += line;
   out +=
       "host_miss: batches whose last estimate was written > 1 period after the batch's publish "
-      "stamp (the criterion); ctl_miss: estimates the consumer took > 1 period after it.\n"
+      "stamp; ctl_miss / ctl_lost: estimates the consumer took > 1 period after it / never.\n"
       "CPU: % of one core over the window; take/proc/write: the host thread's wall time\n";
-  std::snprintf(line, sizeof line,
-                "%7s %5s %9s %10s %4s %4s %4s %9s %9s %8s %6s %6s %6s %6s %6s %6s %6s %6s  %s\n",
-                "rate_Hz", "K", "batches", "estimates", "lost", "dup", "fail", "card_miss",
-                "host_miss", "ctl_miss", "cpu%", "card%", "host%", "ctl%", "other%", "take%",
-                "proc%", "write%", "result");
+  std::snprintf(
+      line, sizeof line,
+      "%7s %5s %9s %10s %4s %4s %4s %9s %9s %8s %8s %6s %6s %6s %6s %6s %6s %6s %6s  %s\n",
+      "rate_Hz", "K", "batches", "estimates", "lost", "dup", "fail", "card_miss", "host_miss",
+      "ctl_miss", "ctl_lost", "cpu%", "card%", "host%", "ctl%", "other%", "take%", "proc%",
+      "write%", "result");
   out += line;
   for (const ScaleRun& r : report.runs) {
     std::snprintf(
         line, sizeof line,
-        "%7.0f %5zu %9llu %10llu %4llu %4llu %4llu %9llu %9llu %8s %6s %6s %6s %6s %6s "
+        "%7.0f %5zu %9llu %10llu %4llu %4llu %4llu %9llu %9llu %8s %8s %6s %6s %6s %6s %6s "
         "%6s %6s %6s  %s\n",
         r.rate_hz, r.axes, static_cast<unsigned long long>(r.batches),
         static_cast<unsigned long long>(r.estimates), static_cast<unsigned long long>(r.lost),
         static_cast<unsigned long long>(r.duplicates), static_cast<unsigned long long>(r.failures),
         static_cast<unsigned long long>(r.card_missed),
         static_cast<unsigned long long>(r.host_misses),
-        r.with_consumer ? std::to_string(r.consumer_misses).c_str() : "-", num(r.cpu_pct).c_str(),
-        num(r.card_pct).c_str(), num(r.host_pct).c_str(),
+        r.with_consumer ? std::to_string(r.consumer_misses).c_str() : "-",
+        r.with_consumer ? std::to_string(r.written - std::min(r.received, r.written)).c_str() : "-",
+        num(r.cpu_pct).c_str(), num(r.card_pct).c_str(), num(r.host_pct).c_str(),
         num(r.with_consumer ? r.consumer_pct : NAN).c_str(), num(other_pct(r)).c_str(),
         num(r.take_pct).c_str(), num(r.process_pct).c_str(), num(r.write_pct).c_str(),
         r.passed()    ? "pass"
@@ -108,12 +113,16 @@ std::string format_tables(const ScaleReport& report) {
                   triple(r.deliver).c_str(), triple(r.done).c_str(), triple(r.consumer).c_str());
     out += line;
   }
+  std::snprintf(line, sizeof line,
+                "pass: no batch lost, repeated or refused; host_miss and card_miss at most %g of "
+                "batches and periods\n",
+                report.allowed_misses);
+  out += line;
   for (const ScaleSearch& s : report.searches) {
-    std::snprintf(line, sizeof line, "largest K without a miss at %.0f Hz: %zu%s\n", s.rate_hz,
-                  s.largest_passed,
-                  s.smallest_failed == 0
-                      ? " (the limit; none failed)"
-                      : (" (" + std::to_string(s.smallest_failed) + " failed)").c_str());
+    std::snprintf(
+        line, sizeof line, "largest K that passed at %.0f Hz: %zu%s\n", s.rate_hz, s.largest_passed,
+        s.smallest_failed == 0 ? " (the limit; none failed)"
+                               : (" (" + std::to_string(s.smallest_failed) + " failed)").c_str());
     out += line;
   }
   std::snprintf(line, sizeof line, "domain %d, run time %.1f s\n", report.domain_id, report.wall_s);
@@ -125,10 +134,12 @@ std::string json_number(double value) { return std::isfinite(value) ? num(value,
 std::string scale_json(const ScaleReport& report) {
   std::string out = "{\n  \"benchmark\": \"edgestamp scale\",\n  \"estimators\": " +
                     std::to_string(report.estimators) + ", \"transport\": \"" + report.transport +
+                    "\", \"samples\": \"" + report.samples +
                     "\", \"cpu\": " + std::to_string(report.cpu) +
                     ", \"consumer\": " + (report.consumer ? "true" : "false") +
                     ", \"seconds\": " + json_number(report.seconds) +
                     ", \"warmup_s\": " + json_number(report.warmup_s) +
+                    ", \"allowed_misses\": " + num(report.allowed_misses, "%g") +
                     ", \"domain_id\": " + std::to_string(report.domain_id) +
                     ", \"wall_s\": " + json_number(report.wall_s) + ",\n  \"runs\": [";
   for (std::size_t i = 0; i < report.runs.size(); ++i) {
@@ -184,10 +195,12 @@ std::string scale_json(const ScaleReport& report) {
 
 void run_scale_command(const ScaleCli& cli) {
   ScaleOptions options = cli.options;
-  options.transport = cli.transport == "udp"            ? Transport::kUdp
-                      : cli.transport == "intraprocess" ? Transport::kIntraprocess
-                                                        : Transport::kSharedMemory;
+  options.transport = cli.transport == "udp" ? Transport::kUdp : Transport::kSharedMemory;
   options.consumer = !cli.no_consumer;
+  if (!cli.samples.empty()) {
+    options.samples =
+        cli.samples == "per_period" ? SampleLayout::kPerPeriod : SampleLayout::kPerAxis;
+  }
   // SIGINT/SIGTERM end the run through the DDS destructors: no segments left in /dev/shm.
   options.stop = &stop_requested();
   options.on_run = [](const ScaleRun& r) {
@@ -229,8 +242,15 @@ void add_scale_command(CLI::App& app) {
               "Per rate: double K from --from until a run misses; report the largest that passed");
   c->add_option("--from", o.find_from, "First K of --find-max (default 16)")
       ->check(CLI::PositiveNumber);
-  c->add_option("--transport", cli->transport, "shm (default), udp or intraprocess")
-      ->check(CLI::IsMember({"shm", "udp", "intraprocess"}));
+  c->add_option("--allow-miss", o.allowed_misses,
+                "Fraction of deadlines and card periods a passing run may miss (default 0)")
+      ->check(CLI::Range(0.0, 0.999));
+  c->add_option("--samples", cli->samples,
+                "per_axis or per_period: one sample per axis or per card and period (default: "
+                "the config's dds.samples, per_axis)")
+      ->check(CLI::IsMember({"per_axis", "per_period"}));
+  c->add_option("--transport", cli->transport, "shm (default) or udp")
+      ->check(CLI::IsMember({"shm", "udp"}));
   c->add_flag("--no-consumer", cli->no_consumer,
               "No reader of the estimates (their writes then go nowhere)");
   c->add_option("--cpu", cli->cpu, "Pin the whole process to this core (default: not pinned)")

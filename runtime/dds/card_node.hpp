@@ -1,6 +1,7 @@
 // `edgestamp card`: one simulated (or replayed) counter card per axis, publishing one event
-// batch per axis per controller period, paced by the steady clock with absolute deadlines
-// (no drift), plus the simulator's ground truth.
+// batch per axis per controller period (or one frame of all axes: dds.samples: per_period),
+// paced by the steady clock with absolute deadlines (no drift), plus the simulator's ground
+// truth.
 #pragma once
 
 #include <atomic>
@@ -11,13 +12,15 @@
 #include "dds_context.hpp"
 #include "edgestamp/msg/edgestamp_types.h"
 #include "edgestamp/runtime/counter_card.hpp"
+#include "frames.hpp"
 #include "runtime_config.hpp"
 
 namespace edgestamp {
 
 struct CardNodeStats {
   std::uint64_t periods = 0;         // controller periods run
-  std::uint64_t batches = 0;         // batches written (all axes)
+  std::uint64_t batches = 0;         // axis batches written (all axes, also inside frames)
+  std::uint64_t frames = 0;          // per_period: frames written
   std::uint64_t missed_periods = 0;  // periods that started more than one period late
   std::uint64_t events = 0;
   std::uint64_t events_lost = 0;  // FIFO overflow, reported in the batches
@@ -42,14 +45,26 @@ class CardNode {
   bool wait_for_readers(int count, double timeout_s) const;
 
  private:
+  // One period of every axis; false when every card is exhausted.
+  bool publish_batches(CardNodeStats& stats);
+  bool publish_frame(std::uint64_t sequence, CardNodeStats& stats);
+
   struct Axis {
     std::uint32_t id;
     std::unique_ptr<CounterCard> card;
   };
   std::vector<Axis> axes_;
   double rate_hz_;
+  bool per_period_;
+  bool loans_;
   eprosima::fastdds::dds::DataWriter* events_writer_;
   eprosima::fastdds::dds::DataWriter* truth_writer_;
+  // Reused from period to period: no allocation once their storage has grown.
+  RawBatch batch_;
+  msg::EncoderEventBatch message_;
+  msg::GroundTruth truth_;
+  msg::EncoderEventFrame frame_;
+  msg::GroundTruthFrame truth_frame_;
 };
 
 }  // namespace edgestamp

@@ -20,13 +20,17 @@ namespace dds = eprosima::fastdds::dds;
 
 namespace {
 
-constexpr std::array<const char*, 3> kTopicSuffix{"events", "estimates", "truth"};
+constexpr std::array<const char*, kTopicKinds> kTopicSuffix{
+    "events", "estimates", "truth", "event_frames", "estimate_frames", "truth_frames"};
 // Instances per topic: axes on the events topic, axes x estimators on the estimates topic.
 constexpr int32_t kMaxInstances = 4096;
 // Participant ids a UDP peer entry reaches. Fast DDS numbers a process's participants
 // without reusing ids, so a process that creates many (the latency benchmark: 3 per path and
 // transport) needs more than the handful a plant's nodes use.
 constexpr std::uint32_t kPeerParticipants = 32;
+// Frames: instances are card nodes, not axes; shared-memory segment of a participant.
+constexpr int32_t kMaxFrameInstances = 64;
+constexpr std::uint32_t kFrameSegmentBytes = 8u << 20;
 
 // Fast DDS 2.9 refuses data-sharing for keyed types (check_datasharing_compatible: "Data
 // sharing cannot be used with keyed data types"), so zero_copy registers the same types, same
@@ -70,7 +74,11 @@ void configure_transports(const DdsSettings& s, dds::DomainParticipantQos& qos) 
       }
     }
   } else {
-    qos.transport().user_transports.push_back(std::make_shared<SharedMemTransportDescriptor>());
+    auto shm = std::make_shared<SharedMemTransportDescriptor>();
+    // A frame of 256 axes is ~80 kB; the default 512 kB segment holds only a few in flight
+    // and Fast DDS drops a sample that finds the segment full.
+    if (s.per_period()) shm->segment_size(kFrameSegmentBytes);
+    qos.transport().user_transports.push_back(shm);
   }
 }
 
@@ -103,17 +111,25 @@ void apply_sharing(bool zero_copy, Qos& qos) {
   }
 }
 
+bool is_frame(TopicKind topic) { return static_cast<std::size_t>(topic) >= 3; }
+
 template <typename Qos>
-void apply(const TopicQos& t, double rate_hz, Qos& qos) {
+void apply(const TopicQos& t, double rate_hz, bool frame, Qos& qos) {
   qos.reliability().kind =
       t.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
   qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   qos.history().depth = t.depth;
   // Fast DDS's defaults (400 samples, 10 instances) would silently cap the history below
   // `depth` and refuse an 11th axis-estimator instance.
-  qos.resource_limits().max_instances = kMaxInstances;
+  const int32_t instances = frame ? kMaxFrameInstances : kMaxInstances;
+  qos.resource_limits().max_instances = instances;
   qos.resource_limits().max_samples_per_instance = t.depth;
-  qos.resource_limits().max_samples = kMaxInstances * t.depth;
+  qos.resource_limits().max_samples = instances * t.depth;
+  if (frame) {
+    // A frame's bound (1024 axes x 64 events) is ~1 MB: preallocating that per history slot
+    // would take ~100 MB per endpoint. Payloads grow to what is sent, then are reused.
+    qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+  }
   qos.durability().kind = dds::VOLATILE_DURABILITY_QOS;
   qos.deadline().period = duration_of(t.deadline_periods / rate_hz);
   qos.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
@@ -157,6 +173,9 @@ DdsContext::DdsContext(const DdsSettings& settings, const std::string& participa
   types_[0].reset(type_support<msg::EncoderEventBatchPubSubType>(settings_.zero_copy));
   types_[1].reset(type_support<msg::EstimatePubSubType>(settings_.zero_copy));
   types_[2].reset(type_support<msg::GroundTruthPubSubType>(settings_.zero_copy));
+  types_[3].reset(new msg::EncoderEventFramePubSubType());
+  types_[4].reset(new msg::EstimateFramePubSubType());
+  types_[5].reset(new msg::GroundTruthFramePubSubType());
   for (std::size_t i = 0; i < topics_.size(); ++i) {
     types_[i].register_type(participant_);
     const std::string name = settings_.topic_prefix + kTopicSuffix[i];
@@ -177,12 +196,13 @@ std::string DdsContext::sharing_hint() const {
 }
 
 const TopicQos& DdsContext::qos_of(TopicKind topic) const {
-  return topic == TopicKind::kEstimates ? settings_.estimates : settings_.events;
+  const bool estimates = topic == TopicKind::kEstimates || topic == TopicKind::kEstimateFrames;
+  return estimates ? settings_.estimates : settings_.events;
 }
 
 dds::DataWriter* DdsContext::create_writer(TopicKind topic, dds::DataWriterListener* listener) {
   dds::DataWriterQos qos = publisher_->get_default_datawriter_qos();
-  apply(qos_of(topic), rate_hz_, qos);
+  apply(qos_of(topic), rate_hz_, is_frame(topic), qos);
   apply_writer_timing(qos);
   apply_sharing(settings_.zero_copy, qos);
   dds::DataWriter* writer =
@@ -196,7 +216,7 @@ dds::DataWriter* DdsContext::create_writer(TopicKind topic, dds::DataWriterListe
 
 dds::DataReader* DdsContext::create_reader(TopicKind topic, dds::DataReaderListener* listener) {
   dds::DataReaderQos qos = subscriber_->get_default_datareader_qos();
-  apply(qos_of(topic), rate_hz_, qos);
+  apply(qos_of(topic), rate_hz_, is_frame(topic), qos);
   apply_sharing(settings_.zero_copy, qos);
   dds::DataReader* reader =
       subscriber_->create_datareader(topics_[static_cast<std::size_t>(topic)], qos, listener);

@@ -14,13 +14,23 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <array>
+#include <cstddef>
 #include <string>
 
 #include "dds_settings.hpp"
 
 namespace edgestamp {
 
-enum class TopicKind { kEvents = 0, kEstimates = 1, kTruth = 2 };
+// The per-axis topics, and their per-period frames (dds.samples: per_period).
+enum class TopicKind {
+  kEvents = 0,
+  kEstimates = 1,
+  kTruth = 2,
+  kEventFrames = 3,
+  kEstimateFrames = 4,
+  kTruthFrames = 5,
+};
+constexpr std::size_t kTopicKinds = 6;
 
 class DdsContext {
  public:
@@ -49,8 +59,8 @@ class DdsContext {
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
-  std::array<eprosima::fastdds::dds::TypeSupport, 3> types_;
-  std::array<eprosima::fastdds::dds::Topic*, 3> topics_{};
+  std::array<eprosima::fastdds::dds::TypeSupport, kTopicKinds> types_;
+  std::array<eprosima::fastdds::dds::Topic*, kTopicKinds> topics_{};
 };
 
 // Writes one sample that `fill(T&)` builds. With `loan` it is built in place in the writer's

@@ -64,6 +64,12 @@ DdsSettings read_dds_settings(const std::optional<ConfigNode>& dds) {
   s.events = read_qos(*dds, "events");
   s.estimates = read_qos(*dds, "estimates");
   s.zero_copy = dds->boolean("zero_copy", s.zero_copy);
+  s.samples = dds->choice("samples", "per_axis", {"per_axis", "per_period"}) == "per_period"
+                  ? SampleLayout::kPerPeriod
+                  : SampleLayout::kPerAxis;
+  if (s.zero_copy && s.per_period()) {
+    dds->fail_at("zero_copy", "needs samples: per_axis (frames hold sequences: not plain types)");
+  }
   dds->reject_unknown();
   return s;
 }

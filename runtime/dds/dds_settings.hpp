@@ -10,6 +10,13 @@ namespace edgestamp {
 
 enum class Transport { kSharedMemory, kUdp, kIntraprocess, kXml };
 
+// What one DDS sample carries. Fast DDS's cost is per sample (a write, a heartbeat, a take, a
+// wake-up: 5-20 us each), so a host with many axes wants few samples per period.
+enum class SampleLayout {
+  kPerAxis,    // one event batch per axis, one estimate per axis and estimator (keyed by them)
+  kPerPeriod,  // one event frame per card node, one estimate frame per event frame
+};
+
 struct TopicQos {
   bool reliable = true;         // retransmit a lost sample while it is still in the history
   int depth = 16;               // keep-last history: bounded memory, a writer never blocks
@@ -32,10 +39,8 @@ struct DdsSettings {
   // key: every node of a domain must agree on it (a keyless endpoint never matches a keyed
   // one), and depth and deadline count for the whole topic rather than per axis.
   bool zero_copy = false;
-
-  std::string events_topic() const { return topic_prefix + "events"; }
-  std::string estimates_topic() const { return topic_prefix + "estimates"; }
-  std::string truth_topic() const { return topic_prefix + "truth"; }
+  SampleLayout samples = SampleLayout::kPerAxis;
+  bool per_period() const { return samples == SampleLayout::kPerPeriod; }
 };
 
 // Reads the `dds` map (absent: the defaults). Unknown keys are errors.

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "edgestamp/estimator.hpp"
+#include "frames.hpp"
 
 namespace edgestamp {
 
@@ -31,9 +32,13 @@ double percentile(std::vector<double>& values, double p) {
 
 EstimateMonitor::EstimateMonitor(DdsContext& dds, bool with_truth,
                                  std::function<void(const msg::Estimate&)> on_estimate)
-    : callback_(std::move(on_estimate)) {
-  if (with_truth) truth_reader_ = dds.create_reader(TopicKind::kTruth, this);
-  estimates_reader_ = dds.create_reader(TopicKind::kEstimates, this);
+    : callback_(std::move(on_estimate)), per_period_(dds.settings().per_period()) {
+  if (with_truth) {
+    truth_reader_ =
+        dds.create_reader(per_period_ ? TopicKind::kTruthFrames : TopicKind::kTruth, this);
+  }
+  estimates_reader_ =
+      dds.create_reader(per_period_ ? TopicKind::kEstimateFrames : TopicKind::kEstimates, this);
 }
 
 EstimateMonitor::~EstimateMonitor() {
@@ -43,6 +48,10 @@ EstimateMonitor::~EstimateMonitor() {
 }
 
 void EstimateMonitor::on_data_available(dds::DataReader* reader) {
+  if (per_period_) {
+    take_frames(reader);
+    return;
+  }
   dds::SampleInfo info;
   if (reader == truth_reader_) {
     msg::GroundTruth truth;
@@ -59,6 +68,33 @@ void EstimateMonitor::on_data_available(dds::DataReader* reader) {
     if (!info.valid_data) continue;
     on_estimate(estimate, steady_now_ns());
     if (callback_) callback_(estimate);
+  }
+}
+
+void EstimateMonitor::take_frames(dds::DataReader* reader) {
+  dds::SampleInfo info;
+  if (reader == truth_reader_) {
+    msg::GroundTruthFrame frame;
+    std::lock_guard<std::mutex> lock(mutex_);
+    while (reader->take_next_sample(&frame, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      for (const msg::AxisTruth& t : frame.axes()) {
+        truth_[{t.axis(), frame.sequence_number()}] = {t.velocity(), t.acceleration()};
+        if (truth_.size() > kTruthKept) truth_.erase(truth_.begin());
+      }
+    }
+    return;
+  }
+  msg::EstimateFrame frame;
+  msg::Estimate estimate;
+  while (reader->take_next_sample(&frame, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    const long long received_ns = steady_now_ns();
+    for (std::size_t i = 0; i < frame.estimates().size(); ++i) {
+      to_estimate(frame, i, estimate);
+      on_estimate(estimate, received_ns);
+      if (callback_) callback_(estimate);
+    }
   }
 }
 

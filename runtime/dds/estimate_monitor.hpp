@@ -65,8 +65,10 @@ class EstimateMonitor final : public eprosima::fastdds::dds::DataReaderListener 
   };
 
   void on_estimate(const msg::Estimate& e, long long received_ns);
+  void take_frames(eprosima::fastdds::dds::DataReader* reader);  // per_period: unpacked
 
   std::function<void(const msg::Estimate&)> callback_;
+  bool per_period_;
   mutable std::mutex mutex_;
   std::map<Key, Accumulator> rows_;
   std::map<std::pair<std::uint32_t, std::uint64_t>, Truth> truth_;  // (axis, sequence)

@@ -14,6 +14,7 @@
 
 #include "edgestamp/runtime/error.hpp"
 #include "edgestamp/runtime/host_status.hpp"
+#include "frames.hpp"
 
 namespace edgestamp {
 
@@ -224,8 +225,18 @@ EstimatorHost::EstimatorHost(const RuntimeConfig& config,
     axes_.emplace(axis.id, std::make_unique<AxisPipeline>(axis.id, estimators_, *plugin_));
   }
   loans_ = dds.loans();
-  writer_ = dds.create_writer(TopicKind::kEstimates);
-  reader_ = dds.create_reader(TopicKind::kEvents, this);
+  per_period_ = config.dds.per_period();
+  if (per_period_) {
+    if (estimators_.size() > msg::MAX_FRAME_ESTIMATORS) {
+      throw Error(config.file + ": estimators: an estimate frame holds at most " +
+                  std::to_string(msg::MAX_FRAME_ESTIMATORS) + " (dds.samples: per_period)");
+    }
+    std::vector<std::string> names;
+    for (const EstimatorEntry& e : estimators_) names.push_back(e.spec.name);
+    set_estimator_names(names, estimate_frame_);
+  }
+  writer_ = dds.create_writer(per_period_ ? TopicKind::kEstimateFrames : TopicKind::kEstimates);
+  reader_ = dds.create_reader(per_period_ ? TopicKind::kEventFrames : TopicKind::kEvents, this);
 }
 
 EstimatorHost::~EstimatorHost() {
@@ -242,9 +253,16 @@ AxisPipeline& EstimatorHost::pipeline(std::uint32_t axis) {
   return *it->second;
 }
 
+void EstimatorHost::set_probe(HostProbe* probe) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  probe_ = probe;
+}
+
 void EstimatorHost::on_data_available(dds::DataReader* reader) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (loans_) {
+  if (per_period_) {
+    take_frames(reader);
+  } else if (loans_) {
     take_loans(reader);
   } else {
     take_copies(reader);
@@ -254,9 +272,21 @@ void EstimatorHost::on_data_available(dds::DataReader* reader) {
 void EstimatorHost::take_copies(dds::DataReader* reader) {
   msg::EncoderEventBatch batch;
   dds::SampleInfo info;
-  while (reader->take_next_sample(&batch, &info) == ReturnCode_t::RETCODE_OK) {
+  for (;;) {
+    const long long start = probe_stamp();
+    if (reader->take_next_sample(&batch, &info) != ReturnCode_t::RETCODE_OK) break;
     if (!info.valid_data) continue;
-    handle(batch, steady_now_ns());
+    handle(batch, start, steady_now_ns());
+  }
+}
+
+void EstimatorHost::take_frames(dds::DataReader* reader) {
+  dds::SampleInfo info;
+  for (;;) {
+    const long long start = probe_stamp();
+    if (reader->take_next_sample(&frame_, &info) != ReturnCode_t::RETCODE_OK) break;
+    if (!info.valid_data) continue;
+    handle_frame(frame_, start, steady_now_ns());
   }
 }
 
@@ -272,16 +302,19 @@ void EstimatorHost::take_loans(dds::DataReader* reader) {
       // a reader that far behind may have read one half overwritten. Checked after the copy,
       // so the pipeline sees exactly what was sent; a dropped batch shows as a sequence gap.
       if (!reader->is_sample_valid(&batches[i], &infos[i])) continue;
-      handle(batch_, steady_now_ns());  // as with copies: reading the sample is not counted
+      const long long now = steady_now_ns();
+      handle(batch_, now, now);  // as with copies: reading the sample is not counted
     }
     reader->return_loan(batches, infos);
   }
 }
 
-void EstimatorHost::handle(const msg::EncoderEventBatch& batch, long long received_ns) {
+void EstimatorHost::handle(const msg::EncoderEventBatch& batch, long long take_start_ns,
+                           long long taken_ns) {
   const std::size_t n = pipeline(batch.axis()).process(batch, stats_, out_);
   // Checks, decoding and every estimator of the batch; the writes are not included.
-  const long long processing_ns = steady_now_ns() - received_ns;
+  const long long processed_ns = steady_now_ns();
+  const long long processing_ns = processed_ns - taken_ns;
   for (std::size_t i = 0; i < n; ++i) {
     out_[i].host_processing_ns(processing_ns);
     // With a loan the estimate (112 B) goes straight into the shared sample: the pipeline
@@ -291,6 +324,42 @@ void EstimatorHost::handle(const msg::EncoderEventBatch& batch, long long receiv
     } else {
       ++stats_.write_failures;
     }
+  }
+  if (probe_ != nullptr) {
+    probe_->on_sample({batch.sequence_number(), batch.publish_time_ns(), take_start_ns, taken_ns,
+                       processed_ns, steady_now_ns(), 1, n});
+  }
+}
+
+void EstimatorHost::handle_frame(const msg::EncoderEventFrame& frame, long long take_start_ns,
+                                 long long taken_ns) {
+  msg::EstimateFrame& out = estimate_frame_;
+  out.estimates().clear();  // keeps its capacity
+  for (const msg::AxisEvents& axis : frame.axes()) {
+    to_batch(frame, axis, batch_);
+    const std::size_t n = pipeline(axis.axis()).process(batch_, stats_, out_);
+    for (std::size_t i = 0; i < n; ++i)
+      append_estimate(out_[i], static_cast<std::uint16_t>(i), out);
+  }
+  const long long processed_ns = steady_now_ns();
+  const std::size_t n = out.estimates().size();
+  if (n > 0) {  // nothing when every axis was a repeat
+    out.card(frame.card());
+    out.source_sequence_number(frame.sequence_number());
+    out.sample_time_s(positive(frame.rate_hz())
+                          ? static_cast<double>(frame.sequence_number()) / frame.rate_hz()
+                          : 0.0);
+    out.source_publish_time_ns(frame.publish_time_ns());
+    out.host_processing_ns(processed_ns - taken_ns);
+    if (writer_->write(&out)) {
+      stats_.estimates += n;
+    } else {
+      ++stats_.write_failures;
+    }
+  }
+  if (probe_ != nullptr) {
+    probe_->on_sample({frame.sequence_number(), frame.publish_time_ns(), take_start_ns, taken_ns,
+                       processed_ns, steady_now_ns(), frame.axes().size(), n});
   }
 }
 

@@ -1,7 +1,8 @@
 // `edgestamp host`: subscribes to event batches, checks and decodes them, runs every
 // configured estimator on every axis through the loaded plugin and publishes one estimate
-// per estimator per batch. Lost, repeated, reordered and invalid batches are counted and
-// flagged; they never crash the host and never reach an estimator as garbage.
+// per estimator per batch (per_period: one estimate frame per event frame). Lost, repeated,
+// reordered and invalid batches are counted and flagged; they never crash the host and never reach
+// an estimator as garbage.
 #pragma once
 
 #include <cstdint>
@@ -68,6 +69,25 @@ class AxisPipeline {
   unsigned timestamp_bits_ = 0;
 };
 
+// Steady-clock stamps (ns) of one sample the host took: a batch, or a frame of many axes.
+struct HostSampleTiming {
+  std::uint64_t sequence = 0;
+  long long publish_ns = 0;     // the card's publish stamp
+  long long take_start_ns = 0;  // before the take that returned it
+  long long taken_ns = 0;       // after it
+  long long processed_ns = 0;   // checks, decoding and every estimator done
+  long long written_ns = 0;     // its estimates written
+  std::size_t batches = 0;      // axis batches in the sample
+  std::size_t estimates = 0;    // estimates written for it
+};
+
+// Sees every sample's timing (`edgestamp scale`); called on the listener thread.
+class HostProbe {
+ public:
+  virtual ~HostProbe() = default;
+  virtual void on_sample(const HostSampleTiming& timing) = 0;
+};
+
 class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
  public:
   // Creates the estimators of every configured axis up front, so a bad parameter fails at
@@ -78,6 +98,10 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override;
   HostStats stats() const;
+  // Optional instrumentation; null (the default) costs nothing.
+  void set_probe(HostProbe* probe);
+  eprosima::fastdds::dds::DataReader* reader() const { return reader_; }
+  eprosima::fastdds::dds::DataWriter* writer() const { return writer_; }
 
   // Waits up to `timeout_s` for `count` matched writers of the events topic.
   bool wait_for_writers(int count, double timeout_s) const;
@@ -89,16 +113,25 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
  private:
   AxisPipeline& pipeline(std::uint32_t axis);
   // Runs one batch through its axis's pipeline and writes the estimates; mutex_ held.
-  void handle(const msg::EncoderEventBatch& batch, long long received_ns);
+  void handle(const msg::EncoderEventBatch& batch, long long take_start_ns, long long taken_ns);
+  // Runs every axis of a frame and writes one estimate frame; mutex_ held.
+  void handle_frame(const msg::EncoderEventFrame& frame, long long take_start_ns,
+                    long long taken_ns);
   void take_copies(eprosima::fastdds::dds::DataReader* reader);
   void take_loans(eprosima::fastdds::dds::DataReader* reader);
+  void take_frames(eprosima::fastdds::dds::DataReader* reader);
+  long long probe_stamp() const { return probe_ != nullptr ? steady_now_ns() : 0; }
 
   std::vector<EstimatorEntry> estimators_;
   std::shared_ptr<const PluginLibrary> plugin_;
   std::map<std::uint32_t, std::unique_ptr<AxisPipeline>> axes_;
   std::vector<msg::Estimate> out_;
-  msg::EncoderEventBatch batch_;  // what a loaned batch's pipeline reads, copied out
+  msg::EncoderEventBatch batch_;  // what a loaned batch's or a frame axis's pipeline reads
   bool loans_ = false;            // dds.zero_copy: loaned samples on data-sharing
+  bool per_period_ = false;       // dds.samples: per_period
+  msg::EncoderEventFrame frame_;  // reused: no allocation once grown to the card's size
+  msg::EstimateFrame estimate_frame_;
+  HostProbe* probe_ = nullptr;
   eprosima::fastdds::dds::DataWriter* writer_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   mutable std::mutex mutex_;  // the listener thread writes stats_, others read them

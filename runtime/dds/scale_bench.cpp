@@ -66,7 +66,8 @@ struct Window {
 };
 
 // A reader's listener that learns which thread Fast DDS calls it on, so that the thread's
-// CPU clock can be read from outside. Callbacks and readers of the results share `mutex_`.
+// CPU clock can be read from outside. Callbacks and readers of the Result share `mutex_`.
+template <typename Result>
 class TimedListener : public dds::DataReaderListener {
  public:
   ~TimedListener() override {
@@ -83,6 +84,10 @@ class TimedListener : public dds::DataReaderListener {
     std::lock_guard<std::mutex> lock(mutex_);
     return known_ ? cpu_ns(clock_) : kUnknown;
   }
+  Result result() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return r_;
+  }
   dds::DataReader* reader() const { return reader_; }
 
  protected:
@@ -92,119 +97,121 @@ class TimedListener : public dds::DataReaderListener {
   mutable std::mutex mutex_;
   Window window_;
   dds::DataReader* reader_ = nullptr;
+  Result r_;
 
  private:
   bool known_ = false;
   clockid_t clock_{};
 };
 
-// EstimatorHost's take / process / write loop with stamps between the steps (see header).
-class InstrumentedHost final : public TimedListener {
+struct HostResult {
+  HostStats stats;
+  TimeHistogram process, host, done, deliver;
+  std::uint64_t batches = 0, estimates = 0, misses = 0;
+  long long take_ns = 0, process_ns = 0, write_ns = 0;
+};
+
+// The product's EstimatorHost, timed through its probe: per sample (a batch, or a frame of
+// every axis) take -> process -> write. A frame's stamps count for each of its batches.
+class HostMeter final : public HostProbe {
  public:
-  struct Result {
-    HostStats stats;
-    TimeHistogram process, host, done, deliver;
-    std::uint64_t batches = 0, estimates = 0, misses = 0;
-    long long take_ns = 0, process_ns = 0, write_ns = 0;
-  };
-
-  InstrumentedHost(const RuntimeConfig& config, const PluginLibrary& plugin, DdsContext& dds)
-      : estimators_(config.estimators) {
-    for (const AxisEntry& axis : config.axes) {
-      axes_.emplace(axis.id, std::make_unique<AxisPipeline>(axis.id, estimators_, plugin));
-    }
-    writer_ = dds.create_writer(TopicKind::kEstimates);
-    reader_ = dds.create_reader(TopicKind::kEvents, this);
+  HostMeter(const RuntimeConfig& config, std::shared_ptr<const PluginLibrary> plugin,
+            DdsContext& dds)
+      : host_(config, std::move(plugin), dds) {
+    host_.set_probe(this);
   }
-
-  void on_data_available(dds::DataReader* reader) override {
-    msg::EncoderEventBatch batch;
-    dds::SampleInfo info;
+  ~HostMeter() override { host_.set_probe(nullptr); }
+  void start(const Window& window) {  // before the card starts, so before the first batch
     std::lock_guard<std::mutex> lock(mutex_);
-    note_thread();
-    for (;;) {
-      const long long t0 = steady_now_ns();
-      const bool taken = reader->take_next_sample(&batch, &info) == ReturnCode_t::RETCODE_OK;
-      const long long t1 = steady_now_ns();
-      if (!taken) break;
-      if (!info.valid_data) continue;
-      // A std::map lookup, as EstimatorHost::pipeline does: part of the per-batch cost.
-      const auto it = axes_.find(batch.axis());
-      if (it == axes_.end()) {
-        ++r_.stats.invalid_batches;
-        continue;
-      }
-      const std::size_t n = it->second->process(batch, r_.stats, out_);
-      const long long t2 = steady_now_ns();
-      for (std::size_t i = 0; i < n; ++i) {
-        out_[i].host_processing_ns(t2 - t1);
-        ++(writer_->write(&out_[i]) ? r_.stats.estimates : r_.stats.write_failures);
-      }
-      const long long t3 = steady_now_ns();
-      if (!window_.has(batch.sequence_number())) continue;
-      const long long published = batch.publish_time_ns();
-      r_.take_ns += t1 - t0;
-      r_.process_ns += t2 - t1;
-      r_.write_ns += t3 - t2;
-      ++r_.batches;
-      r_.estimates += n;
-      r_.process.add(t2 - t1);
-      r_.host.add(t3 - t1);
-      r_.done.add(t3 - published);
-      r_.deliver.add(t1 - published);
-      if (t3 - published > window_.period_ns) ++r_.misses;
-    }
+    window_ = window;
   }
-
-  Result result() const {
+  void on_sample(const HostSampleTiming& t) override {  // the host's listener thread
     std::lock_guard<std::mutex> lock(mutex_);
-    return r_;
+    if (!known_) known_ = pthread_getcpuclockid(pthread_self(), &clock_) == 0;
+    if (!window_.has(t.sequence)) return;
+    r_.take_ns += t.taken_ns - t.take_start_ns;
+    r_.process_ns += t.processed_ns - t.taken_ns;
+    r_.write_ns += t.written_ns - t.processed_ns;
+    r_.batches += t.batches;
+    r_.estimates += t.estimates;
+    for (std::size_t i = 0; i < t.batches; ++i) {
+      r_.process.add((t.processed_ns - t.taken_ns) / static_cast<long long>(t.batches));
+      r_.host.add(t.written_ns - t.taken_ns);
+      r_.done.add(t.written_ns - t.publish_ns);
+      r_.deliver.add(t.taken_ns - t.publish_ns);
+    }
+    if (t.written_ns - t.publish_ns > window_.period_ns) r_.misses += t.batches;
   }
-  dds::DataWriter* writer() const { return writer_; }
+  HostResult result() const {
+    HostResult r;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      r = r_;
+    }
+    r.stats = host_.stats();
+    return r;
+  }
+  long long thread_cpu_ns() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return known_ ? cpu_ns(clock_) : kUnknown;
+  }
+  EstimatorHost& host() { return host_; }
 
  private:
-  std::vector<EstimatorEntry> estimators_;  // the pipelines refer to it
-  std::map<std::uint32_t, std::unique_ptr<AxisPipeline>> axes_;
-  std::vector<msg::Estimate> out_;
-  dds::DataWriter* writer_ = nullptr;
-  Result r_;
+  mutable std::mutex mutex_;
+  Window window_;
+  HostResult r_;
+  bool known_ = false;
+  clockid_t clock_{};
+  EstimatorHost host_;  // last: destroyed (and its listener stopped) before the rest
+};
+
+struct ConsumerResult {
+  TimeHistogram latency;
+  std::uint64_t received = 0, misses = 0;
 };
 
 // The controller's stand-in: takes every estimate and times each from its batch's publish
 // stamp. Per estimate, not per set: behind a backlog Fast DDS hands out a keyed reader's
 // samples instance by instance, so an axis's estimates do not arrive set by set. A set is
 // late exactly when one of its estimates is; a repeat or a loss shows as received != written.
-class Consumer final : public TimedListener {
+// Per period, a frame carries every estimate of the period: one latency per frame.
+class Consumer final : public TimedListener<ConsumerResult> {
  public:
-  struct Result {
-    TimeHistogram latency;
-    std::uint64_t received = 0, misses = 0;
-  };
-
-  explicit Consumer(DdsContext& dds) { reader_ = dds.create_reader(TopicKind::kEstimates, this); }
+  explicit Consumer(DdsContext& dds) : per_period_(dds.settings().per_period()) {
+    reader_ =
+        dds.create_reader(per_period_ ? TopicKind::kEstimateFrames : TopicKind::kEstimates, this);
+  }
 
   void on_data_available(dds::DataReader* reader) override {
-    msg::Estimate e;
     dds::SampleInfo info;
     std::lock_guard<std::mutex> lock(mutex_);
     note_thread();
+    if (per_period_) {
+      while (reader->take_next_sample(&frame_, &info) == ReturnCode_t::RETCODE_OK) {
+        const long long latency = steady_now_ns() - frame_.source_publish_time_ns();
+        if (!info.valid_data) continue;
+        count(frame_.source_sequence_number(), latency, frame_.estimates().size());
+      }
+      return;
+    }
+    msg::Estimate e;
     while (reader->take_next_sample(&e, &info) == ReturnCode_t::RETCODE_OK) {
       const long long latency = steady_now_ns() - e.source_publish_time_ns();
       if (!info.valid_data) continue;
-      ++r_.received;
-      if (!window_.has(e.source_sequence_number())) continue;
-      r_.latency.add(latency);
-      if (latency > window_.period_ns) ++r_.misses;
+      count(e.source_sequence_number(), latency, 1);
     }
   }
 
-  Result result() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return r_;
-  }
-
  private:
-  Result r_;
+  void count(std::uint64_t sequence, long long latency, std::size_t estimates) {
+    r_.received += estimates;
+    if (!window_.has(sequence)) return;
+    r_.latency.add(latency);
+    if (latency > window_.period_ns) r_.misses += estimates;
+  }
+  bool per_period_;
+  msg::EstimateFrame frame_;  // reused: no allocation per frame
 };
 
 template <typename Status, typename Entity>
@@ -244,12 +251,13 @@ void sleep_until(Clock::time_point t, const std::atomic<bool>* stop) {
   }
 }
 
-ScaleRun run_once(const ConfigNode& root, const PluginLibrary& plugin, double rate_hz,
-                  std::size_t axes, const ScaleOptions& o, int domain, int index) {
+ScaleRun run_once(const ConfigNode& root, const std::shared_ptr<const PluginLibrary>& plugin,
+                  double rate_hz, std::size_t axes, const ScaleOptions& o, int domain, int index) {
   YAML::Node yaml = with_yaml_value(root.yaml(), {"card", "rate_hz"}, YAML::Node(rate_hz));
   yaml = with_yaml_value(yaml, {"axes"}, YAML::Node(axes));
-  const RuntimeConfig config =
+  RuntimeConfig config =
       load_runtime_config(ConfigNode(yaml, std::make_shared<const std::string>(root.file()), ""));
+  if (o.samples) config.dds.samples = *o.samples;
   DdsSettings s = config.dds;
   s.domain_id = domain;
   s.transport = o.transport;
@@ -265,12 +273,12 @@ ScaleRun run_once(const ConfigNode& root, const PluginLibrary& plugin, double ra
   DdsContext card_dds(s, "edgestamp_scale_card", rate_hz);
   std::unique_ptr<Consumer> consumer;
   if (o.consumer) consumer = std::make_unique<Consumer>(*consumer_dds);
-  InstrumentedHost host(config, plugin, host_dds);
+  HostMeter host(config, plugin, host_dds);
   CardNode card(config, card_dds);
   // Every link matched both ways: a batch sent before its reader matched would be lost.
   if (!card.wait_for_readers(1, kMatchTimeoutS) ||
-      !matched<dds::SubscriptionMatchedStatus>(host.reader()) ||
-      (consumer && (!matched<dds::PublicationMatchedStatus>(host.writer()) ||
+      !matched<dds::SubscriptionMatchedStatus>(host.host().reader()) ||
+      (consumer && (!matched<dds::PublicationMatchedStatus>(host.host().writer()) ||
                     !matched<dds::SubscriptionMatchedStatus>(consumer->reader())))) {
     throw Error("scale: card, host and consumer did not match within 10 s over " +
                 std::string(transport_name(o.transport)) + " on domain " + std::to_string(domain));
@@ -326,12 +334,12 @@ ScaleRun run_once(const ConfigNode& root, const PluginLibrary& plugin, double ra
   // Let the host and the consumer finish what was sent before counting.
   drain([&] { return host.result().stats.batches; }, card_stats.batches, 5.0);
   if (consumer) {
-    host.writer()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    host.host().writer()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
     const std::uint64_t written = host.result().stats.estimates;
     drain([&] { return consumer->result().received; }, written, 5.0);
   }
 
-  const InstrumentedHost::Result h = host.result();
+  const HostResult h = host.result();
   ScaleRun r;
   r.rate_hz = rate_hz;
   r.axes = axes;
@@ -358,7 +366,8 @@ ScaleRun run_once(const ConfigNode& root, const PluginLibrary& plugin, double ra
   r.process_pct = pct(h.process_ns, wall);
   r.write_pct = pct(h.write_ns, wall);
   r.with_consumer = consumer != nullptr;
-  const Consumer::Result c = consumer ? consumer->result() : Consumer::Result{};  // NaN: none
+  r.allowed_misses = o.allowed_misses;
+  const ConsumerResult c = consumer ? consumer->result() : ConsumerResult{};  // NaN: none
   r.received = c.received;
   r.consumer_misses = c.misses;
   r.consumer = distribution(c.latency);
@@ -372,17 +381,27 @@ ScaleReport run_scale(const ScaleOptions& o) {
   bool ok = finite(o.seconds) && o.seconds > 0.0 && finite(o.warmup_s) && !o.rates_hz.empty() &&
             (o.find_max || !o.axes.empty());
   for (double rate : o.rates_hz) ok = ok && finite(rate) && rate > 0.0;
-  if (!ok) throw Error("scale: seconds and rates must be > 0, warm-up >= 0, K given");
+  ok = ok && finite(o.allowed_misses) && o.allowed_misses < 1.0;
+  if (!ok) throw Error("scale: seconds and rates > 0, warm-up >= 0, misses in [0, 1), K given");
+  if (o.transport != Transport::kSharedMemory && o.transport != Transport::kUdp) {
+    throw Error("scale: the transport must be shm or udp (see ScaleOptions::transport)");
+  }
   const ConfigNode root = o.config.empty()
                               ? ConfigNode::from_string(kDemoConfig, "<embedded demo config>")
                               : ConfigNode::load_file(o.config);
   const RuntimeConfig probe = load_runtime_config(root);
   if (probe.estimators.empty()) throw Error(probe.file + ": estimators: list at least one");
-  const std::size_t limit = kScaleInstanceLimit / probe.estimators.size();
+  const bool per_period =
+      o.samples ? *o.samples == SampleLayout::kPerPeriod : probe.dds.per_period();
+  // Per axis each (axis, estimator) is an instance; per period a frame holds the axes.
+  const std::size_t limit =
+      per_period ? msg::MAX_FRAME_AXES : kScaleInstanceLimit / probe.estimators.size();
   for (std::size_t k : o.find_max ? std::vector<std::size_t>{o.find_from} : o.axes) {
     if (k == 0 || k > limit) {
       throw Error("scale: K = " + std::to_string(k) + " is outside 1.." + std::to_string(limit) +
-                  " (" + std::to_string(kScaleInstanceLimit) + " estimate instances per topic)");
+                  (per_period ? " (axes per frame)"
+                              : " (" + std::to_string(kScaleInstanceLimit) +
+                                    " estimate instances per topic)"));
     }
   }
   const auto plugin = PluginLibrary::open(!o.plugin.empty()       ? o.plugin
@@ -391,14 +410,16 @@ ScaleReport run_scale(const ScaleOptions& o) {
   ScaleReport report;
   report.estimators = probe.estimators.size();
   report.transport = transport_name(o.transport);
+  report.samples = per_period ? "per_period" : "per_axis";
   report.domain_id = o.domain_id >= 0 ? o.domain_id : default_latency_domain();
   report.consumer = o.consumer;
   report.seconds = o.seconds;
   report.warmup_s = o.warmup_s;
+  report.allowed_misses = o.allowed_misses;
   const auto start = Clock::now();
   int index = 0;
   const auto run = [&](double rate, std::size_t k) {
-    report.runs.push_back(run_once(root, *plugin, rate, k, o, report.domain_id, index++));
+    report.runs.push_back(run_once(root, plugin, rate, k, o, report.domain_id, index++));
     if (o.on_run) o.on_run(report.runs.back());
     return report.runs.back().passed();
   };

@@ -5,17 +5,18 @@
 // times every hand-off, and pinning the process (`edgestamp scale --cpu N`) puts the whole
 // system on one core.
 //
-// The host is instrumented: AxisPipeline (checks, decoding, estimators: the product's code)
-// driven by the same take / process / write loop as EstimatorHost, with steady-clock stamps
-// between the steps, so that a batch's time splits into DDS delivery (publish -> take),
-// estimation (process) and estimate writes, and the host thread's CPU time can be read.
-// EstimatorHost itself offers none of that from outside; when its DDS path changes (loaned
-// samples), this loop must follow it to stay representative.
+// The host is the product's EstimatorHost, timed through its HostProbe: steady-clock stamps
+// around each sample's take, processing (AxisPipeline: checks, decoding, estimators) and
+// estimate writes, so that a batch's time splits into DDS delivery (publish -> take),
+// estimation and writes, and the host thread's CPU time can be read. Both sample layouts
+// (dds.samples: per_axis, per_period) and loaned samples are measured as they run.
 //
 // What limits K is measured, not assumed: per run the CPU time of the card's thread (K batch
 // and K truth writes per period), of the host's receive thread (K takes and process calls,
 // 3K writes) with its wall time split into take / process / write, of the consumer's thread
 // (3K takes) and of the whole process (the rest: Fast DDS's event and discovery threads).
+//
+// What limits K, per layout, is in docs/benchmarks.md ("Scale").
 #pragma once
 
 #include <algorithm>
@@ -26,6 +27,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -115,11 +117,18 @@ struct ScaleRun {
   bool with_consumer = false;
   bool completed = true;  // false: the card fell behind past the bound or ran out
 
+  double allowed_misses = 0.0;  // ScaleOptions::allowed_misses of the run
+
   // The criterion and then some: no deadline missed at the host, no card period
-  // missed, nothing lost, repeated or refused, every period run.
+  // missed (or at most the allowed fraction), no batch lost, repeated or refused, every
+  // period run. The consumer only times delivery: what it misses (best-effort estimates
+  // may be dropped) is reported as written - received, not judged.
   bool passed() const {
-    return completed && host_misses == 0 && card_missed == 0 && lost == 0 && duplicates == 0 &&
-           failures == 0 && (!with_consumer || received == written);
+    const auto within = [this](std::uint64_t misses, std::uint64_t of) {
+      return static_cast<double>(misses) <= allowed_misses * static_cast<double>(of);
+    };
+    return completed && within(host_misses, batches) && within(card_missed, card_periods) &&
+           lost == 0 && duplicates == 0 && failures == 0;
   }
 };
 
@@ -142,7 +151,14 @@ struct ScaleOptions {
   double warmup_s = 1.0;                       // per run, before the measurement: discarded
   bool find_max = false;                       // per rate: see find_max_axes
   std::size_t find_from = 16;
+  // Fraction of batches (host deadlines) and periods (card) a passing run may miss. 0, the
+  // issue's criterion, measures jitter as much as capacity: on a shared VM a single late
+  // wake-up in 30 s fails a run at any K; a small fraction finds the throughput limit.
+  double allowed_misses = 0.0;
+  // shm or udp. Not intraprocess: Fast DDS 2.9 deadlocked deleting this benchmark's
+  // participants (a WLP liveliness assertion delivered intraprocess during teardown).
   Transport transport = Transport::kSharedMemory;
+  std::optional<SampleLayout> samples;      // set: instead of the config's dds.samples
   bool consumer = true;                     // a reader of the estimates, as a controller would be
   int domain_id = -1;                       // < 0: default_latency_domain()
   const std::atomic<bool>* stop = nullptr;  // set: abandon the run (throws Error)
@@ -154,10 +170,11 @@ struct ScaleReport {
   std::vector<ScaleSearch> searches;  // find_max only
   std::size_t estimators = 0;
   std::string transport;
+  std::string samples;  // dds.samples of the runs
   int domain_id = 0;
   int cpu = -1;  // the core the caller pinned the process to; < 0: not pinned
   bool consumer = true;
-  double seconds = 0.0, warmup_s = 0.0;
+  double seconds = 0.0, warmup_s = 0.0, allowed_misses = 0.0;
   double wall_s = 0.0;  // the whole command
 };
 

@@ -105,6 +105,70 @@ TEST_P(InProcess, EveryBatchYieldsOneEstimatePerEstimatorInOrderAsCompareCompute
 INSTANTIATE_TEST_SUITE_P(Transports, InProcess, ::testing::Values("shm", "udp", "intraprocess"));
 
 // Batches a faulty or foreign card might publish, injected on the events topic itself.
+// dds.samples: per_period. Three axes on identical cards (same seed) in one frame per period:
+// each axis must still get exactly what compare computes, in order, none lost or repeated.
+class PerPeriod : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PerPeriod, EveryFrameYieldsOneEstimateFrameWithEveryAxisAsCompareComputes) {
+  const int domain = unique_domain(2);
+  const std::string yaml = config_text(domain, GetParam(), 2.0) +
+                           "  samples: per_period\n"
+                           "axes: [{id: 0}, {id: 5}, {id: 9}]\n";
+  const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
+  ASSERT_TRUE(config.dds.per_period());
+  const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+
+  std::mutex mutex;
+  std::map<std::pair<std::uint32_t, std::string>, std::vector<msg::Estimate>> received;
+  DdsContext subscriber_dds(config.dds, "test_subscriber", config.rate_hz);
+  EstimateMonitor subscriber(subscriber_dds, false, [&](const msg::Estimate& e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    received[{e.axis(), e.estimator().data()}].push_back(e);
+  });
+  DdsContext host_dds(config.dds, "test_host", config.rate_hz);
+  EstimatorHost host(config, plugin, host_dds);
+  DdsContext card_dds(config.dds, "test_card", config.rate_hz);
+  CardNode card(config, card_dds);
+  ASSERT_TRUE(card.wait_for_readers(1, 10.0));
+  ASSERT_TRUE(host.wait_for_writers(1, 10.0));
+  ASSERT_TRUE(host.wait_for_estimate_readers(1, 10.0));
+  ASSERT_TRUE(subscriber.wait_for_writers(1, 10.0));
+
+  const std::atomic<bool> never{false};
+  const CardNodeStats stats = card.run(never, 0, true);
+  ASSERT_EQ(stats.frames, 2000u);
+  ASSERT_EQ(stats.batches, 3u * 2000u);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (subscriber.received() < 3 * stats.batches && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+
+  const CompareConfig compare = load_compare_config(ConfigNode::from_string(yaml, "test.yaml"));
+  const ScenarioRun reference = run_scenario(compare.scenarios[0], compare, *plugin);
+  std::lock_guard<std::mutex> lock(mutex);
+  for (std::uint32_t axis : {0u, 5u, 9u}) {
+    for (const auto& estimator : reference.estimators) {
+      SCOPED_TRACE("axis " + std::to_string(axis) + " " + estimator.name);
+      const auto& got = received[{axis, estimator.name}];
+      ASSERT_EQ(got.size(), estimator.estimates.size());
+      for (std::size_t k = 0; k < got.size(); ++k) {
+        ASSERT_EQ(got[k].source_sequence_number(), k);
+        ASSERT_EQ(got[k].velocity(), estimator.estimates[k].velocity) << k;
+        ASSERT_EQ(got[k].acceleration(), estimator.estimates[k].acceleration) << k;
+        ASSERT_EQ(got[k].position(), estimator.estimates[k].position) << k;
+        ASSERT_EQ(got[k].status(), estimator.estimates[k].status) << k;
+        ASSERT_DOUBLE_EQ(got[k].sample_time_s(), static_cast<double>(k) / 1000.0);
+      }
+    }
+  }
+  const HostStats host_stats = host.stats();
+  EXPECT_EQ(host_stats.batches, 6000u);
+  EXPECT_EQ(host_stats.estimates, 18000u);
+  EXPECT_EQ(host_stats.missing_batches + host_stats.duplicates + host_stats.invalid_batches, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Transports, PerPeriod, ::testing::Values("shm", "udp", "intraprocess"));
+
 TEST(Injection, TheHostSurvivesBadBatchesFlagsThemAndRecovers) {
   const std::string yaml = config_text(unique_domain(3), "shm", 2.0);
   const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));

@@ -6,9 +6,11 @@
 
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <string>
 #include <vector>
 
+#include "edgestamp/msg/edgestamp_types.h"
 #include "edgestamp/runtime/error.hpp"
 #include "scale_bench.hpp"
 
@@ -85,6 +87,26 @@ TEST(ScaleBench, ShortRunsCountEveryBatchAndEstimateWithConsistentTimes) {
   }
 }
 
+TEST(ScaleBench, PerPeriodFramesCountEveryAxisBatchAndEstimate) {
+  ScaleOptions o = short_options();
+  o.samples = SampleLayout::kPerPeriod;
+  o.axes = {8};
+  const ScaleReport report = run_scale(o);
+  EXPECT_EQ(report.samples, "per_period");
+  ASSERT_EQ(report.runs.size(), 1u);
+  const ScaleRun& r = report.runs[0];
+  EXPECT_TRUE(r.completed);
+  EXPECT_EQ(r.batches, 8u * 1000u);  // every axis of every frame in the window
+  EXPECT_EQ(r.estimates, 3 * r.batches);
+  EXPECT_EQ(r.written, 3u * 8u * 1200u);
+  EXPECT_EQ(r.lost + r.duplicates + r.failures, 0u);
+  EXPECT_LE(r.received, r.written);
+  EXPECT_GT(r.received, 0u);
+  EXPECT_LE(r.host_misses, r.batches);
+  expect_ordered(r.process, "process");
+  expect_ordered(r.consumer, "consumer");
+}
+
 TEST(ScaleBench, WithoutConsumerTheHostStillWritesEveryEstimate) {
   ScaleOptions o = short_options();
   o.axes = {4};
@@ -113,6 +135,39 @@ TEST(ScaleBench, RefusesOptionsItCannotRun) {
   o = short_options();
   o.rates_hz = {-1.0};
   EXPECT_THROW(run_scale(o), Error);
+  o = short_options();
+  o.allowed_misses = 1.0;
+  EXPECT_THROW(run_scale(o), Error);
+  o = short_options();
+  o.transport = Transport::kIntraprocess;  // see ScaleOptions::transport
+  EXPECT_THROW(run_scale(o), Error);
+  o = short_options();
+  o.samples = SampleLayout::kPerPeriod;
+  o.axes = {msg::MAX_FRAME_AXES + 1};  // more than a frame holds
+  EXPECT_THROW(run_scale(o), Error);
+}
+
+TEST(ScaleBench, TheCriterionIsNoMissUnlessAFractionIsAllowedAndNeverALoss) {
+  ScaleRun r;
+  r.batches = 10000;
+  r.card_periods = 1000;
+  EXPECT_TRUE(r.passed());
+  r.host_misses = 1;  // one late estimate set in the whole run fails it ...
+  EXPECT_FALSE(r.passed());
+  r.allowed_misses = 1e-4;  // ... unless the fraction allows it
+  EXPECT_TRUE(r.passed());
+  r.card_missed = 1;  // 1 of 1000 periods > 1e-4
+  EXPECT_FALSE(r.passed());
+  r.card_missed = 0;
+  r.lost = 1;  // losses are never allowed
+  EXPECT_FALSE(r.passed());
+  r.lost = 0;
+  r.with_consumer = true;
+  r.written = 3;
+  r.received = 2;  // the consumer only times delivery (best-effort may drop estimates)
+  EXPECT_TRUE(r.passed());
+  r.completed = false;
+  EXPECT_FALSE(r.passed());
 }
 
 TEST(ScaleBench, HistogramPercentilesAreWithinTheBucketResolution) {

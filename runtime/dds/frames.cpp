@@ -1,0 +1,100 @@
+#include "frames.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <cstring>
+
+namespace edgestamp {
+
+void to_axis_events(std::uint32_t axis, const RawBatch& batch, const CardProperties& properties,
+                    msg::AxisEvents& out) {
+  constexpr std::size_t kCapacity = 64;  // MAX_BATCH_EVENTS
+  const std::size_t kept = std::min(batch.events.size(), kCapacity);
+  const std::size_t dropped = batch.events.size() - kept;
+  out.axis(axis);
+  out.sample_ticks(batch.sample_ticks_raw);
+  out.sample_count(batch.sample_count_raw);
+  out.clock_hz(properties.clock_hz);
+  out.counts_per_rev(properties.counts_per_rev);
+  out.initial_position_rad(properties.initial_position_rad);
+  out.counter_bits(static_cast<std::uint8_t>(properties.widths.counter_bits));
+  out.timestamp_bits(static_cast<std::uint8_t>(properties.widths.timestamp_bits));
+  out.flags(batch.sample_flags);
+  out.card_skip(batch.card_skip);
+  out.overflow_count(batch.overflow_count + static_cast<std::uint32_t>(dropped));
+  out.events().resize(kept);  // capacity is kept from period to period
+  for (std::size_t i = 0; i < kept; ++i) {
+    out.events()[i].ticks(batch.events[dropped + i].ticks);
+    out.events()[i].count(batch.events[dropped + i].count);
+  }
+}
+
+void to_batch(const msg::EncoderEventFrame& frame, const msg::AxisEvents& axis,
+              msg::EncoderEventBatch& out) {
+  out.axis(axis.axis());
+  out.sequence_number(frame.sequence_number());
+  out.sample_ticks(axis.sample_ticks());
+  out.sample_count(axis.sample_count());
+  out.clock_hz(axis.clock_hz());
+  out.rate_hz(frame.rate_hz());
+  out.counts_per_rev(axis.counts_per_rev());
+  out.initial_position_rad(axis.initial_position_rad());
+  out.counter_bits(axis.counter_bits());
+  out.timestamp_bits(axis.timestamp_bits());
+  out.reserved(axis.reserved());
+  out.flags(axis.flags());
+  out.card_skip(axis.card_skip());
+  out.overflow_count(axis.overflow_count());
+  const std::size_t sent = axis.events().size();
+  out.event_count(static_cast<std::uint32_t>(std::min<std::size_t>(sent, UINT32_MAX)));
+  const std::size_t n = std::min(sent, out.events().size());
+  std::copy_n(axis.events().begin(), n, out.events().begin());
+  out.publish_time_ns(frame.publish_time_ns());
+}
+
+void append_estimate(const msg::Estimate& e, std::uint16_t estimator, msg::EstimateFrame& frame) {
+  msg::AxisEstimate& out = frame.estimates().emplace_back();
+  out.axis(e.axis());
+  out.estimator(estimator);
+  out.status(e.status());
+  out.events_used(e.events_used());
+  out.skip(e.skip());
+  out.events_rejected(e.events_rejected());
+  out.position(e.position());
+  out.velocity(e.velocity());
+  out.acceleration(e.acceleration());
+}
+
+void to_estimate(const msg::EstimateFrame& frame, std::size_t i, msg::Estimate& out) {
+  const msg::AxisEstimate& e = frame.estimates()[i];
+  out.axis(e.axis());
+  std::array<char, 32> name{};
+  if (e.estimator() < frame.estimators().size()) {
+    name = frame.estimators()[e.estimator()].name();
+    name.back() = '\0';  // a foreign writer's name may lack its terminator
+  }
+  out.estimator(name);
+  out.source_sequence_number(frame.source_sequence_number());
+  out.sample_time_s(frame.sample_time_s());
+  out.position(e.position());
+  out.velocity(e.velocity());
+  out.acceleration(e.acceleration());
+  out.status(e.status());
+  out.events_used(e.events_used());
+  out.skip(e.skip());
+  out.events_rejected(e.events_rejected());
+  out.source_publish_time_ns(frame.source_publish_time_ns());
+  out.host_processing_ns(frame.host_processing_ns());
+}
+
+void set_estimator_names(const std::vector<std::string>& names, msg::EstimateFrame& frame) {
+  frame.estimators().resize(names.size());
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    std::array<char, 32> label{};
+    std::strncpy(label.data(), names[i].c_str(), label.size() - 1);
+    frame.estimators()[i].name(label);
+  }
+}
+
+}  // namespace edgestamp

@@ -1,0 +1,36 @@
+// Per-period frames (dds.samples: per_period) to and from the per-axis types the rest of the
+// runtime works with: the card fills a frame's axes from its batches, the host unpacks each
+// axis into the EncoderEventBatch its AxisPipeline checks, and packs the estimates back.
+// Nothing here allocates once the frames' sequences have grown to their steady size.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "edgestamp/msg/edgestamp_types.h"
+#include "edgestamp/runtime/counter_card.hpp"
+
+namespace edgestamp {
+
+// One axis of a card's period into a frame entry: at most MAX_BATCH_EVENTS events, the
+// newest; the rest is counted into overflow_count, as a full FIFO would.
+void to_axis_events(std::uint32_t axis, const RawBatch& batch, const CardProperties& properties,
+                    msg::AxisEvents& out);
+
+// Entry `axis` of `frame` as the batch the card would have sent per axis. An entry with more
+// events than the batch holds keeps its event_count, so the host's checks refuse it.
+void to_batch(const msg::EncoderEventFrame& frame, const msg::AxisEvents& axis,
+              msg::EncoderEventBatch& out);
+
+// Appends one estimate of `estimator` (an index into frame.estimators()).
+void append_estimate(const msg::Estimate& estimate, std::uint16_t estimator,
+                     msg::EstimateFrame& frame);
+
+// Entry `i` of `frame` as the per-axis estimate (monitors and `echo` read both layouts).
+void to_estimate(const msg::EstimateFrame& frame, std::size_t i, msg::Estimate& out);
+
+// The estimator names into frame.estimators(), in the host's configuration order.
+void set_estimator_names(const std::vector<std::string>& names, msg::EstimateFrame& frame);
+
+}  // namespace edgestamp
