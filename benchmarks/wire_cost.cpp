@@ -31,19 +31,21 @@ void BM_RegisterDecoder(benchmark::State& state) {
   }
 }
 
+// Serialize and deserialize into a reused message, as a reader's take into its own sample.
 template <typename Message>
 void serialize_round_trip(benchmark::State& state, Message& message) {
-  std::vector<char> buffer(Message::getMaxCdrSerializedSize() + 64);
+  const std::size_t bytes = Message::getCdrSerializedSize(message);
+  std::vector<char> buffer(bytes + 64);
+  Message copy;
   for (auto _ : state) {
     eprosima::fastcdr::FastBuffer fast(buffer.data(), buffer.size());
     eprosima::fastcdr::Cdr out(fast);
     message.serialize(out);
     eprosima::fastcdr::Cdr in(fast);
-    Message copy;
     copy.deserialize(in);
     benchmark::DoNotOptimize(copy);
   }
-  state.counters["bytes"] = static_cast<double>(Message::getMaxCdrSerializedSize());
+  state.counters["bytes"] = static_cast<double>(bytes);
 }
 
 void BM_CdrEventBatch(benchmark::State& state) {
@@ -57,8 +59,26 @@ void BM_CdrEstimate(benchmark::State& state) {
   serialize_round_trip(state, estimate);
 }
 
+// dds.samples: per_period. A frame of K axes with 4 events each (a 1 kHz sine of the demo's
+// amplitude averages 0.4-4), and the estimate frame of 3 estimators on those K axes.
+void BM_CdrEventFrame(benchmark::State& state) {
+  edgestamp::msg::EncoderEventFrame frame;
+  frame.axes().resize(static_cast<std::size_t>(state.range(0)));
+  for (auto& axis : frame.axes()) axis.events().resize(4);
+  serialize_round_trip(state, frame);
+}
+
+void BM_CdrEstimateFrame(benchmark::State& state) {
+  edgestamp::msg::EstimateFrame frame;
+  frame.estimators().resize(3);
+  frame.estimates().resize(3 * static_cast<std::size_t>(state.range(0)));
+  serialize_round_trip(state, frame);
+}
+
 }  // namespace
 
 BENCHMARK(BM_RegisterDecoder)->Arg(0)->Arg(1)->Arg(5)->Arg(64)->ArgName("events");
 BENCHMARK(BM_CdrEventBatch)->Arg(1)->ArgName("events");
 BENCHMARK(BM_CdrEstimate);
+BENCHMARK(BM_CdrEventFrame)->Arg(16)->Arg(256)->ArgName("axes");
+BENCHMARK(BM_CdrEstimateFrame)->Arg(16)->Arg(256)->ArgName("axes");

@@ -1,6 +1,7 @@
 // `edgestamp scale [CONFIG]`: how many axes one host process carries at each rate, with the
 // per-batch time distribution and where the CPU time goes (see runtime/dds/scale_bench.hpp).
 #include <sched.h>
+#include <sys/mman.h>
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -27,6 +28,7 @@ struct ScaleCli {
   std::string samples;  // empty: the config's dds.samples
   bool no_consumer = false;
   int cpu = -1;
+  int fifo = 0;  // SCHED_FIFO priority; 0: the default scheduler
   std::string json;
 };
 
@@ -41,6 +43,24 @@ void pin_process(int cpu) {
     if (sched_setaffinity(tid, sizeof one, &one) != 0) {
       throw Error("--cpu " + std::to_string(cpu) + ": sched_setaffinity refused that core");
     }
+  }
+}
+
+// --fifo P: every thread of the process SCHED_FIFO at priority P, as a control stack runs its
+// real-time threads; threads created later inherit it. Memory locked so that no page fault
+// lands in a period.
+void make_real_time(int priority) {
+  sched_param param{};
+  param.sched_priority = priority;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+    const auto tid = static_cast<pid_t>(std::stol(task.path().filename().string()));
+    if (sched_setscheduler(tid, SCHED_FIFO, &param) != 0) {
+      throw Error("--fifo " + std::to_string(priority) +
+                  ": sched_setscheduler refused SCHED_FIFO (needs root or CAP_SYS_NICE)");
+    }
+  }
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    throw Error("--fifo: mlockall refused (raise the memlock limit)");
   }
 }
 
@@ -65,7 +85,9 @@ std::string format_tables(const ScaleReport& report) {
       "measured after %.3g s warm-up per run\n",
       report.estimators, report.consumer ? " + consumer" : "", report.transport.c_str(),
       report.samples.c_str(),
-      report.cpu >= 0 ? ("pinned to cpu " + std::to_string(report.cpu)).c_str() : "not pinned",
+      ((report.cpu >= 0 ? "pinned to cpu " + std::to_string(report.cpu) : "not pinned") +
+       (report.fifo_priority > 0 ? ", SCHED_FIFO " + std::to_string(report.fifo_priority) : ""))
+          .c_str(),
       report.seconds, report.warmup_s);
   out += line;
   out +=
@@ -136,6 +158,7 @@ std::string scale_json(const ScaleReport& report) {
                     std::to_string(report.estimators) + ", \"transport\": \"" + report.transport +
                     "\", \"samples\": \"" + report.samples +
                     "\", \"cpu\": " + std::to_string(report.cpu) +
+                    ", \"fifo_priority\": " + std::to_string(report.fifo_priority) +
                     ", \"consumer\": " + (report.consumer ? "true" : "false") +
                     ", \"seconds\": " + json_number(report.seconds) +
                     ", \"warmup_s\": " + json_number(report.warmup_s) +
@@ -209,8 +232,10 @@ void run_scale_command(const ScaleCli& cli) {
                  num(r.cpu_pct).c_str());
   };
   if (cli.cpu >= 0) pin_process(cli.cpu);
+  if (cli.fifo > 0) make_real_time(cli.fifo);
   ScaleReport report = run_scale(options);
   report.cpu = cli.cpu;
+  report.fifo_priority = cli.fifo;
   std::printf("%s", format_tables(report).c_str());
   if (!cli.json.empty()) {
     std::ofstream out(cli.json);
@@ -255,6 +280,9 @@ void add_scale_command(CLI::App& app) {
               "No reader of the estimates (their writes then go nowhere)");
   c->add_option("--cpu", cli->cpu, "Pin the whole process to this core (default: not pinned)")
       ->check(CLI::NonNegativeNumber);
+  c->add_option("--fifo", cli->fifo,
+                "Run every thread SCHED_FIFO at this priority, memory locked (default: not)")
+      ->check(CLI::Range(1, 99));
   c->add_option("--domain", o.domain_id, "DDS domain id (default: from the process id)")
       ->check(CLI::Range(0, 232));
   c->add_option("--plugin", o.plugin, "Estimator plugin (overrides the config)");

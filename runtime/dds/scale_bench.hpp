@@ -172,7 +172,8 @@ struct ScaleReport {
   std::string transport;
   std::string samples;  // dds.samples of the runs
   int domain_id = 0;
-  int cpu = -1;  // the core the caller pinned the process to; < 0: not pinned
+  int cpu = -1;           // the core the caller pinned the process to; < 0: not pinned
+  int fifo_priority = 0;  // SCHED_FIFO priority the caller ran it at; 0: default scheduler
   bool consumer = true;
   double seconds = 0.0, warmup_s = 0.0, allowed_misses = 0.0;
   double wall_s = 0.0;  // the whole command
