@@ -52,6 +52,8 @@ edgestamp_add_test(test_runtime
   runtime/test_replay_card.cpp
   runtime/test_cli.cpp
   runtime/test_estimator_spec.cpp
+  runtime/test_bad_input_config.cpp
+  runtime/test_bad_input_events.cpp
 )
 edgestamp_add_test(test_compare
   compare/test_compare.cpp
@@ -65,7 +67,9 @@ edgestamp_add_test(test_dds
   dds/test_axis_pipeline.cpp
   dds/test_dds_nodes.cpp
   dds/test_frames.cpp
+  dds/test_stale.cpp
   dds/test_latency_bench.cpp
+  dds/test_bad_input_batches.cpp
 )
 target_link_libraries(test_dds PRIVATE edgestamp_dds)
 # Real-time runs that want the machine to themselves.
@@ -87,3 +91,10 @@ add_test(NAME InstalledPackageBuildsEmbedExample
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
                  -P ${PROJECT_SOURCE_DIR}/tests/install/build_examples.cmake)
 set_tests_properties(InstalledPackageBuildsEmbedExample PROPERTIES TIMEOUT 300 LABELS install)
+if(EDGESTAMP_SANITIZER_FLAGS)
+  # The examples link the installed, instrumented static libraries: they need the same
+  # sanitizer runtime. CMake takes CXXFLAGS/LDFLAGS from the environment on first configure.
+  list(JOIN EDGESTAMP_SANITIZER_FLAGS " " sanitizer_flags)
+  set_property(TEST InstalledPackageBuildsEmbedExample APPEND PROPERTY ENVIRONMENT
+               "CXXFLAGS=${sanitizer_flags}" "LDFLAGS=${sanitizer_flags}")
+endif()

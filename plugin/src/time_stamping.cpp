@@ -18,6 +18,18 @@ constexpr double kStandstillVelocityCounts = 1.0;
 // it, an order-2 fit keeps reporting its last acceleration through an hour of standstill.
 constexpr double kStandstillAccelerationCounts = 11.656854249492380;  // (2 + sqrt(2))^2
 
+// Differences of two tick or count readings, modulo 2^64 as the registers they come from:
+// exact whenever the result fits in int64, which it always does within one run (2^63 ticks
+// are 292 years at 1 GHz). Plain int64 arithmetic would be undefined behaviour for inputs
+// further apart, which a corrupt sample can deliver; these give a wrong but finite number,
+// and a fit that goes non-finite from it is caught below (BAD_INPUT).
+constexpr std::int64_t wrapping_sub(std::int64_t a, std::int64_t b) noexcept {
+  return static_cast<std::int64_t>(static_cast<std::uint64_t>(a) - static_cast<std::uint64_t>(b));
+}
+constexpr std::int64_t wrapping_add(std::int64_t a, std::int64_t b) noexcept {
+  return static_cast<std::int64_t>(static_cast<std::uint64_t>(a) + static_cast<std::uint64_t>(b));
+}
+
 bool all_finite(const Estimate& e) {
   return std::isfinite(e.position) && std::isfinite(e.velocity) && std::isfinite(e.acceleration);
 }
@@ -59,7 +71,7 @@ Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
     last_count_ = sample.sample_count;
     if (event_count > 0) {
       const std::int64_t first = sample.events[0].count;
-      last_count_ = sample.sample_count >= first ? first - 1 : first + 1;
+      last_count_ = wrapping_add(first, sample.sample_count >= first ? -1 : 1);
     }
     started_ = true;
   }
@@ -140,14 +152,14 @@ TimeStampingEstimator::RegisterFileView TimeStampingEstimator::take_register_fil
 bool TimeStampingEstimator::accept_event(const Event& event, bool after_lost_events,
                                          std::uint32_t& status) {
   if (have_event_ && event.ticks < last_event_ticks_) return false;  // time went backwards
-  const std::int64_t step = event.count - last_count_;
+  const std::int64_t step = wrapping_sub(event.count, last_count_);
   if (step == 0) return false;  // no transition: a duplicate
   if ((step > 1 || step < -1) && !after_lost_events) status |= status::kBadInput;
 
   // The position of an event is the edge it crossed: c-1 -> c and c -> c-1 both cross
   // edge c. Using the count after the transition instead would put a one-count step into
   // the window at every direction reversal.
-  const std::int64_t edge = step > 0 ? event.count : event.count + 1;
+  const std::int64_t edge = step > 0 ? event.count : wrapping_add(event.count, 1);
   window_.push({event.ticks, edge});
   last_count_ = event.count;
   last_event_ticks_ = event.ticks;
@@ -178,7 +190,7 @@ void TimeStampingEstimator::estimate_from(const EventSet& k_set, std::int64_t sa
   PolynomialAtZero at{0.0, 0.0, 0.0};  // order 0: hold the newest edge
   if (fit_.polynomial.order >= 1) {
     at = evaluate(fit_.polynomial,
-                  static_cast<double>(sample_ticks - newest.ticks) / axis_.clock_hz);
+                  static_cast<double>(wrapping_sub(sample_ticks, newest.ticks)) / axis_.clock_hz);
   }
   out.position = static_cast<double>(newest.edge) + at.position;
   out.velocity = at.velocity;
@@ -194,8 +206,8 @@ void TimeStampingEstimator::refit(const EventSet& k_set, std::uint32_t available
   std::array<double, kMaxFitEvents> tau_s;  // only [0, available) is written and read
   std::array<double, kMaxFitEvents> x_counts;
   for (std::uint32_t i = 0; i < available; ++i) {
-    tau_s[i] = static_cast<double>(k_set[i].ticks - newest.ticks) / axis_.clock_hz;
-    x_counts[i] = static_cast<double>(k_set[i].edge - newest.edge);
+    tau_s[i] = static_cast<double>(wrapping_sub(k_set[i].ticks, newest.ticks)) / axis_.clock_hz;
+    x_counts[i] = static_cast<double>(wrapping_sub(k_set[i].edge, newest.edge));
   }
   std::uint32_t order = std::min(config_.order, available - 1);
   while (order >= 1 &&
@@ -211,7 +223,8 @@ void TimeStampingEstimator::refit(const EventSet& k_set, std::uint32_t available
 void TimeStampingEstimator::apply_standstill_bound(std::int64_t sample_ticks, Estimate& out,
                                                    std::uint32_t& status) {
   if (!have_event_) return;
-  const double dt_s = static_cast<double>(sample_ticks - last_event_ticks_) / axis_.clock_hz;
+  const double dt_s =
+      static_cast<double>(wrapping_sub(sample_ticks, last_event_ticks_)) / axis_.clock_hz;
   if (!(dt_s > 0.0)) return;
   const double v_max = kStandstillVelocityCounts / dt_s;
   if (std::fabs(out.velocity) > v_max) {

@@ -80,7 +80,15 @@ void run_compare(const CompareOptions& options) {
   const std::string plugin_path = !options.plugin.empty()  ? options.plugin
                                   : !config.plugin.empty() ? config.plugin
                                                            : default_plugin_path();
-  const auto plugin = PluginLibrary::open(plugin_path);
+  std::shared_ptr<PluginLibrary> plugin;
+  try {
+    plugin = PluginLibrary::open(plugin_path);
+  } catch (const Error& e) {
+    // A path from the config is the config's mistake: say where it was written.
+    const bool from_config = options.plugin.empty() && !config.plugin.empty();
+    if (from_config) throw Error(config.plugin_location + e.what());
+    throw;
+  }
   const std::string out = !options.out.empty()
                               ? options.out
                               : "results/" + std::filesystem::path(options.config).stem().string();

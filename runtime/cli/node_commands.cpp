@@ -69,7 +69,8 @@ void report(const CardNodeStats& s) {
 void report(const HostStats& s) {
   std::fprintf(stderr,
                "host: %llu batches, %llu estimates, %llu invalid, %llu missing, %llu duplicate, "
-               "%llu out of order, %llu axis resets, %llu write failures\n",
+               "%llu out of order, %llu axis resets, %llu write failures; %llu deadlines missed, "
+               "%llu axes stale (%llu STALE estimates), %llu card writers lost\n",
                static_cast<unsigned long long>(s.batches),
                static_cast<unsigned long long>(s.estimates),
                static_cast<unsigned long long>(s.invalid_batches),
@@ -77,7 +78,11 @@ void report(const HostStats& s) {
                static_cast<unsigned long long>(s.duplicates),
                static_cast<unsigned long long>(s.out_of_order),
                static_cast<unsigned long long>(s.axis_resets),
-               static_cast<unsigned long long>(s.write_failures));
+               static_cast<unsigned long long>(s.write_failures),
+               static_cast<unsigned long long>(s.deadline_misses),
+               static_cast<unsigned long long>(s.stale_axes),
+               static_cast<unsigned long long>(s.stale_estimates),
+               static_cast<unsigned long long>(s.writers_lost));
 }
 
 void run_card(const NodeOptions& options) {

@@ -113,6 +113,9 @@ CompareConfig load_compare_config(const ConfigNode& root) {
   CompareConfig config;
   config.file = root.file();
   config.plugin = root.text("plugin", "");
+  if (root.has("plugin")) {
+    config.plugin_location = location(root.file(), root.child("plugin").line()) + "plugin: ";
+  }
   config.reference = root.choice("reference", "exact", {"exact", "paper"}) == "paper"
                          ? Reference::kPaper
                          : Reference::kExact;

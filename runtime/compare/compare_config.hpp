@@ -30,7 +30,8 @@ enum class Reference { kExact, kPaper };
 
 struct CompareConfig {
   std::string file;
-  std::string plugin;  // empty: the default plugin next to the binary
+  std::string plugin;           // empty: the default plugin next to the binary
+  std::string plugin_location;  // "FILE:LINE: plugin: " when the config names the plugin
   Reference reference = Reference::kExact;
   double warmup_s = 1.0;
   std::string baseline;  // estimator the improvement is relative to; default: the first

@@ -27,11 +27,15 @@ bool valid_width(unsigned bits) { return bits == 16 || bits == 32 || bits == 64;
 bool positive(double value) { return std::isfinite(value) && value > 0.0; }
 
 // What the wire may carry but the decoder must never see.
+// Positive is not enough: a denormal rate or resolution makes seq / rate or 2 pi / counts
+// infinite, so every derived scale must be finite too.
 bool batch_is_valid(const msg::EncoderEventBatch& b) {
   return b.event_count() <= b.events().size() && valid_width(b.counter_bits()) &&
          valid_width(b.timestamp_bits()) && positive(b.clock_hz()) && positive(b.rate_hz()) &&
          b.rate_hz() <= b.clock_hz() && positive(b.counts_per_rev()) &&
-         std::isfinite(b.initial_position_rad());
+         std::isfinite(b.initial_position_rad()) && std::isfinite(b.clock_hz() / b.rate_hz()) &&
+         std::isfinite(static_cast<double>(b.sequence_number()) / b.rate_hz()) &&
+         std::isfinite(2.0 * std::numbers::pi / b.counts_per_rev());
 }
 
 void fill(const msg::EncoderEventBatch& batch, double rate_hz, const std::string& name,
@@ -87,7 +91,7 @@ bool AxisPipeline::same_card(const msg::EncoderEventBatch& b) const {
          b.timestamp_bits() == timestamp_bits_;
 }
 
-void AxisPipeline::restart(const msg::EncoderEventBatch& b, const PluginLibrary* plugin) {
+bool AxisPipeline::restart(const msg::EncoderEventBatch& b, const PluginLibrary* plugin) {
   clock_hz_ = b.clock_hz();
   rate_hz_ = b.rate_hz();
   counts_per_rev_ = b.counts_per_rev();
@@ -97,29 +101,57 @@ void AxisPipeline::restart(const msg::EncoderEventBatch& b, const PluginLibrary*
   decoder_ = std::make_unique<RegisterDecoder>(RegisterWidths{counter_bits_, timestamp_bits_});
   if (plugin != nullptr) {
     // A new clock or resolution means new estimator instances (their Axis is fixed).
+    // The plugin may refuse an axis the batch checks let through (its own parameter limits
+    // against this clock or resolution): never an exception out of the listener thread.
     estimators_.clear();
     const Axis axis{clock_hz_, rad_per_count_};
-    for (const EstimatorEntry& e : specs_) {
-      estimators_.push_back(plugin->create(e.spec.name, e.spec.strategy, axis, e.spec.parameters));
+    try {
+      for (const EstimatorEntry& e : specs_) {
+        estimators_.push_back(
+            plugin->create(e.spec.name, e.spec.strategy, axis, e.spec.parameters));
+      }
+    } catch (const Error&) {
+      estimators_.clear();
+      return false;
     }
   } else {
     for (auto& estimator : estimators_) estimator->reset();
   }
+  return true;
 }
 
 void AxisPipeline::hold(const msg::EncoderEventBatch& batch, std::uint32_t status,
                         std::vector<msg::Estimate>& out) {
   // An invalid batch may not even carry a usable rate for its sample time.
-  const double rate_hz = positive(batch.rate_hz()) ? batch.rate_hz()
-                         : rate_hz_ > 0.0          ? rate_hz_
-                                                   : 1.0;
+  const double own = static_cast<double>(batch.sequence_number()) / batch.rate_hz();
+  const double rate_hz = positive(batch.rate_hz()) && std::isfinite(own) ? batch.rate_hz()
+                         : rate_hz_ > 0.0                                ? rate_hz_
+                                                                         : 1.0;
   for (std::size_t i = 0; i < specs_.size(); ++i) {
     fill(batch, rate_hz, specs_[i].spec.name, last_[i], status, out[i]);
   }
 }
 
+std::size_t AxisPipeline::stale(std::vector<msg::Estimate>& out) {
+  if (!started_ || stale_ || last_out_.size() != specs_.size()) return 0;
+  stale_ = true;
+  out = last_out_;
+  for (msg::Estimate& e : out) e.status((e.status() & ~status::kValid) | status::kStale);
+  return out.size();
+}
+
 std::size_t AxisPipeline::process(const msg::EncoderEventBatch& batch, HostStats& stats,
                                   std::vector<msg::Estimate>& out) {
+  const std::size_t n = check_and_estimate(batch, stats, out);
+  if (n > 0) {
+    stale_ = false;
+    last_out_.assign(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n));
+  }
+  return n;
+}
+
+std::size_t AxisPipeline::check_and_estimate(const msg::EncoderEventBatch& batch, HostStats& stats,
+                                             std::vector<msg::Estimate>& out) {
   ++stats.batches;
   out.resize(specs_.size());
   // A card that restarts counts from 0 again: a new run of the axis, not a stale batch.
@@ -129,23 +161,33 @@ std::size_t AxisPipeline::process(const msg::EncoderEventBatch& batch, HostStats
     return 0;
   }
   if (!batch_is_valid(batch)) {
+    // Its sequence number is not trusted either: a corrupt one must not rewind the axis or
+    // silence it. The next valid batch shows the gap (and resets) without counting this one
+    // as missing.
     ++stats.invalid_batches;
-    if (started_) last_sequence_ = batch.sequence_number();
+    if (started_) ++refused_since_valid_;
     hold(batch, status::kBadInput | status::kInvalidBatch, out);
     return specs_.size();
   }
 
   std::uint32_t host_status = 0;
   bool reset = false;
-  if (!started_ || !same_card(batch)) {
+  if (!started_ || estimators_.empty() || !same_card(batch)) {
     reset = started_;
-    restart(batch, estimators_.empty() || !same_card(batch) ? &plugin_ : nullptr);
+    if (!restart(batch, &plugin_)) {
+      // Refused like an invalid batch; with no estimators the next batch tries again.
+      ++stats.invalid_batches;
+      if (started_) ++refused_since_valid_;
+      hold(batch, status::kBadInput | status::kInvalidBatch, out);
+      return specs_.size();
+    }
   } else if (card_restarted) {
     reset = true;
     restart(batch, nullptr);
   } else {
     if (batch.sequence_number() > last_sequence_ + 1) {
-      stats.missing_batches += batch.sequence_number() - last_sequence_ - 1;
+      const std::uint64_t gap = batch.sequence_number() - last_sequence_ - 1;
+      stats.missing_batches += gap - std::min(gap, refused_since_valid_);
       host_status |= status::kSequenceGap;
       reset = true;  // the events in between are gone: the fit windows are broken
     }
@@ -187,6 +229,7 @@ std::size_t AxisPipeline::process(const msg::EncoderEventBatch& batch, HostStats
         static_cast<double>(last_count_ + moved - sample.sample_count) * rad_per_count_;
   }
   started_ = true;
+  refused_since_valid_ = 0;
   last_sequence_ = batch.sequence_number();
   last_ticks_raw_ = batch.sample_ticks();
   last_count_raw_ = batch.sample_count();
@@ -276,7 +319,9 @@ void EstimatorHost::take_copies(dds::DataReader* reader) {
     const long long start = probe_stamp();
     if (reader->take_next_sample(&batch, &info) != ReturnCode_t::RETCODE_OK) break;
     if (!info.valid_data) continue;
-    handle(batch, start, steady_now_ns());
+    const long long taken = steady_now_ns();
+    learn_instance(info.instance_handle, batch.axis());
+    handle(batch, start, taken);
   }
 }
 
@@ -286,7 +331,9 @@ void EstimatorHost::take_frames(dds::DataReader* reader) {
     const long long start = probe_stamp();
     if (reader->take_next_sample(&frame_, &info) != ReturnCode_t::RETCODE_OK) break;
     if (!info.valid_data) continue;
-    handle_frame(frame_, start, steady_now_ns());
+    const long long taken = steady_now_ns();
+    learn_frame_instance(info.instance_handle, frame_);
+    handle_frame(frame_, start, taken);
   }
 }
 
@@ -309,22 +356,94 @@ void EstimatorHost::take_loans(dds::DataReader* reader) {
   }
 }
 
+void EstimatorHost::learn_instance(const dds::InstanceHandle_t& handle, std::uint32_t axis) {
+  const auto it = instance_axes_.find(handle);
+  if (it == instance_axes_.end()) instance_axes_.emplace(handle, std::vector<std::uint32_t>{axis});
+}
+
+void EstimatorHost::learn_frame_instance(const dds::InstanceHandle_t& handle,
+                                         const msg::EncoderEventFrame& frame) {
+  std::vector<std::uint32_t>& axes = instance_axes_[handle];
+  // The card's first axis leads the list (the frame key); refreshed when its axes change.
+  if (axes.size() == frame.axes().size() && !axes.empty() && axes[0] == frame.card()) return;
+  axes.clear();
+  axes.push_back(frame.card());
+  for (const msg::AxisEvents& axis : frame.axes()) {
+    if (axis.axis() != frame.card()) axes.push_back(axis.axis());
+  }
+}
+
+void EstimatorHost::on_requested_deadline_missed(dds::DataReader* reader,
+                                                 const dds::RequestedDeadlineMissedStatus& s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++stats_.deadline_misses;
+  // Which axes: those of the instance that missed (an axis, or a card's frame), learnt from
+  // the samples taken; every axis when the topic is keyless (zero_copy: no instances).
+  (void)reader;
+  std::vector<std::uint32_t> axes;
+  const auto known = instance_axes_.find(s.last_instance_handle);
+  if (known != instance_axes_.end()) {
+    axes = known->second;
+  } else if (loans_) {
+    for (const auto& entry : axes_) axes.push_back(entry.first);
+  }
+  std::uint32_t card = axes.empty() ? 0 : axes.front();
+  msg::EstimateFrame& frame = estimate_frame_;
+  frame.estimates().clear();
+  for (std::uint32_t axis : axes) {
+    const auto it = axes_.find(axis);
+    const std::size_t n = it == axes_.end() ? 0 : it->second->stale(out_);
+    if (n == 0) continue;
+    ++stats_.stale_axes;
+    if (!per_period_) {
+      write_estimates(n, stats_.stale_estimates);
+      continue;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      append_estimate(out_[i], static_cast<std::uint16_t>(i), frame);
+    }
+    frame.source_sequence_number(out_[0].source_sequence_number());
+    frame.sample_time_s(out_[0].sample_time_s());
+    frame.source_publish_time_ns(out_[0].source_publish_time_ns());
+  }
+  if (per_period_ && !frame.estimates().empty()) {
+    frame.card(card);
+    frame.host_processing_ns(0);
+    if (writer_->write(&frame)) {
+      stats_.stale_estimates += frame.estimates().size();
+    } else {
+      ++stats_.write_failures;
+    }
+  }
+}
+
+void EstimatorHost::on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (s.not_alive_count_change > 0) {
+    stats_.writers_lost += static_cast<std::uint64_t>(s.not_alive_count_change);
+  }
+}
+
+void EstimatorHost::write_estimates(std::size_t n, std::uint64_t& written) {
+  for (std::size_t i = 0; i < n; ++i) {
+    // With a loan the estimate (112 B) goes straight into the shared sample: the pipeline
+    // fills out_ for all estimators at once, so it is not built there in the first place.
+    if (write_sample(writer_, loans_, out_[i], [&](msg::Estimate& e) { e = out_[i]; })) {
+      ++written;
+    } else {
+      ++stats_.write_failures;
+    }
+  }
+}
+
 void EstimatorHost::handle(const msg::EncoderEventBatch& batch, long long take_start_ns,
                            long long taken_ns) {
   const std::size_t n = pipeline(batch.axis()).process(batch, stats_, out_);
   // Checks, decoding and every estimator of the batch; the writes are not included.
   const long long processed_ns = steady_now_ns();
   const long long processing_ns = processed_ns - taken_ns;
-  for (std::size_t i = 0; i < n; ++i) {
-    out_[i].host_processing_ns(processing_ns);
-    // With a loan the estimate (112 B) goes straight into the shared sample: the pipeline
-    // fills out_ for all estimators at once, so it is not built there in the first place.
-    if (write_sample(writer_, loans_, out_[i], [&](msg::Estimate& e) { e = out_[i]; })) {
-      ++stats_.estimates;
-    } else {
-      ++stats_.write_failures;
-    }
-  }
+  for (std::size_t i = 0; i < n; ++i) out_[i].host_processing_ns(processing_ns);
+  write_estimates(n, stats_.estimates);
   if (probe_ != nullptr) {
     probe_->on_sample({batch.sequence_number(), batch.publish_time_ns(), take_start_ns, taken_ns,
                        processed_ns, steady_now_ns(), 1, n});

@@ -29,6 +29,10 @@ struct HostStats {
   std::uint64_t out_of_order = 0;     // older than the newest seen: dropped
   std::uint64_t axis_resets = 0;      // continuity lost: decoder and estimators restarted
   std::uint64_t write_failures = 0;
+  std::uint64_t stale_axes = 0;       // an axis's batches stopped past the deadline
+  std::uint64_t stale_estimates = 0;  // written for those, flagged STALE (not in `estimates`)
+  std::uint64_t deadline_misses = 0;  // Fast DDS reports, per axis (per card per period)
+  std::uint64_t writers_lost = 0;     // card writers whose liveliness expired
 };
 
 // Checks and runs one axis's batches; no DDS in here, so it is tested directly.
@@ -42,9 +46,17 @@ class AxisPipeline {
   std::size_t process(const msg::EncoderEventBatch& batch, HostStats& stats,
                       std::vector<msg::Estimate>& out);
 
+  // The card went silent past its deadline: the last estimates again, flagged STALE and not
+  // VALID, once per silence (0 if already stale or never started). The next batch resumes
+  // (after a gap, with a reset); a restarted card starts a new run.
+  std::size_t stale(std::vector<msg::Estimate>& out);
+
  private:
+  std::size_t check_and_estimate(const msg::EncoderEventBatch& batch, HostStats& stats,
+                                 std::vector<msg::Estimate>& out);
   bool same_card(const msg::EncoderEventBatch& batch) const;
-  void restart(const msg::EncoderEventBatch& batch, const PluginLibrary* plugin);
+  // false: the plugin refused the batch's axis (no estimators then).
+  bool restart(const msg::EncoderEventBatch& batch, const PluginLibrary* plugin);
   void hold(const msg::EncoderEventBatch& batch, std::uint32_t status,
             std::vector<msg::Estimate>& out);
 
@@ -52,11 +64,14 @@ class AxisPipeline {
   const std::vector<EstimatorEntry>& specs_;
   const PluginLibrary& plugin_;
   std::vector<std::unique_ptr<Estimator>> estimators_;
-  std::vector<Estimate> last_;  // held and republished, flagged, for an invalid batch
+  std::vector<Estimate> last_;           // held and republished, flagged, for an invalid batch
+  std::vector<msg::Estimate> last_out_;  // the last estimates written: republished as STALE
+  bool stale_ = false;
   std::unique_ptr<RegisterDecoder> decoder_;
   std::vector<Event> events_;
   bool started_ = false;
   std::uint64_t last_sequence_ = 0;
+  std::uint64_t refused_since_valid_ = 0;  // invalid batches since the last valid one
   std::uint64_t last_ticks_raw_ = 0;
   std::uint64_t last_count_raw_ = 0;
   std::int64_t last_count_ = 0;
@@ -97,6 +112,13 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
   ~EstimatorHost() override;
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override;
+  // A card silent for deadline_periods: its axes' estimates are republished flagged STALE.
+  void on_requested_deadline_missed(
+      eprosima::fastdds::dds::DataReader* reader,
+      const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& status) override;
+  void on_liveliness_changed(
+      eprosima::fastdds::dds::DataReader* reader,
+      const eprosima::fastdds::dds::LivelinessChangedStatus& status) override;
   HostStats stats() const;
   // Optional instrumentation; null (the default) costs nothing.
   void set_probe(HostProbe* probe);
@@ -120,6 +142,11 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
   void take_copies(eprosima::fastdds::dds::DataReader* reader);
   void take_loans(eprosima::fastdds::dds::DataReader* reader);
   void take_frames(eprosima::fastdds::dds::DataReader* reader);
+  void write_estimates(std::size_t n, std::uint64_t& written);  // out_[0, n), per axis
+  void learn_instance(const eprosima::fastdds::dds::InstanceHandle_t& handle, std::uint32_t axis);
+  void learn_frame_instance(
+      const eprosima::fastdds::dds::InstanceHandle_t& handle,
+      const msg::EncoderEventFrame& frame);  // out_[0, n) as per-axis estimates or one frame
   long long probe_stamp() const { return probe_ != nullptr ? steady_now_ns() : 0; }
 
   std::vector<EstimatorEntry> estimators_;
@@ -132,6 +159,9 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
   msg::EncoderEventFrame frame_;  // reused: no allocation once grown to the card's size
   msg::EstimateFrame estimate_frame_;
   HostProbe* probe_ = nullptr;
+  // The axes of each instance seen (an axis, or a card's frame): Fast DDS 2.9's
+  // get_key_value is unsupported, so a missed deadline's handle is looked up here.
+  std::map<eprosima::fastdds::dds::InstanceHandle_t, std::vector<std::uint32_t>> instance_axes_;
   eprosima::fastdds::dds::DataWriter* writer_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   mutable std::mutex mutex_;  // the listener thread writes stats_, others read them

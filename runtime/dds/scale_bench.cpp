@@ -17,6 +17,7 @@
 #include "card_node.hpp"
 #include "dds_context.hpp"
 #include "edgestamp/runtime/error.hpp"
+#include "edgestamp/runtime/host_status.hpp"
 #include "estimator_host.hpp"
 #include "latency_bench.hpp"
 #include "runtime_config.hpp"
@@ -190,7 +191,7 @@ class Consumer final : public TimedListener<ConsumerResult> {
     if (per_period_) {
       while (reader->take_next_sample(&frame_, &info) == ReturnCode_t::RETCODE_OK) {
         const long long latency = steady_now_ns() - frame_.source_publish_time_ns();
-        if (!info.valid_data) continue;
+        if (!info.valid_data || stale(frame_)) continue;
         count(frame_.source_sequence_number(), latency, frame_.estimates().size());
       }
       return;
@@ -198,12 +199,17 @@ class Consumer final : public TimedListener<ConsumerResult> {
     msg::Estimate e;
     while (reader->take_next_sample(&e, &info) == ReturnCode_t::RETCODE_OK) {
       const long long latency = steady_now_ns() - e.source_publish_time_ns();
-      if (!info.valid_data) continue;
+      if (!info.valid_data || (e.status() & status::kStale) != 0) continue;
       count(e.source_sequence_number(), latency, 1);
     }
   }
 
  private:
+  // A late batch (past the deadline) has the host republish the last estimates flagged
+  // STALE: not an answer to a batch, so neither counted nor timed (the host counts them).
+  static bool stale(const msg::EstimateFrame& f) {
+    return !f.estimates().empty() && (f.estimates().front().status() & status::kStale) != 0;
+  }
   void count(std::uint64_t sequence, long long latency, std::size_t estimates) {
     r_.received += estimates;
     if (!window_.has(sequence)) return;

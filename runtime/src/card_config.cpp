@@ -1,6 +1,9 @@
 #include "edgestamp/runtime/card_config.hpp"
 
+#include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "edgestamp/runtime/error.hpp"
 #include "edgestamp/runtime/replay_card.hpp"
@@ -11,13 +14,33 @@ namespace edgestamp {
 namespace {
 
 // Library code reports bad values without knowing where they came from; this puts the
-// config file and line in front.
+// config file and line in front: the line of the key the message is about when it names
+// one ("card.rate_hz ...", or the path of a file given by a key, whose reader names its own
+// line), else the line of the section. Errors that already carry a location pass unchanged.
 template <typename Build>
-auto with_location(const ConfigNode& node, Build build) {
+auto with_location(const ConfigNode& node, Build build,
+                   const std::vector<std::pair<std::string, std::string>>& files = {}) {
   try {
     return build();
+  } catch (const ConfigError&) {
+    throw;
   } catch (const Error& e) {
-    node.fail(e.what());
+    const std::string what = e.what();
+    for (const auto& [key, path] : files) {
+      if (!path.empty() && what.starts_with(path) && node.has(key)) {
+        const ConfigNode value = node.child(key);
+        throw ConfigError(location(node.file(), value.line()) + value.path() + ": " + what);
+      }
+    }
+    const std::string prefix = "card.";
+    if (what.starts_with(prefix)) {
+      const std::string key =
+          what.substr(prefix.size(), what.find_first_of(" .:/=", prefix.size()) - prefix.size());
+      if (node.has(key)) {
+        throw ConfigError(location(node.file(), node.child(key).line()) + what);
+      }
+    }
+    node.fail(what);
   }
 }
 
@@ -71,7 +94,8 @@ std::unique_ptr<CounterCard> make_replay(const ConfigNode& card) {
   s.samples = card.unsigned_integer("samples", 0);
   s.fifo_depth = static_cast<std::size_t>(card.integer("fifo_depth", 0, 0, 1'000'000));
   card.reject_unknown();
-  return with_location(card, [&] { return std::make_unique<ReplayCard>(s); });
+  return with_location(card, [&] { return std::make_unique<ReplayCard>(s); },
+                       {{"events", s.events_path}, {"truth", s.truth_path}});
 }
 
 }  // namespace
@@ -80,6 +104,18 @@ std::shared_ptr<const sim::MotionProfile> make_profile(const ConfigNode& p) {
   const std::string type = p.choice(
       "type", "sine",
       {"sine", "constant_velocity", "constant_acceleration", "trapezoid", "vibration", "chirp"});
+  // Unknown keys first: a misspelt key ("amplitud") is then reported as itself, with the
+  // known ones, instead of as the correct key being missing.
+  static const std::map<std::string, std::vector<std::string>> kKeys = {
+      {"sine", {"amplitude_rad", "frequency_hz"}},
+      {"constant_velocity", {"velocity_rad_s"}},
+      {"constant_acceleration", {"acceleration_rad_s2", "initial_velocity_rad_s"}},
+      {"trapezoid", {"distance_rad", "v_max_rad_s", "a_max_rad_s2", "dwell_s"}},
+      {"vibration", {"amplitude_rad", "frequency_hz"}},
+      {"chirp", {"amplitude_rad", "f0_hz", "f1_hz", "sweep_s"}}};
+  p.mark_used("offset_rad");
+  for (const std::string& key : kKeys.at(type)) p.mark_used(key);
+  p.reject_unknown();
   std::shared_ptr<const sim::MotionProfile> profile;
   const double offset = p.number("offset_rad", 0.0);
   profile = with_location(p, [&]() -> std::shared_ptr<const sim::MotionProfile> {
@@ -107,7 +143,6 @@ std::shared_ptr<const sim::MotionProfile> make_profile(const ConfigNode& p) {
         p.number("amplitude_rad"), p.positive_number("f0_hz"), p.positive_number("f1_hz"),
         p.positive_number("sweep_s"), offset);
   });
-  p.reject_unknown();
   return profile;
 }
 

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numbers>
 
 #include "edgestamp/runtime/error.hpp"
@@ -137,16 +138,23 @@ std::string ConfigNode::child_path(const std::string& key) const {
 }
 
 void ConfigNode::fail(const std::string& what) const {
-  throw Error(location(*file_, line()) + (path_.empty() ? "" : path_ + ": ") + what);
+  throw ConfigError(location(*file_, line()) + (path_.empty() ? "" : path_ + ": ") + what);
 }
 
 void ConfigNode::fail_at(const std::string& key, const std::string& what) const {
   const int where = has(key) ? at(key).line() : line();
-  throw Error(location(*file_, where) + child_path(key) + ": " + what);
+  throw ConfigError(location(*file_, where) + child_path(key) + ": " + what);
 }
 
 bool ConfigNode::has(const std::string& key) const {
   return node_.IsMap() && node_[key].IsDefined() && !node_[key].IsNull();
+}
+
+void ConfigNode::require_map() const {
+  // A scalar or a list where keys are expected (`errors: 3`, `profile: sine`) would
+  // otherwise read as an empty map: every key its default, the user's value ignored.
+  // Absent and null nodes are empty maps on purpose (an optional section left out).
+  if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap()) fail("expected a map of keys");
 }
 
 ConfigNode ConfigNode::at(const std::string& key) const {
@@ -163,6 +171,7 @@ ConfigNode ConfigNode::child(const std::string& key) const {
 }
 
 std::optional<ConfigNode> ConfigNode::optional_child(const std::string& key) const {
+  require_map();
   if (!has(key)) {
     used_->insert(key);
     return std::nullopt;
@@ -185,6 +194,7 @@ std::string ConfigNode::scalar() const {
 }
 
 double ConfigNode::number(const std::string& key) const {
+  require_map();
   if (!has(key)) fail_at(key, "missing (required)");
   const ConfigNode value = at(key);
   const auto parsed = parse_number(value.scalar());
@@ -193,6 +203,7 @@ double ConfigNode::number(const std::string& key) const {
 }
 
 double ConfigNode::number(const std::string& key, double fallback) const {
+  require_map();
   if (!has(key)) {
     used_->insert(key);
     return fallback;
@@ -202,12 +213,18 @@ double ConfigNode::number(const std::string& key, double fallback) const {
 
 double ConfigNode::positive_number(const std::string& key, std::optional<double> fallback) const {
   const double value = fallback ? number(key, *fallback) : number(key);
-  if (!(value > 0.0)) fail_at(key, std::to_string(value) + " must be > 0");
+  if (!(value > 0.0)) {
+    // Shortest text that reads back as the value: "-1000", not std::to_string's "-1000.000000".
+    char text[32];
+    const auto end = std::to_chars(text, text + sizeof text, value).ptr;
+    fail_at(key, std::string(text, end) + " must be > 0");
+  }
   return value;
 }
 
 std::int64_t ConfigNode::integer(const std::string& key, std::int64_t fallback, std::int64_t min,
                                  std::int64_t max) const {
+  require_map();
   if (!has(key)) {
     used_->insert(key);
     return fallback;
@@ -227,6 +244,7 @@ std::int64_t ConfigNode::integer(const std::string& key, std::int64_t fallback, 
 }
 
 std::uint64_t ConfigNode::unsigned_integer(const std::string& key, std::uint64_t fallback) const {
+  require_map();
   if (!has(key)) {
     used_->insert(key);
     return fallback;
@@ -242,11 +260,13 @@ std::uint64_t ConfigNode::unsigned_integer(const std::string& key, std::uint64_t
 }
 
 std::string ConfigNode::text(const std::string& key) const {
+  require_map();
   if (!has(key)) fail_at(key, "missing (required)");
   return at(key).scalar();
 }
 
 std::string ConfigNode::text(const std::string& key, const std::string& fallback) const {
+  require_map();
   if (!has(key)) {
     used_->insert(key);
     return fallback;
@@ -266,6 +286,7 @@ std::string ConfigNode::choice(const std::string& key, const std::string& fallba
 }
 
 bool ConfigNode::boolean(const std::string& key, bool fallback) const {
+  require_map();
   if (!has(key)) {
     used_->insert(key);
     return fallback;
@@ -285,13 +306,24 @@ std::vector<std::string> ConfigNode::keys() const {
 
 void ConfigNode::reject_unknown() const {
   if (!node_.IsMap()) return;
+  // YAML forbids a key twice in one map, but yaml-cpp keeps both and every lookup finds the
+  // first: the later value, usually the one the user just added, would be ignored.
+  std::map<std::string, int> first_line;
+  for (const auto& entry : node_) {
+    const std::string key = entry.first.as<std::string>();
+    const int line = entry.first.Mark().line + 1;
+    if (const auto [it, inserted] = first_line.emplace(key, line); !inserted) {
+      throw ConfigError(location(*file_, line) + child_path(key) + ": given twice (first on line " +
+                        std::to_string(it->second) + ")");
+    }
+  }
   for (const auto& entry : node_) {
     const std::string key = entry.first.as<std::string>();
     if (used_->count(key) != 0) continue;
     std::string known;
     for (const std::string& name : *used_) known += (known.empty() ? "" : ", ") + name;
-    throw Error(location(*file_, entry.first.Mark().line + 1) + child_path(key) + ": unknown key" +
-                (known.empty() ? "" : " (known here: " + known + ")"));
+    throw ConfigError(location(*file_, entry.first.Mark().line + 1) + child_path(key) +
+                      ": unknown key" + (known.empty() ? "" : " (known here: " + known + ")"));
   }
 }
 

@@ -125,8 +125,8 @@ std::uint64_t CsvReader::parse_uint64(const CsvRow& row, std::size_t index, unsi
   const std::string& text = row.fields.at(index);
   // from_chars alone would accept a value followed by junk; check the whole field first.
   if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) {
-    throw error(row.line,
-                field_name(index) + " " + in_quotes(text) + " is not an unsigned integer");
+    throw error(row.line, field_name(index) + " " + in_quotes(text) +
+                              " is not an unsigned integer" + column(index));
   }
   std::uint64_t value = 0;
   const auto [end, code] = std::from_chars(text.data(), text.data() + text.size(), value);
@@ -144,15 +144,23 @@ double CsvReader::parse_double(const CsvRow& row, std::size_t index) const {
   double value = 0.0;
   const auto [end, code] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (code == std::errc::result_out_of_range) {
-    throw error(row.line, field_name(index) + " " + in_quotes(text) + " is out of range");
+    throw error(row.line,
+                field_name(index) + " " + in_quotes(text) + " is out of range" + column(index));
   }
   if (code != std::errc{} || end != text.data() + text.size()) {
-    throw error(row.line, field_name(index) + " " + in_quotes(text) + " is not a number");
+    throw error(row.line,
+                field_name(index) + " " + in_quotes(text) + " is not a number" + column(index));
   }
   if (!std::isfinite(value)) {
-    throw error(row.line, field_name(index) + " " + in_quotes(text) + " is not a finite number");
+    throw error(row.line, field_name(index) + " " + in_quotes(text) + " is not a finite number" +
+                              column(index));
   }
   return value;
+}
+
+std::string CsvReader::column(std::size_t index) const {
+  // "field 2" alone makes the user count commas; the header's name says which value it is.
+  return index < header_.size() ? " (column '" + header_[index] + "')" : std::string{};
 }
 
 Error CsvReader::error(std::size_t line, const std::string& what) const {

@@ -58,7 +58,9 @@ TEST_P(InProcess, EveryBatchYieldsOneEstimatePerEstimatorInOrderAsCompareCompute
   DdsContext subscriber_dds(config.dds, "test_subscriber", config.rate_hz);
   EstimateMonitor subscriber(subscriber_dds, false, [&](const msg::Estimate& e) {
     std::lock_guard<std::mutex> lock(mutex);
-    received[e.estimator().data()].push_back(e);
+    // A deadline missed on a loaded machine republishes the last estimates flagged STALE:
+    // not new samples (tests/dds/test_stale.cpp checks them).
+    if ((e.status() & status::kStale) == 0) received[e.estimator().data()].push_back(e);
   });
   DdsContext host_dds(config.dds, "test_host", config.rate_hz);
   EstimatorHost host(config, plugin, host_dds);
@@ -123,7 +125,7 @@ TEST_P(PerPeriod, EveryFrameYieldsOneEstimateFrameWithEveryAxisAsCompareComputes
   DdsContext subscriber_dds(config.dds, "test_subscriber", config.rate_hz);
   EstimateMonitor subscriber(subscriber_dds, false, [&](const msg::Estimate& e) {
     std::lock_guard<std::mutex> lock(mutex);
-    received[{e.axis(), e.estimator().data()}].push_back(e);
+    if ((e.status() & status::kStale) == 0) received[{e.axis(), e.estimator().data()}].push_back(e);
   });
   DdsContext host_dds(config.dds, "test_host", config.rate_hz);
   EstimatorHost host(config, plugin, host_dds);
@@ -179,7 +181,8 @@ TEST(Injection, TheHostSurvivesBadBatchesFlagsThemAndRecovers) {
   DdsContext subscriber_dds(config.dds, "test_subscriber", config.rate_hz);
   EstimateMonitor subscriber(subscriber_dds, false, [&](const msg::Estimate& e) {
     std::lock_guard<std::mutex> lock(mutex);
-    if (std::string(e.estimator().data()) == "ts3") ts3.push_back(e);
+    const bool stale = (e.status() & status::kStale) != 0;  // a late write on a loaded machine
+    if (!stale && std::string(e.estimator().data()) == "ts3") ts3.push_back(e);
   });
   DdsContext host_dds(config.dds, "test_host", config.rate_hz);
   EstimatorHost host(config, plugin, host_dds);

@@ -121,6 +121,9 @@ TEST(MultiProcess, CardHostAndSubscriberLoseNothingInFiveSecondsAtOneKilohertz) 
   std::map<std::string, std::vector<unsigned long long>> sequences;
   std::istringstream lines(slurp(path("echo.out")));
   for (std::string line; std::getline(lines, line);) {
+    // A deadline missed on a loaded machine (and the card's exit) republishes the last
+    // estimates flagged STALE: not new samples, so not part of the sequence.
+    if (line.find("STALE") != std::string::npos) continue;
     std::istringstream fields(line);
     std::string word, name, seq_word;
     unsigned axis = 0;

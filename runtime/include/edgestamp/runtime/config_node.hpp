@@ -68,6 +68,8 @@ class ConfigNode {
 
  private:
   ConfigNode at(const std::string& key) const;
+  // Fails unless this node is a map, or absent / null (read as an empty map).
+  void require_map() const;
   std::string child_path(const std::string& key) const;
 
   YAML::Node node_;

@@ -46,6 +46,7 @@ class CsvReader {
 
  private:
   bool read_line();
+  std::string column(std::size_t index) const;  // " (column 'NAME')" for messages
 
   std::string path_;
   std::vector<std::string> header_;

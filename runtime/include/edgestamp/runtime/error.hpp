@@ -13,4 +13,12 @@ class Error : public std::runtime_error {
   explicit Error(const std::string& message) : std::runtime_error(message) {}
 };
 
+// An Error that already names its configuration file, line and key (ConfigNode throws
+// these): code that adds a location to library errors passes it on unchanged, so a message
+// never carries two locations.
+class ConfigError : public Error {
+ public:
+  using Error::Error;
+};
+
 }  // namespace edgestamp

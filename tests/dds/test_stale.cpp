@@ -1,0 +1,111 @@
+// A card that goes silent: within a few periods the host republishes each of its axes' last
+// estimates flagged STALE (not VALID), once, and resumes when batches come back.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "card_node.hpp"
+#include "edgestamp/estimator.hpp"
+#include "edgestamp/runtime/host_status.hpp"
+#include "estimate_monitor.hpp"
+#include "estimator_host.hpp"
+#include "runtime_config.hpp"
+
+namespace edgestamp {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Below the other DDS tests' ids (10..222 there, 223.. for the benchmarks).
+int unique_domain(int offset) { return 160 + static_cast<int>(::getpid() % 30) * 2 + offset; }
+
+struct Received {
+  msg::Estimate estimate;
+  Clock::time_point at;
+};
+
+class Stale : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Stale, ASilentCardGetsEachAxisFlaggedStaleOnceWithinAFewPeriods) {
+  const std::string yaml = R"(
+card: {lines: 100, duration_s: 60, profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}}
+axes: 2
+estimators:
+  - {name: naive, type: naive_difference}
+  - {name: ts3, type: time_stamping, events: 5, order: 2, skip: 3}
+dds:
+  domain_id: )" + std::to_string(unique_domain(GetParam() == "per_axis" ? 0 : 1)) +
+                           R"(
+  samples: )" + GetParam() +
+                           R"(
+  events: {depth: 1000, deadline_periods: 5}
+  estimates: {depth: 1000}
+)";
+  const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
+  const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  std::mutex mutex;
+  std::map<std::pair<std::uint32_t, std::string>, std::vector<Received>> received;
+  DdsContext subscriber_dds(config.dds, "test_subscriber", config.rate_hz);
+  EstimateMonitor subscriber(subscriber_dds, false, [&](const msg::Estimate& e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    received[{e.axis(), e.estimator().data()}].push_back({e, Clock::now()});
+  });
+  DdsContext host_dds(config.dds, "test_host", config.rate_hz);
+  EstimatorHost host(config, plugin, host_dds);
+  DdsContext card_dds(config.dds, "test_card", config.rate_hz);
+  CardNode card(config, card_dds);
+  ASSERT_TRUE(card.wait_for_readers(1, 10.0));
+  ASSERT_TRUE(host.wait_for_writers(1, 10.0));
+  ASSERT_TRUE(host.wait_for_estimate_readers(1, 10.0));
+  ASSERT_TRUE(subscriber.wait_for_writers(1, 10.0));
+
+  const std::atomic<bool> never{false};
+  ASSERT_EQ(card.run(never, 300, true).periods, 300u);          // then silent, as if it had died
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // 60 deadlines of 5 ms
+
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_EQ(received.size(), 4u);  // 2 axes x 2 estimators
+  for (const auto& [key, list] : received) {
+    SCOPED_TRACE("axis " + std::to_string(key.first) + " " + key.second);
+    // Every batch's estimate, then one stale estimate. A loaded machine may add a stale one
+    // mid-run too (a batch later than the deadline), each followed by fresh estimates.
+    std::size_t fresh = 0;
+    for (const Received& r : list) {
+      if ((r.estimate.status() & status::kStale) == 0) ++fresh;
+    }
+    ASSERT_EQ(fresh, 300u);
+    ASSERT_GE(list.size(), 301u);
+    const msg::Estimate& stale = list.back().estimate;
+    const msg::Estimate& last = list[list.size() - 2].estimate;
+    EXPECT_EQ(last.status() & status::kStale, 0u);
+    EXPECT_EQ(last.source_sequence_number(), 299u);
+    EXPECT_NE(stale.status() & status::kStale, 0u) << status::describe(stale.status());
+    EXPECT_EQ(stale.status() & status::kValid, 0u);
+    EXPECT_EQ(stale.source_sequence_number(), 299u);  // the last sample it stands for
+    EXPECT_EQ(stale.velocity(), last.velocity());     // held, not invented
+    EXPECT_EQ(stale.position(), last.position());
+    // 5 ms deadline; Fast DDS's timer and a loaded machine add a few ms at most.
+    const double after_ms =
+        std::chrono::duration<double, std::milli>(list.back().at - list[list.size() - 2].at)
+            .count();
+    EXPECT_GE(after_ms, 3.0);
+    EXPECT_LT(after_ms, 100.0);
+  }
+  const HostStats stats = host.stats();
+  EXPECT_GE(stats.stale_axes, 2u);
+  EXPECT_EQ(stats.stale_estimates, 2u * stats.stale_axes);
+  EXPECT_GE(stats.deadline_misses, 2u);
+  EXPECT_EQ(stats.batches, 600u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Layouts, Stale, ::testing::Values("per_axis", "per_period"));
+
+}  // namespace
+}  // namespace edgestamp
