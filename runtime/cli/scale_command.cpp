@@ -86,6 +86,7 @@ std::string format_tables(const ScaleReport& report) {
       report.estimators, report.consumer ? " + consumer" : "", report.transport.c_str(),
       report.samples.c_str(),
       ((report.cpu >= 0 ? "pinned to cpu " + std::to_string(report.cpu) : "not pinned") +
+       (report.card_cpu >= 0 ? ", card thread on cpu " + std::to_string(report.card_cpu) : "") +
        (report.fifo_priority > 0 ? ", SCHED_FIFO " + std::to_string(report.fifo_priority) : ""))
           .c_str(),
       report.seconds, report.warmup_s);
@@ -158,6 +159,7 @@ std::string scale_json(const ScaleReport& report) {
                     std::to_string(report.estimators) + ", \"transport\": \"" + report.transport +
                     "\", \"samples\": \"" + report.samples +
                     "\", \"cpu\": " + std::to_string(report.cpu) +
+                    ", \"card_cpu\": " + std::to_string(report.card_cpu) +
                     ", \"fifo_priority\": " + std::to_string(report.fifo_priority) +
                     ", \"consumer\": " + (report.consumer ? "true" : "false") +
                     ", \"seconds\": " + json_number(report.seconds) +
@@ -279,6 +281,9 @@ void add_scale_command(CLI::App& app) {
   c->add_flag("--no-consumer", cli->no_consumer,
               "No reader of the estimates (their writes then go nowhere)");
   c->add_option("--cpu", cli->cpu, "Pin the whole process to this core (default: not pinned)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--card-cpu", o.card_cpu,
+                "Move the card's publishing thread to this core (a card is another node)")
       ->check(CLI::NonNegativeNumber);
   c->add_option("--fifo", cli->fifo,
                 "Run every thread SCHED_FIFO at this priority, memory locked (default: not)")

@@ -304,6 +304,15 @@ ScaleRun run_once(const ConfigNode& root, const std::shared_ptr<const PluginLibr
   std::exception_ptr card_error;
   std::thread card_thread([&] {
     try {
+      if (o.card_cpu >= 0) {
+        // The card is another node in a plant (often another machine): off the host's core.
+        cpu_set_t one;
+        CPU_ZERO(&one);
+        CPU_SET(static_cast<std::size_t>(o.card_cpu), &one);
+        if (pthread_setaffinity_np(pthread_self(), sizeof one, &one) != 0) {
+          throw Error("scale: --card-cpu " + std::to_string(o.card_cpu) + ": refused");
+        }
+      }
       card_stats = card.run(card_stop, w.end_seq, true);
     } catch (...) {
       card_error = std::current_exception();
@@ -417,6 +426,7 @@ ScaleReport run_scale(const ScaleOptions& o) {
   report.estimators = probe.estimators.size();
   report.transport = transport_name(o.transport);
   report.samples = per_period ? "per_period" : "per_axis";
+  report.card_cpu = o.card_cpu;
   report.domain_id = o.domain_id >= 0 ? o.domain_id : default_latency_domain();
   report.consumer = o.consumer;
   report.seconds = o.seconds;

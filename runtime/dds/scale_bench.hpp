@@ -158,10 +158,11 @@ struct ScaleOptions {
   // shm or udp. Not intraprocess: Fast DDS 2.9 deadlocked deleting this benchmark's
   // participants (a WLP liveliness assertion delivered intraprocess during teardown).
   Transport transport = Transport::kSharedMemory;
-  std::optional<SampleLayout> samples;      // set: instead of the config's dds.samples
-  bool consumer = true;                     // a reader of the estimates, as a controller would be
-  int domain_id = -1;                       // < 0: default_latency_domain()
-  const std::atomic<bool>* stop = nullptr;  // set: abandon the run (throws Error)
+  std::optional<SampleLayout> samples;  // set: instead of the config's dds.samples
+  int card_cpu = -1;     // >= 0: the card's publishing thread on this core (the rest elsewhere)
+  bool consumer = true;  // a reader of the estimates, as a controller would be
+  int domain_id = -1;    // < 0: default_latency_domain()
+  const std::atomic<bool>* stop = nullptr;      // set: abandon the run (throws Error)
   std::function<void(const ScaleRun&)> on_run;  // after every run (progress); may be empty
 };
 
@@ -173,6 +174,7 @@ struct ScaleReport {
   std::string samples;  // dds.samples of the runs
   int domain_id = 0;
   int cpu = -1;           // the core the caller pinned the process to; < 0: not pinned
+  int card_cpu = -1;      // ScaleOptions::card_cpu
   int fifo_priority = 0;  // SCHED_FIFO priority the caller ran it at; 0: default scheduler
   bool consumer = true;
   double seconds = 0.0, warmup_s = 0.0, allowed_misses = 0.0;
