@@ -1,7 +1,5 @@
 #include "card_node.hpp"
 
-#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <thread>
@@ -16,19 +14,9 @@ void to_message(std::uint32_t axis, const RawBatch& batch, const CardProperties&
   const std::size_t capacity = out.events().size();
   const std::size_t kept = std::min(batch.events.size(), capacity);
   const std::size_t dropped = batch.events.size() - kept;
-  out.axis(axis);
+  fill_axis_fields(axis, batch, properties, static_cast<std::uint32_t>(dropped), out);
   out.sequence_number(batch.sequence);
-  out.sample_ticks(batch.sample_ticks_raw);
-  out.sample_count(batch.sample_count_raw);
-  out.clock_hz(properties.clock_hz);
   out.rate_hz(properties.rate_hz);
-  out.counts_per_rev(properties.counts_per_rev);
-  out.initial_position_rad(properties.initial_position_rad);
-  out.counter_bits(static_cast<std::uint8_t>(properties.widths.counter_bits));
-  out.timestamp_bits(static_cast<std::uint8_t>(properties.widths.timestamp_bits));
-  out.flags(batch.sample_flags);
-  out.card_skip(batch.card_skip);
-  out.overflow_count(batch.overflow_count + static_cast<std::uint32_t>(dropped));
   out.event_count(static_cast<std::uint32_t>(kept));
   for (std::size_t i = 0; i < kept; ++i) {
     out.events()[i].ticks(batch.events[dropped + i].ticks);
@@ -57,14 +45,7 @@ CardNode::CardNode(const RuntimeConfig& config, DdsContext& dds)
 }
 
 bool CardNode::wait_for_readers(int count, double timeout_s) const {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  eprosima::fastdds::dds::PublicationMatchedStatus status;
-  while (std::chrono::steady_clock::now() < until) {
-    events_writer_->get_publication_matched_status(status);
-    if (status.current_count >= count) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return false;
+  return wait_for_matches(events_writer_, count, timeout_s);
 }
 
 bool CardNode::publish_batches(CardNodeStats& stats) {

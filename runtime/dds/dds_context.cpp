@@ -7,9 +7,14 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
+#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <thread>
+#include <type_traits>
 
 #include "edgestamp/msg/edgestamp_typesPubSubTypes.h"
 #include "edgestamp/runtime/error.hpp"
@@ -143,6 +148,32 @@ long long steady_now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::steady_clock::now().time_since_epoch())
       .count();
+}
+
+namespace {
+
+template <typename Entity, typename Status>
+bool poll_matches(Entity* entity, int count, double timeout_s) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  for (Status status;; std::this_thread::sleep_for(std::chrono::milliseconds(10))) {
+    if constexpr (std::is_same_v<Status, dds::PublicationMatchedStatus>) {
+      entity->get_publication_matched_status(status);
+    } else {
+      entity->get_subscription_matched_status(status);
+    }
+    if (status.current_count >= count) return true;
+    if (std::chrono::steady_clock::now() >= until) return false;
+  }
+}
+
+}  // namespace
+
+bool wait_for_matches(dds::DataWriter* writer, int count, double timeout_s) {
+  return poll_matches<dds::DataWriter, dds::PublicationMatchedStatus>(writer, count, timeout_s);
+}
+
+bool wait_for_matches(dds::DataReader* reader, int count, double timeout_s) {
+  return poll_matches<dds::DataReader, dds::SubscriptionMatchedStatus>(reader, count, timeout_s);
 }
 
 DdsContext::DdsContext(const DdsSettings& settings, const std::string& participant_name,

@@ -87,4 +87,10 @@ bool write_sample(eprosima::fastdds::dds::DataWriter* writer, bool loan, T& scra
 // Nanoseconds of the steady clock: the time base of publish stamps and latencies.
 long long steady_now_ns();
 
+// Polls until `count` remote endpoints have matched, at most `timeout_s`. Discovery is
+// two-sided: a reader that has not matched the writer yet misses what the writer sends
+// meanwhile, so a node that must not lose its first samples waits on both sides.
+bool wait_for_matches(eprosima::fastdds::dds::DataWriter* writer, int count, double timeout_s);
+bool wait_for_matches(eprosima::fastdds::dds::DataReader* reader, int count, double timeout_s);
+
 }  // namespace edgestamp

@@ -145,14 +145,7 @@ std::uint64_t EstimateMonitor::received() const {
 }
 
 bool EstimateMonitor::wait_for_writers(int count, double timeout_s) const {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  dds::SubscriptionMatchedStatus status;
-  while (std::chrono::steady_clock::now() < until) {
-    estimates_reader_->get_subscription_matched_status(status);
-    if (status.current_count >= count) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return false;
+  return wait_for_matches(estimates_reader_, count, timeout_s);
 }
 
 std::string format_monitor(const std::vector<MonitorRow>& rows) {

@@ -488,14 +488,7 @@ HostStats EstimatorHost::stats() const {
 }
 
 bool EstimatorHost::wait_for_estimate_readers(int count, double timeout_s) const {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  dds::PublicationMatchedStatus status;
-  while (std::chrono::steady_clock::now() < until) {
-    writer_->get_publication_matched_status(status);
-    if (status.current_count >= count) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return false;
+  return wait_for_matches(writer_, count, timeout_s);
 }
 
 void EstimatorHost::flush(double timeout_s) const {
@@ -505,14 +498,7 @@ void EstimatorHost::flush(double timeout_s) const {
 }
 
 bool EstimatorHost::wait_for_writers(int count, double timeout_s) const {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  dds::SubscriptionMatchedStatus status;
-  while (std::chrono::steady_clock::now() < until) {
-    reader_->get_subscription_matched_status(status);
-    if (status.current_count >= count) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return false;
+  return wait_for_matches(reader_, count, timeout_s);
 }
 
 }  // namespace edgestamp

@@ -12,17 +12,7 @@ void to_axis_events(std::uint32_t axis, const RawBatch& batch, const CardPropert
   constexpr std::size_t kCapacity = 64;  // MAX_BATCH_EVENTS
   const std::size_t kept = std::min(batch.events.size(), kCapacity);
   const std::size_t dropped = batch.events.size() - kept;
-  out.axis(axis);
-  out.sample_ticks(batch.sample_ticks_raw);
-  out.sample_count(batch.sample_count_raw);
-  out.clock_hz(properties.clock_hz);
-  out.counts_per_rev(properties.counts_per_rev);
-  out.initial_position_rad(properties.initial_position_rad);
-  out.counter_bits(static_cast<std::uint8_t>(properties.widths.counter_bits));
-  out.timestamp_bits(static_cast<std::uint8_t>(properties.widths.timestamp_bits));
-  out.flags(batch.sample_flags);
-  out.card_skip(batch.card_skip);
-  out.overflow_count(batch.overflow_count + static_cast<std::uint32_t>(dropped));
+  fill_axis_fields(axis, batch, properties, static_cast<std::uint32_t>(dropped), out);
   out.events().resize(kept);  // capacity is kept from period to period
   for (std::size_t i = 0; i < kept; ++i) {
     out.events()[i].ticks(batch.events[dropped + i].ticks);

@@ -13,6 +13,23 @@
 
 namespace edgestamp {
 
+// The fields an axis batch and a frame entry share (same names in both wire types).
+template <typename AxisMessage>
+void fill_axis_fields(std::uint32_t axis, const RawBatch& batch, const CardProperties& properties,
+                      std::uint32_t dropped_events, AxisMessage& out) {
+  out.axis(axis);
+  out.sample_ticks(batch.sample_ticks_raw);
+  out.sample_count(batch.sample_count_raw);
+  out.clock_hz(properties.clock_hz);
+  out.counts_per_rev(properties.counts_per_rev);
+  out.initial_position_rad(properties.initial_position_rad);
+  out.counter_bits(static_cast<std::uint8_t>(properties.widths.counter_bits));
+  out.timestamp_bits(static_cast<std::uint8_t>(properties.widths.timestamp_bits));
+  out.flags(batch.sample_flags);
+  out.card_skip(batch.card_skip);
+  out.overflow_count(batch.overflow_count + dropped_events);
+}
+
 // One axis of a card's period into a frame entry: at most MAX_BATCH_EVENTS events, the
 // newest; the rest is counted into overflow_count, as a full FIFO would.
 void to_axis_events(std::uint32_t axis, const RawBatch& batch, const CardProperties& properties,

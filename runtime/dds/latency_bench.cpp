@@ -54,24 +54,9 @@ constexpr std::size_t kGiveUpAfter = 20;
 constexpr double kMatchTimeoutS = 10.0;
 constexpr long long kNotYet = -1;
 
-int matches(dds::DataWriter* writer) {
-  dds::PublicationMatchedStatus status;
-  writer->get_publication_matched_status(status);
-  return status.current_count;
-}
-int matches(dds::DataReader* reader) {
-  dds::SubscriptionMatchedStatus status;
-  reader->get_subscription_matched_status(status);
-  return status.current_count;
-}
 template <typename Entity>
 bool matched(Entity* entity) {
-  const auto until = Clock::now() + std::chrono::duration<double>(kMatchTimeoutS);
-  while (matches(entity) < 1) {
-    if (Clock::now() >= until) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return true;
+  return wait_for_matches(entity, 1, kMatchTimeoutS);
 }
 
 // The subscriber role, identical for every path: stamps every estimate as it is taken and,

@@ -220,20 +220,6 @@ class Consumer final : public TimedListener<ConsumerResult> {
   msg::EstimateFrame frame_;  // reused: no allocation per frame
 };
 
-template <typename Status, typename Entity>
-bool matched(Entity* entity) {
-  const auto until = Clock::now() + std::chrono::duration<double>(kMatchTimeoutS);
-  for (Status status;; std::this_thread::sleep_for(std::chrono::milliseconds(10))) {
-    if constexpr (std::is_same_v<Status, dds::PublicationMatchedStatus>) {
-      entity->get_publication_matched_status(status);
-    } else {
-      entity->get_subscription_matched_status(status);
-    }
-    if (status.current_count >= 1) return true;
-    if (Clock::now() >= until) return false;
-  }
-}
-
 // Waits while `count()` is below `target` and still grows, at most `cap_s`: a backlog
 // drains, a dead link gives up after half a second without progress.
 template <typename Count>
@@ -283,9 +269,9 @@ ScaleRun run_once(const ConfigNode& root, const std::shared_ptr<const PluginLibr
   CardNode card(config, card_dds);
   // Every link matched both ways: a batch sent before its reader matched would be lost.
   if (!card.wait_for_readers(1, kMatchTimeoutS) ||
-      !matched<dds::SubscriptionMatchedStatus>(host.host().reader()) ||
-      (consumer && (!matched<dds::PublicationMatchedStatus>(host.host().writer()) ||
-                    !matched<dds::SubscriptionMatchedStatus>(consumer->reader())))) {
+      !wait_for_matches(host.host().reader(), 1, kMatchTimeoutS) ||
+      (consumer && (!wait_for_matches(host.host().writer(), 1, kMatchTimeoutS) ||
+                    !wait_for_matches(consumer->reader(), 1, kMatchTimeoutS)))) {
     throw Error("scale: card, host and consumer did not match within 10 s over " +
                 std::string(transport_name(o.transport)) + " on domain " + std::to_string(domain));
   }

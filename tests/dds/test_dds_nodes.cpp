@@ -17,6 +17,7 @@
 #include "edgestamp/runtime/host_status.hpp"
 #include "estimate_monitor.hpp"
 #include "estimator_host.hpp"
+#include "in_process_nodes.hpp"
 #include "runtime_config.hpp"
 
 namespace edgestamp {
@@ -55,29 +56,20 @@ TEST_P(InProcess, EveryBatchYieldsOneEstimatePerEstimatorInOrderAsCompareCompute
 
   std::mutex mutex;
   std::map<std::string, std::vector<msg::Estimate>> received;
-  DdsContext subscriber_dds(config.dds, "test_subscriber", config.rate_hz);
-  EstimateMonitor subscriber(subscriber_dds, false, [&](const msg::Estimate& e) {
+  test::InProcessNodes nodes(config, plugin, [&](const msg::Estimate& e) {
     std::lock_guard<std::mutex> lock(mutex);
     // A deadline missed on a loaded machine republishes the last estimates flagged STALE:
     // not new samples (tests/dds/test_stale.cpp checks them).
     if ((e.status() & status::kStale) == 0) received[e.estimator().data()].push_back(e);
   });
-  DdsContext host_dds(config.dds, "test_host", config.rate_hz);
-  EstimatorHost host(config, plugin, host_dds);
-  DdsContext card_dds(config.dds, "test_card", config.rate_hz);
-  CardNode card(config, card_dds);
-  // Discovery is two-sided: a reader that has not matched the writer yet misses what the
-  // writer sends in between, so both sides of both links must have matched.
-  ASSERT_TRUE(card.wait_for_readers(1, 10.0));
-  ASSERT_TRUE(host.wait_for_writers(1, 10.0));
-  ASSERT_TRUE(host.wait_for_estimate_readers(1, 10.0));
-  ASSERT_TRUE(subscriber.wait_for_writers(1, 10.0));
+  ASSERT_TRUE(nodes.matched());
 
   const std::atomic<bool> never{false};
-  const CardNodeStats stats = card.run(never, 0, true);  // paced at 1 kHz, as in a plant
+  const CardNodeStats stats = nodes.card.run(never, 0, true);  // paced at 1 kHz, as in a plant
   ASSERT_EQ(stats.batches, 2000u);
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (subscriber.received() < 3 * stats.batches && std::chrono::steady_clock::now() < until) {
+  while (nodes.subscriber.received() < 3 * stats.batches &&
+         std::chrono::steady_clock::now() < until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
 
@@ -99,14 +91,13 @@ TEST_P(InProcess, EveryBatchYieldsOneEstimatePerEstimatorInOrderAsCompareCompute
       ASSERT_EQ(got[k].status(), expected[k].status) << k;
     }
   }
-  const HostStats host_stats = host.stats();
+  const HostStats host_stats = nodes.host.stats();
   EXPECT_EQ(host_stats.estimates, 6000u);
   EXPECT_EQ(host_stats.missing_batches + host_stats.duplicates + host_stats.invalid_batches, 0u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, InProcess, ::testing::Values("shm", "udp", "intraprocess"));
 
-// Batches a faulty or foreign card might publish, injected on the events topic itself.
 // dds.samples: per_period. Three axes on identical cards (same seed) in one frame per period:
 // each axis must still get exactly what compare computes, in order, none lost or repeated.
 class PerPeriod : public ::testing::TestWithParam<std::string> {};
@@ -122,26 +113,19 @@ TEST_P(PerPeriod, EveryFrameYieldsOneEstimateFrameWithEveryAxisAsCompareComputes
 
   std::mutex mutex;
   std::map<std::pair<std::uint32_t, std::string>, std::vector<msg::Estimate>> received;
-  DdsContext subscriber_dds(config.dds, "test_subscriber", config.rate_hz);
-  EstimateMonitor subscriber(subscriber_dds, false, [&](const msg::Estimate& e) {
+  test::InProcessNodes nodes(config, plugin, [&](const msg::Estimate& e) {
     std::lock_guard<std::mutex> lock(mutex);
     if ((e.status() & status::kStale) == 0) received[{e.axis(), e.estimator().data()}].push_back(e);
   });
-  DdsContext host_dds(config.dds, "test_host", config.rate_hz);
-  EstimatorHost host(config, plugin, host_dds);
-  DdsContext card_dds(config.dds, "test_card", config.rate_hz);
-  CardNode card(config, card_dds);
-  ASSERT_TRUE(card.wait_for_readers(1, 10.0));
-  ASSERT_TRUE(host.wait_for_writers(1, 10.0));
-  ASSERT_TRUE(host.wait_for_estimate_readers(1, 10.0));
-  ASSERT_TRUE(subscriber.wait_for_writers(1, 10.0));
+  ASSERT_TRUE(nodes.matched());
 
   const std::atomic<bool> never{false};
-  const CardNodeStats stats = card.run(never, 0, true);
+  const CardNodeStats stats = nodes.card.run(never, 0, true);
   ASSERT_EQ(stats.frames, 2000u);
   ASSERT_EQ(stats.batches, 3u * 2000u);
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (subscriber.received() < 3 * stats.batches && std::chrono::steady_clock::now() < until) {
+  while (nodes.subscriber.received() < 3 * stats.batches &&
+         std::chrono::steady_clock::now() < until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
 
@@ -163,7 +147,7 @@ TEST_P(PerPeriod, EveryFrameYieldsOneEstimateFrameWithEveryAxisAsCompareComputes
       }
     }
   }
-  const HostStats host_stats = host.stats();
+  const HostStats host_stats = nodes.host.stats();
   EXPECT_EQ(host_stats.batches, 6000u);
   EXPECT_EQ(host_stats.estimates, 18000u);
   EXPECT_EQ(host_stats.missing_batches + host_stats.duplicates + host_stats.invalid_batches, 0u);
@@ -171,6 +155,7 @@ TEST_P(PerPeriod, EveryFrameYieldsOneEstimateFrameWithEveryAxisAsCompareComputes
 
 INSTANTIATE_TEST_SUITE_P(Transports, PerPeriod, ::testing::Values("shm", "udp", "intraprocess"));
 
+// Batches a faulty or foreign card might publish, injected on the events topic itself.
 TEST(Injection, TheHostSurvivesBadBatchesFlagsThemAndRecovers) {
   const std::string yaml = config_text(unique_domain(3), "shm", 2.0);
   const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
@@ -188,11 +173,7 @@ TEST(Injection, TheHostSurvivesBadBatchesFlagsThemAndRecovers) {
   EstimatorHost host(config, plugin, host_dds);
   DdsContext card_dds(config.dds, "test_injector", config.rate_hz);
   auto* writer = card_dds.create_writer(TopicKind::kEvents);
-  eprosima::fastdds::dds::PublicationMatchedStatus matched;
-  for (int i = 0; i < 500 && matched.current_count < 1; ++i) {
-    writer->get_publication_matched_status(matched);
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  ASSERT_TRUE(wait_for_matches(writer, 1, 10.0));
   ASSERT_TRUE(host.wait_for_writers(1, 10.0));
   ASSERT_TRUE(host.wait_for_estimate_readers(1, 10.0));
   ASSERT_TRUE(subscriber.wait_for_writers(1, 10.0));

@@ -14,8 +14,7 @@
 #include "card_node.hpp"
 #include "edgestamp/estimator.hpp"
 #include "edgestamp/runtime/host_status.hpp"
-#include "estimate_monitor.hpp"
-#include "estimator_host.hpp"
+#include "in_process_nodes.hpp"
 #include "runtime_config.hpp"
 
 namespace edgestamp {
@@ -52,22 +51,14 @@ dds:
   const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
   std::mutex mutex;
   std::map<std::pair<std::uint32_t, std::string>, std::vector<Received>> received;
-  DdsContext subscriber_dds(config.dds, "test_subscriber", config.rate_hz);
-  EstimateMonitor subscriber(subscriber_dds, false, [&](const msg::Estimate& e) {
+  test::InProcessNodes nodes(config, plugin, [&](const msg::Estimate& e) {
     std::lock_guard<std::mutex> lock(mutex);
     received[{e.axis(), e.estimator().data()}].push_back({e, Clock::now()});
   });
-  DdsContext host_dds(config.dds, "test_host", config.rate_hz);
-  EstimatorHost host(config, plugin, host_dds);
-  DdsContext card_dds(config.dds, "test_card", config.rate_hz);
-  CardNode card(config, card_dds);
-  ASSERT_TRUE(card.wait_for_readers(1, 10.0));
-  ASSERT_TRUE(host.wait_for_writers(1, 10.0));
-  ASSERT_TRUE(host.wait_for_estimate_readers(1, 10.0));
-  ASSERT_TRUE(subscriber.wait_for_writers(1, 10.0));
+  ASSERT_TRUE(nodes.matched());
 
   const std::atomic<bool> never{false};
-  ASSERT_EQ(card.run(never, 300, true).periods, 300u);          // then silent, as if it had died
+  ASSERT_EQ(nodes.card.run(never, 300, true).periods, 300u);    // then silent, as if it had died
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // 60 deadlines of 5 ms
 
   std::lock_guard<std::mutex> lock(mutex);
@@ -98,7 +89,7 @@ dds:
     EXPECT_GE(after_ms, 3.0);
     EXPECT_LT(after_ms, 100.0);
   }
-  const HostStats stats = host.stats();
+  const HostStats stats = nodes.host.stats();
   EXPECT_GE(stats.stale_axes, 2u);
   EXPECT_EQ(stats.stale_estimates, 2u * stats.stale_axes);
   EXPECT_GE(stats.deadline_misses, 2u);
