@@ -98,3 +98,19 @@ if(EDGESTAMP_SANITIZER_FLAGS)
   set_property(TEST InstalledPackageBuildsEmbedExample APPEND PROPERTY ENVIRONMENT
                "CXXFLAGS=${sanitizer_flags}" "LDFLAGS=${sanitizer_flags}")
 endif()
+
+# Card, host and controller on three "machines": network namespaces on a bridge, each with its
+# own /dev/shm, UDP only, discovery by unicast initial peers; every estimate must arrive in
+# order. Needs root and iproute2; skipped (exit 77) otherwise.
+add_test(NAME MultiHostOverNetworkNamespaces
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/netns/multi_host.sh
+                 $<TARGET_FILE:edgestamp> $<TARGET_FILE:edgestamp_estimators> peers 3)
+set_tests_properties(MultiHostOverNetworkNamespaces PROPERTIES
+                     RUN_SERIAL TRUE SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS netns)
+# The same three machines, discovery through a Fast DDS discovery server instead
+# (dds.transport: xml with examples/deployment/discovery_server_client.xml).
+add_test(NAME MultiHostThroughDiscoveryServer
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/netns/multi_host.sh
+                 $<TARGET_FILE:edgestamp> $<TARGET_FILE:edgestamp_estimators> server 3)
+set_tests_properties(MultiHostThroughDiscoveryServer PROPERTIES
+                     RUN_SERIAL TRUE SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS netns)

@@ -184,6 +184,10 @@ DdsContext::DdsContext(const DdsSettings& settings, const std::string& participa
       factory->load_XML_profiles_file(settings_.profiles_file) != ReturnCode_t::RETCODE_OK) {
     throw Error(settings_.profiles_file + ": Fast DDS could not load this XML profiles file");
   }
+  // Fast DDS 2.9 applies the default participant profile (is_default_profile, from
+  // profiles_file or FASTRTPS_DEFAULT_PROFILES_FILE) to the default QoS only here: without
+  // it a discovery-server client profile is silently ignored. It acts once per process.
+  factory->load_profiles();
   set_intraprocess(settings_.transport);
 
   dds::DomainParticipantQos qos = factory->get_default_participant_qos();
