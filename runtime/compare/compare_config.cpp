@@ -65,10 +65,11 @@ std::string value_text(const std::string& scalar) {
 void flatten(const YAML::Node& node, ParameterList& out) {
   if (!node.IsMap()) return;
   for (const auto& entry : node) {
+    if (!entry.first.IsScalar()) continue;  // refused by the card's reject_unknown()
     if (entry.second.IsMap()) {
       flatten(entry.second, out);
     } else if (entry.second.IsScalar()) {
-      out.emplace_back(entry.first.as<std::string>(), value_text(entry.second.Scalar()));
+      out.emplace_back(entry.first.Scalar(), value_text(entry.second.Scalar()));
     }
   }
 }

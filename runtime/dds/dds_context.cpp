@@ -18,6 +18,7 @@
 
 #include "edgestamp/msg/edgestamp_typesPubSubTypes.h"
 #include "edgestamp/runtime/error.hpp"
+#include "guarded_type.hpp"
 
 namespace edgestamp {
 
@@ -39,16 +40,17 @@ constexpr std::uint32_t kFrameSegmentBytes = 8u << 20;
 
 // Fast DDS 2.9 refuses data-sharing for keyed types (check_datasharing_compatible: "Data
 // sharing cannot be used with keyed data types"), so zero_copy registers the same types, same
-// names and layout, without their key. Nothing in edgestamp reads instance handles.
+// names and layout, without their key. Nothing in edgestamp reads instance handles then.
 template <typename Generated>
-class Keyless final : public Generated {
+class Keyless final : public Guarded<Generated> {
  public:
   Keyless() { this->m_isGetKeyDefined = false; }
 };
 
 template <typename Generated>
 eprosima::fastdds::dds::TopicDataType* type_support(bool zero_copy) {
-  return zero_copy ? new Keyless<Generated>() : new Generated();
+  return zero_copy ? static_cast<eprosima::fastdds::dds::TopicDataType*>(new Keyless<Generated>())
+                   : new Guarded<Generated>();
 }
 
 eprosima::fastrtps::Duration_t duration_of(double seconds) {
@@ -116,6 +118,15 @@ void apply_sharing(bool zero_copy, Qos& qos) {
   }
 }
 
+// Fast DDS 2.9's deadline timer counts whole milliseconds and truncates: 0.5 ms (2 periods
+// at 4 kHz) became 0, a timer firing without pause that ate a core and flagged every axis
+// STALE. Rounded up to whole milliseconds instead: at most 1 ms later than asked.
+double deadline_s(double periods, double rate_hz) {
+  const double seconds = periods / rate_hz;
+  if (!(seconds > 0.0) || !std::isfinite(seconds)) return seconds;
+  return std::ceil(seconds * 1e3 - 1e-9) / 1e3;
+}
+
 bool is_frame(TopicKind topic) { return static_cast<std::size_t>(topic) >= 3; }
 
 template <typename Qos>
@@ -136,7 +147,7 @@ void apply(const TopicQos& t, double rate_hz, bool frame, Qos& qos) {
     qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   }
   qos.durability().kind = dds::VOLATILE_DURABILITY_QOS;
-  qos.deadline().period = duration_of(t.deadline_periods / rate_hz);
+  qos.deadline().period = duration_of(deadline_s(t.deadline_periods, rate_hz));
   qos.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
   qos.liveliness().lease_duration = duration_of(t.lease_s);
   if (t.lease_s > 0.0) qos.liveliness().announcement_period = duration_of(t.lease_s / 3.0);
@@ -208,9 +219,9 @@ DdsContext::DdsContext(const DdsSettings& settings, const std::string& participa
   types_[0].reset(type_support<msg::EncoderEventBatchPubSubType>(settings_.zero_copy));
   types_[1].reset(type_support<msg::EstimatePubSubType>(settings_.zero_copy));
   types_[2].reset(type_support<msg::GroundTruthPubSubType>(settings_.zero_copy));
-  types_[3].reset(new msg::EncoderEventFramePubSubType());
-  types_[4].reset(new msg::EstimateFramePubSubType());
-  types_[5].reset(new msg::GroundTruthFramePubSubType());
+  types_[3].reset(new Guarded<msg::EncoderEventFramePubSubType>());
+  types_[4].reset(new Guarded<msg::EstimateFramePubSubType>());
+  types_[5].reset(new Guarded<msg::GroundTruthFramePubSubType>());
   for (std::size_t i = 0; i < topics_.size(); ++i) {
     types_[i].register_type(participant_);
     const std::string name = settings_.topic_prefix + kTopicSuffix[i];

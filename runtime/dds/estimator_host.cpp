@@ -27,15 +27,15 @@ bool valid_width(unsigned bits) { return bits == 16 || bits == 32 || bits == 64;
 bool positive(double value) { return std::isfinite(value) && value > 0.0; }
 
 // What the wire may carry but the decoder must never see.
-// Positive is not enough: a denormal rate or resolution makes seq / rate or 2 pi / counts
-// infinite, so every derived scale must be finite too.
+// Positive is not enough: a denormal rate or a tiny resolution makes seq / rate, or a
+// position of any 64-bit count, infinite, so every derived scale must be finite too.
 bool batch_is_valid(const msg::EncoderEventBatch& b) {
   return b.event_count() <= b.events().size() && valid_width(b.counter_bits()) &&
          valid_width(b.timestamp_bits()) && positive(b.clock_hz()) && positive(b.rate_hz()) &&
          b.rate_hz() <= b.clock_hz() && positive(b.counts_per_rev()) &&
          std::isfinite(b.initial_position_rad()) && std::isfinite(b.clock_hz() / b.rate_hz()) &&
          std::isfinite(static_cast<double>(b.sequence_number()) / b.rate_hz()) &&
-         std::isfinite(2.0 * std::numbers::pi / b.counts_per_rev());
+         std::isfinite(2.0 * std::numbers::pi / b.counts_per_rev() * 0x1p64);  // any count
 }
 
 void fill(const msg::EncoderEventBatch& batch, double rate_hz, const std::string& name,
@@ -160,7 +160,7 @@ std::size_t AxisPipeline::check_and_estimate(const msg::EncoderEventBatch& batch
     ++(batch.sequence_number() == last_sequence_ ? stats.duplicates : stats.out_of_order);
     return 0;
   }
-  if (!batch_is_valid(batch)) {
+  if (!batch_is_valid(batch) || batch.axis() != axis_) {
     // Its sequence number is not trusted either: a corrupt one must not rewind the axis or
     // silence it. The next valid batch shows the gap (and resets) without counting this one
     // as missing.
@@ -238,6 +238,13 @@ std::size_t AxisPipeline::check_and_estimate(const msg::EncoderEventBatch& batch
   for (std::size_t i = 0; i < estimators_.size(); ++i) {
     Estimate e = estimators_[i]->update(sample);
     e.position += position_offset_rad_;
+    if (!(std::isfinite(e.position) && std::isfinite(e.velocity) &&
+          std::isfinite(e.acceleration))) {
+      // The last line of defence: whatever got past the checks, no inf or NaN goes out.
+      fill(batch, rate_hz_, specs_[i].spec.name, last_[i],
+           status::kBadInput | status::kInvalidBatch | host_status, out[i]);
+      continue;
+    }
     last_[i] = e;
     fill(batch, rate_hz_, specs_[i].spec.name, e, e.status | host_status, out[i]);
   }

@@ -68,13 +68,29 @@ YAML::Node with_value_at(const YAML::Node& map, const std::vector<std::string>& 
   return out;
 }
 
+// A YAML key may itself be a map or a list (`? [a, b]: 1`, `{x: 1}: 2`, or a tagged flow
+// key); as<std::string>() would throw YAML::BadConversion, which is not an Error and escapes
+// every caller's catch.
+std::string key_text(const YAML::Node& key, const std::string& file) {
+  if (!key.IsScalar()) {
+    throw ConfigError(location(file, key.Mark().line + 1) +
+                      "a key must be a plain word, not a map or a list");
+  }
+  return key.Scalar();
+}
+
 }  // namespace
 
 YAML::Node merged_yaml(const YAML::Node& base, const YAML::Node& over) {
   if (!base.IsDefined() || !base.IsMap() || !over.IsMap()) return over;
   YAML::Node out = shallow_copy_map(base);
   for (const auto& entry : over) {
-    const std::string key = entry.first.as<std::string>();
+    if (!entry.first.IsScalar()) {
+      // Kept as it is, for reject_unknown() to refuse with its file and line.
+      out[entry.first] = entry.second;
+      continue;
+    }
+    const std::string key = entry.first.Scalar();
     const YAML::Node value = merged_yaml(base[key], entry.second);
     // Node keys compare by identity, string keys by value: drop the base's entry first so
     // the map keeps one entry per key, with the override's position.
@@ -300,7 +316,7 @@ bool ConfigNode::boolean(const std::string& key, bool fallback) const {
 std::vector<std::string> ConfigNode::keys() const {
   std::vector<std::string> out;
   if (!node_.IsMap()) return out;
-  for (const auto& entry : node_) out.push_back(entry.first.as<std::string>());
+  for (const auto& entry : node_) out.push_back(key_text(entry.first, *file_));
   return out;
 }
 
@@ -310,7 +326,7 @@ void ConfigNode::reject_unknown() const {
   // first: the later value, usually the one the user just added, would be ignored.
   std::map<std::string, int> first_line;
   for (const auto& entry : node_) {
-    const std::string key = entry.first.as<std::string>();
+    const std::string key = key_text(entry.first, *file_);
     const int line = entry.first.Mark().line + 1;
     if (const auto [it, inserted] = first_line.emplace(key, line); !inserted) {
       throw ConfigError(location(*file_, line) + child_path(key) + ": given twice (first on line " +
@@ -318,7 +334,7 @@ void ConfigNode::reject_unknown() const {
     }
   }
   for (const auto& entry : node_) {
-    const std::string key = entry.first.as<std::string>();
+    const std::string key = entry.first.Scalar();  // the loop above checked every key
     if (used_->count(key) != 0) continue;
     std::string known;
     for (const std::string& name : *used_) known += (known.empty() ? "" : ", ") + name;

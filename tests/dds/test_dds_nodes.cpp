@@ -75,6 +75,9 @@ TEST_P(InProcess, EveryBatchYieldsOneEstimatePerEstimatorInOrderAsCompareCompute
 
   const CompareConfig compare = load_compare_config(ConfigNode::from_string(yaml, "test.yaml"));
   const ScenarioRun reference = run_scenario(compare.scenarios[0], compare, *plugin);
+  // Before our lock: with intraprocess delivery the host calls our callback (which
+  // takes `mutex`) while it holds its own lock.
+  const HostStats host_stats = nodes.host.stats();
   std::lock_guard<std::mutex> lock(mutex);
   for (std::size_t i = 0; i < reference.estimators.size(); ++i) {
     const auto& expected = reference.estimators[i].estimates;
@@ -91,7 +94,6 @@ TEST_P(InProcess, EveryBatchYieldsOneEstimatePerEstimatorInOrderAsCompareCompute
       ASSERT_EQ(got[k].status(), expected[k].status) << k;
     }
   }
-  const HostStats host_stats = nodes.host.stats();
   EXPECT_EQ(host_stats.estimates, 6000u);
   EXPECT_EQ(host_stats.missing_batches + host_stats.duplicates + host_stats.invalid_batches, 0u);
 }
@@ -131,6 +133,9 @@ TEST_P(PerPeriod, EveryFrameYieldsOneEstimateFrameWithEveryAxisAsCompareComputes
 
   const CompareConfig compare = load_compare_config(ConfigNode::from_string(yaml, "test.yaml"));
   const ScenarioRun reference = run_scenario(compare.scenarios[0], compare, *plugin);
+  // Before our lock: with intraprocess delivery the host calls our callback (which
+  // takes `mutex`) while it holds its own lock.
+  const HostStats host_stats = nodes.host.stats();
   std::lock_guard<std::mutex> lock(mutex);
   for (std::uint32_t axis : {0u, 5u, 9u}) {
     for (const auto& estimator : reference.estimators) {
@@ -147,7 +152,6 @@ TEST_P(PerPeriod, EveryFrameYieldsOneEstimateFrameWithEveryAxisAsCompareComputes
       }
     }
   }
-  const HostStats host_stats = nodes.host.stats();
   EXPECT_EQ(host_stats.batches, 6000u);
   EXPECT_EQ(host_stats.estimates, 18000u);
   EXPECT_EQ(host_stats.missing_batches + host_stats.duplicates + host_stats.invalid_batches, 0u);

@@ -61,6 +61,9 @@ dds:
   ASSERT_EQ(nodes.card.run(never, 300, true).periods, 300u);    // then silent, as if it had died
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // 60 deadlines of 5 ms
 
+  // Before our lock: with intraprocess delivery the host calls our callback (which
+  // takes `mutex`) while it holds its own lock.
+  const HostStats stats = nodes.host.stats();
   std::lock_guard<std::mutex> lock(mutex);
   ASSERT_EQ(received.size(), 4u);  // 2 axes x 2 estimators
   for (const auto& [key, list] : received) {
@@ -89,7 +92,6 @@ dds:
     EXPECT_GE(after_ms, 3.0);
     EXPECT_LT(after_ms, 100.0);
   }
-  const HostStats stats = nodes.host.stats();
   EXPECT_GE(stats.stale_axes, 2u);
   EXPECT_EQ(stats.stale_estimates, 2u * stats.stale_axes);
   EXPECT_GE(stats.deadline_misses, 2u);

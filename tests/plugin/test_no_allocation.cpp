@@ -11,6 +11,35 @@
 #include "edgestamp/sim/encoder_simulator.hpp"
 #include "strategy_registry.hpp"
 
+// ASan and TSan own malloc themselves; a second replacement here breaks their allocator (ASan
+// aborts at start-up: "CHECK failed: asan_posix.cpp ... tsd_key_inited"). Under them the
+// replacement is left out and every test below skips, saying so; the normal build counts.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define EDGESTAMP_SANITIZER_OWNS_MALLOC 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define EDGESTAMP_SANITIZER_OWNS_MALLOC 1
+#endif
+#endif
+
+#define EDGESTAMP_SKIP_UNDER_SANITIZER()                                                      \
+  do {                                                                                        \
+    if (kSanitizerOwnsMalloc) {                                                               \
+      GTEST_SKIP() << "allocation counting replaces malloc, which clashes with the "          \
+                      "sanitizer's allocator (ASan/TSan build); it runs in the normal build"; \
+    }                                                                                         \
+  } while (false)
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+#ifdef EDGESTAMP_SANITIZER_OWNS_MALLOC
+constexpr bool kSanitizerOwnsMalloc = true;
+#else
+constexpr bool kSanitizerOwnsMalloc = false;
+
 extern "C" {
 void* __libc_malloc(std::size_t size);
 void* __libc_calloc(std::size_t count, std::size_t size);
@@ -19,9 +48,6 @@ void* __libc_memalign(std::size_t alignment, std::size_t size);
 }
 
 namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-
 void note_allocation() {
   if (g_counting.load(std::memory_order_relaxed)) {
     g_allocations.fetch_add(1, std::memory_order_relaxed);
@@ -56,6 +82,7 @@ void* aligned_alloc(std::size_t alignment, std::size_t size) {
   return __libc_memalign(alignment, size);
 }
 }
+#endif  // EDGESTAMP_SANITIZER_OWNS_MALLOC
 
 namespace edgestamp {
 namespace {
@@ -79,6 +106,7 @@ long allocations_during_updates(Estimator& estimator, const std::vector<sim::Bat
 }
 
 TEST(NoAllocation, TheCounterSeesAllocations) {
+  EDGESTAMP_SKIP_UNDER_SANITIZER();
   g_allocations = 0;
   g_counting = true;
   auto* leak_check = new std::vector<int>(100);
@@ -88,6 +116,7 @@ TEST(NoAllocation, TheCounterSeesAllocations) {
 }
 
 TEST(NoAllocation, StrategiesCalledDirectly) {
+  EDGESTAMP_SKIP_UNDER_SANITIZER();
   const auto batches = stream();
   const Axis axis{20e6, 1.0};
   const std::vector<std::vector<edgestamp_param>> configs = {
@@ -103,6 +132,7 @@ TEST(NoAllocation, StrategiesCalledDirectly) {
 }
 
 TEST(NoAllocation, StrategiesThroughThePlugin) {
+  EDGESTAMP_SKIP_UNDER_SANITIZER();
   const auto batches = stream();
   const auto library = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
   const Axis axis{20e6, 1.0};
