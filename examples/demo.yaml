@@ -23,5 +23,6 @@ dds:
   domain_id: 42
   transport: shm          # shm | udp | intraprocess | xml (with profiles_file)
   topic_prefix: edgestamp/
-  events:    {reliability: reliable, depth: 16, deadline_periods: 2, lease_s: 0.5}
-  estimates: {reliability: reliable, depth: 16, deadline_periods: 2, lease_s: 0.5}
+  events:    {reliability: reliable, depth: 16, deadline_periods: 0, lease_s: 0.5}
+  estimates: {reliability: reliable, depth: 16, deadline_periods: 0, lease_s: 0.5}
+  stale_after_periods: 2  # host: republish a silent card's axes flagged STALE (0: never)

@@ -1,5 +1,7 @@
 #include "dds_settings.hpp"
 
+#include <cmath>
+
 namespace edgestamp {
 
 namespace {
@@ -20,7 +22,9 @@ TopicQos read_qos(const ConfigNode& dds, const std::string& key) {
   qos.reliable = node->choice("reliability", "reliable", {"reliable", "best_effort"}) == "reliable";
   qos.depth = static_cast<int>(node->integer("depth", qos.depth, 1, 10'000));
   qos.deadline_periods = node->number("deadline_periods", qos.deadline_periods);
-  if (qos.deadline_periods < 0.0) node->fail_at("deadline_periods", "must be >= 0 (0: none)");
+  if (!(qos.deadline_periods >= 0.0) || !std::isfinite(qos.deadline_periods)) {
+    node->fail_at("deadline_periods", "must be a number >= 0 (0: none)");
+  }
   qos.lease_s = node->number("lease_s", qos.lease_s);
   if (qos.lease_s < 0.0) node->fail_at("lease_s", "must be >= 0 (0: infinite)");
   node->reject_unknown();
@@ -64,6 +68,10 @@ DdsSettings read_dds_settings(const std::optional<ConfigNode>& dds) {
   s.events = read_qos(*dds, "events");
   s.estimates = read_qos(*dds, "estimates");
   s.zero_copy = dds->boolean("zero_copy", s.zero_copy);
+  s.stale_after_periods = dds->number("stale_after_periods", s.stale_after_periods);
+  if (!(s.stale_after_periods >= 0.0) || !std::isfinite(s.stale_after_periods)) {
+    dds->fail_at("stale_after_periods", "must be a number >= 0 (0: never)");
+  }
   s.samples = dds->choice("samples", "per_axis", {"per_axis", "per_period"}) == "per_period"
                   ? SampleLayout::kPerPeriod
                   : SampleLayout::kPerAxis;

@@ -18,10 +18,14 @@ enum class SampleLayout {
 };
 
 struct TopicQos {
-  bool reliable = true;         // retransmit a lost sample while it is still in the history
-  int depth = 16;               // keep-last history: bounded memory, a writer never blocks
-  double deadline_periods = 2;  // a writer silent for this many controller periods is late
-  double lease_s = 0.5;         // liveliness: a node silent this long is gone
+  bool reliable = true;  // retransmit a lost sample while it is still in the history
+  int depth = 16;        // keep-last history: bounded memory, a writer never blocks
+  // DDS deadline QoS (0: none). Off by default: Fast DDS 2.9 re-arms a timer per sample,
+  // which cost ~40 % of a core at 4 kHz; the host's own watchdog (stale_after_periods) flags
+  // silent cards instead. A controller that wants Fast DDS to tell it of a silent host sets
+  // it on `estimates` (writer and reader must agree: offered <= requested).
+  double deadline_periods = 0;
+  double lease_s = 0.5;  // liveliness: a node silent this long is gone
 };
 
 struct DdsSettings {
@@ -40,6 +44,9 @@ struct DdsSettings {
   // one), and depth and deadline count for the whole topic rather than per axis.
   bool zero_copy = false;
   SampleLayout samples = SampleLayout::kPerAxis;
+  // The host republishes an axis's last estimates flagged STALE when its card has been
+  // silent this many controller periods (0: never).
+  double stale_after_periods = 2;
   bool per_period() const { return samples == SampleLayout::kPerPeriod; }
 };
 

@@ -287,9 +287,20 @@ EstimatorHost::EstimatorHost(const RuntimeConfig& config,
   }
   writer_ = dds.create_writer(per_period_ ? TopicKind::kEstimateFrames : TopicKind::kEstimates);
   reader_ = dds.create_reader(per_period_ ? TopicKind::kEventFrames : TopicKind::kEvents, this);
+  const double stale_after_s = config.dds.stale_after_periods / config.rate_hz;
+  if (stale_after_s > 0.0) {
+    const auto ns = static_cast<long long>(std::llround(stale_after_s * 1e9));
+    watchdog_ = std::thread([this, ns] { watch(ns); });
+  }
 }
 
 EstimatorHost::~EstimatorHost() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  if (watchdog_.joinable()) watchdog_.join();
   // The listener must not run while this object goes away.
   if (reader_ != nullptr) reader_->set_listener(nullptr);
   std::lock_guard<std::mutex> lock(mutex_);
@@ -327,7 +338,7 @@ void EstimatorHost::take_copies(dds::DataReader* reader) {
     if (reader->take_next_sample(&batch, &info) != ReturnCode_t::RETCODE_OK) break;
     if (!info.valid_data) continue;
     const long long taken = steady_now_ns();
-    learn_instance(info.instance_handle, batch.axis());
+    learn_instance(info.instance_handle, batch.axis(), taken);
     handle(batch, start, taken);
   }
 }
@@ -339,7 +350,7 @@ void EstimatorHost::take_frames(dds::DataReader* reader) {
     if (reader->take_next_sample(&frame_, &info) != ReturnCode_t::RETCODE_OK) break;
     if (!info.valid_data) continue;
     const long long taken = steady_now_ns();
-    learn_frame_instance(info.instance_handle, frame_);
+    learn_frame_instance(info.instance_handle, frame_, taken);
     handle_frame(frame_, start, taken);
   }
 }
@@ -357,20 +368,30 @@ void EstimatorHost::take_loans(dds::DataReader* reader) {
       // so the pipeline sees exactly what was sent; a dropped batch shows as a sequence gap.
       if (!reader->is_sample_valid(&batches[i], &infos[i])) continue;
       const long long now = steady_now_ns();
+      learn_instance(infos[i].instance_handle, batch_.axis(), now);
       handle(batch_, now, now);  // as with copies: reading the sample is not counted
     }
     reader->return_loan(batches, infos);
   }
 }
 
-void EstimatorHost::learn_instance(const dds::InstanceHandle_t& handle, std::uint32_t axis) {
-  const auto it = instance_axes_.find(handle);
-  if (it == instance_axes_.end()) instance_axes_.emplace(handle, std::vector<std::uint32_t>{axis});
+void EstimatorHost::learn_instance(const dds::InstanceHandle_t& handle, std::uint32_t axis,
+                                   long long taken_ns) {
+  Instance& instance = instances_[handle];
+  // One axis per instance, but a keyless topic (zero_copy) has a single instance for all.
+  if (std::find(instance.axes.begin(), instance.axes.end(), axis) == instance.axes.end()) {
+    instance.axes.push_back(axis);
+  }
+  instance.last_ns = taken_ns;
+  instance.stale = false;
 }
 
 void EstimatorHost::learn_frame_instance(const dds::InstanceHandle_t& handle,
-                                         const msg::EncoderEventFrame& frame) {
-  std::vector<std::uint32_t>& axes = instance_axes_[handle];
+                                         const msg::EncoderEventFrame& frame, long long taken_ns) {
+  Instance& instance = instances_[handle];
+  instance.last_ns = taken_ns;
+  instance.stale = false;
+  std::vector<std::uint32_t>& axes = instance.axes;
   // The card's first axis leads the list (the frame key); refreshed when its axes change.
   if (axes.size() == frame.axes().size() && !axes.empty() && axes[0] == frame.card()) return;
   axes.clear();
@@ -380,20 +401,40 @@ void EstimatorHost::learn_frame_instance(const dds::InstanceHandle_t& handle,
   }
 }
 
+void EstimatorHost::watch(long long stale_after_ns) {
+  // Checks twice per stale_after: an axis is flagged within 1.5 x stale_after of its last
+  // batch. Fast DDS's deadline QoS would do the same per instance, but re-arms a timer on
+  // every sample: at 4 kHz that cost a core (docs/benchmarks.md).
+  const auto interval = std::chrono::nanoseconds(std::max(stale_after_ns / 2, 100'000LL));
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stopping_) {
+    wake_.wait_for(lock, interval);
+    if (stopping_) break;
+    const long long now = steady_now_ns();
+    for (auto& [handle, instance] : instances_) {
+      if (instance.stale || instance.last_ns == 0 || now - instance.last_ns <= stale_after_ns) {
+        continue;
+      }
+      instance.stale = true;
+      flag_stale(instance.axes);
+    }
+  }
+}
+
 void EstimatorHost::on_requested_deadline_missed(dds::DataReader* reader,
                                                  const dds::RequestedDeadlineMissedStatus& s) {
   std::lock_guard<std::mutex> lock(mutex_);
   ++stats_.deadline_misses;
-  // Which axes: those of the instance that missed (an axis, or a card's frame), learnt from
-  // the samples taken; every axis when the topic is keyless (zero_copy: no instances).
+  // The axes of the instance that missed (an axis, or a card's frame).
   (void)reader;
-  std::vector<std::uint32_t> axes;
-  const auto known = instance_axes_.find(s.last_instance_handle);
-  if (known != instance_axes_.end()) {
-    axes = known->second;
-  } else if (loans_) {
-    for (const auto& entry : axes_) axes.push_back(entry.first);
+  const auto known = instances_.find(s.last_instance_handle);
+  if (known != instances_.end()) {
+    known->second.stale = true;
+    flag_stale(known->second.axes);
   }
+}
+
+void EstimatorHost::flag_stale(const std::vector<std::uint32_t>& axes) {
   std::uint32_t card = axes.empty() ? 0 : axes.front();
   msg::EstimateFrame& frame = estimate_frame_;
   frame.estimates().clear();

@@ -5,11 +5,13 @@
 // an estimator as garbage.
 #pragma once
 
+#include <condition_variable>
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "dds_context.hpp"
@@ -143,10 +145,10 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
   void take_loans(eprosima::fastdds::dds::DataReader* reader);
   void take_frames(eprosima::fastdds::dds::DataReader* reader);
   void write_estimates(std::size_t n, std::uint64_t& written);  // out_[0, n), per axis
-  void learn_instance(const eprosima::fastdds::dds::InstanceHandle_t& handle, std::uint32_t axis);
-  void learn_frame_instance(
-      const eprosima::fastdds::dds::InstanceHandle_t& handle,
-      const msg::EncoderEventFrame& frame);  // out_[0, n) as per-axis estimates or one frame
+  void learn_instance(const eprosima::fastdds::dds::InstanceHandle_t& handle, std::uint32_t axis,
+                      long long taken_ns);
+  void learn_frame_instance(const eprosima::fastdds::dds::InstanceHandle_t& handle,
+                            const msg::EncoderEventFrame& frame, long long taken_ns);
   long long probe_stamp() const { return probe_ != nullptr ? steady_now_ns() : 0; }
 
   std::vector<EstimatorEntry> estimators_;
@@ -159,9 +161,20 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
   msg::EncoderEventFrame frame_;  // reused: no allocation once grown to the card's size
   msg::EstimateFrame estimate_frame_;
   HostProbe* probe_ = nullptr;
-  // The axes of each instance seen (an axis, or a card's frame): Fast DDS 2.9's
-  // get_key_value is unsupported, so a missed deadline's handle is looked up here.
-  std::map<eprosima::fastdds::dds::InstanceHandle_t, std::vector<std::uint32_t>> instance_axes_;
+  // The axes of each instance seen (an axis, or a card's frame), for the watchdog and for a
+  // missed deadline's handle (Fast DDS 2.9's get_key_value is unsupported).
+  struct Instance {
+    std::vector<std::uint32_t> axes;
+    long long last_ns = 0;  // steady clock of its newest sample
+    bool stale = false;     // flagged since that sample
+  };
+  std::map<eprosima::fastdds::dds::InstanceHandle_t, Instance> instances_;
+  // The staleness watchdog: one thread, one wake-up per check, whatever the axis count.
+  void watch(long long stale_after_ns);
+  void flag_stale(const std::vector<std::uint32_t>& axes);
+  std::condition_variable wake_;
+  bool stopping_ = false;
+  std::thread watchdog_;
   eprosima::fastdds::dds::DataWriter* writer_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   mutable std::mutex mutex_;  // the listener thread writes stats_, others read them

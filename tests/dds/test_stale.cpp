@@ -44,7 +44,8 @@ dds:
                            R"(
   samples: )" + GetParam() +
                            R"(
-  events: {depth: 1000, deadline_periods: 5}
+  stale_after_periods: 5
+  events: {depth: 1000}
   estimates: {depth: 1000}
 )";
   const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
@@ -59,7 +60,7 @@ dds:
 
   const std::atomic<bool> never{false};
   ASSERT_EQ(nodes.card.run(never, 300, true).periods, 300u);    // then silent, as if it had died
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // 60 deadlines of 5 ms
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // 60 x stale_after
 
   // Before our lock: with intraprocess delivery the host calls our callback (which
   // takes `mutex`) while it holds its own lock.
@@ -85,7 +86,7 @@ dds:
     EXPECT_EQ(stale.source_sequence_number(), 299u);  // the last sample it stands for
     EXPECT_EQ(stale.velocity(), last.velocity());     // held, not invented
     EXPECT_EQ(stale.position(), last.position());
-    // 5 ms deadline; Fast DDS's timer and a loaded machine add a few ms at most.
+    // stale after 5 ms, checked every 2.5 ms; a loaded machine adds a few ms at most.
     const double after_ms =
         std::chrono::duration<double, std::milli>(list.back().at - list[list.size() - 2].at)
             .count();
@@ -94,7 +95,6 @@ dds:
   }
   EXPECT_GE(stats.stale_axes, 2u);
   EXPECT_EQ(stats.stale_estimates, 2u * stats.stale_axes);
-  EXPECT_GE(stats.deadline_misses, 2u);
   EXPECT_EQ(stats.batches, 600u);
 }
 
