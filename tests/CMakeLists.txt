@@ -73,7 +73,8 @@ edgestamp_add_test(test_dds
 )
 target_link_libraries(test_dds PRIVATE edgestamp_dds)
 # Real-time runs that want the machine to themselves.
-edgestamp_add_test(test_node_processes SERIAL dds/test_node_processes.cpp dds/test_scale_bench.cpp)
+edgestamp_add_test(test_node_processes SERIAL dds/test_node_processes.cpp dds/test_scale_bench.cpp
+  dds/test_faults.cpp)
 target_link_libraries(test_node_processes PRIVATE edgestamp_dds)
 
 # Allocation counting replaces malloc for the whole process: its own binary.
