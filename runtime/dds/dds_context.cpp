@@ -130,7 +130,7 @@ double deadline_s(double periods, double rate_hz) {
 bool is_frame(TopicKind topic) { return static_cast<std::size_t>(topic) >= 3; }
 
 template <typename Qos>
-void apply(const TopicQos& t, double rate_hz, bool frame, Qos& qos) {
+void apply(const TopicQos& t, double rate_hz, bool frame, bool intraprocess, Qos& qos) {
   qos.reliability().kind =
       t.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
   qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
@@ -149,8 +149,13 @@ void apply(const TopicQos& t, double rate_hz, bool frame, Qos& qos) {
   qos.durability().kind = dds::VOLATILE_DURABILITY_QOS;
   qos.deadline().period = duration_of(deadline_s(t.deadline_periods, rate_hz));
   qos.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
-  qos.liveliness().lease_duration = duration_of(t.lease_s);
-  if (t.lease_s > 0.0) qos.liveliness().announcement_period = duration_of(t.lease_s / 3.0);
+  // Intraprocess: every participant lives in this one process, so liveliness tells nothing,
+  // and Fast DDS 2.9 can deadlock when two participants' automatic liveliness assertions are
+  // delivered to each other intraprocess (each WLP holds its lock while delivering to the
+  // other's; seen as a hang in a DataWriter's destructor). No lease, no assertions.
+  const double lease_s = intraprocess ? 0.0 : t.lease_s;
+  qos.liveliness().lease_duration = duration_of(lease_s);
+  if (lease_s > 0.0) qos.liveliness().announcement_period = duration_of(lease_s / 3.0);
 }
 
 }  // namespace
@@ -248,7 +253,8 @@ const TopicQos& DdsContext::qos_of(TopicKind topic) const {
 
 dds::DataWriter* DdsContext::create_writer(TopicKind topic, dds::DataWriterListener* listener) {
   dds::DataWriterQos qos = publisher_->get_default_datawriter_qos();
-  apply(qos_of(topic), rate_hz_, is_frame(topic), qos);
+  apply(qos_of(topic), rate_hz_, is_frame(topic), settings_.transport == Transport::kIntraprocess,
+        qos);
   apply_writer_timing(qos);
   apply_sharing(settings_.zero_copy, qos);
   dds::DataWriter* writer =
@@ -262,7 +268,8 @@ dds::DataWriter* DdsContext::create_writer(TopicKind topic, dds::DataWriterListe
 
 dds::DataReader* DdsContext::create_reader(TopicKind topic, dds::DataReaderListener* listener) {
   dds::DataReaderQos qos = subscriber_->get_default_datareader_qos();
-  apply(qos_of(topic), rate_hz_, is_frame(topic), qos);
+  apply(qos_of(topic), rate_hz_, is_frame(topic), settings_.transport == Transport::kIntraprocess,
+        qos);
   apply_sharing(settings_.zero_copy, qos);
   dds::DataReader* reader =
       subscriber_->create_datareader(topics_[static_cast<std::size_t>(topic)], qos, listener);

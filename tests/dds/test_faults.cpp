@@ -9,6 +9,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -17,7 +18,6 @@
 #include <iostream>
 #include <map>
 #include <mutex>
-#include <regex>
 #include <set>
 #include <string>
 #include <thread>
@@ -132,10 +132,15 @@ bool wait_until(double timeout_s, const std::function<bool()>& done) {
 }
 
 // A number from the host's stats line, e.g. "3 axis resets".
+// (No std::regex: g++ 12 warns falsely inside it under ASan, and the builds use -Werror.)
 long long stat(const std::string& report, const std::string& what) {
-  std::smatch m;
-  if (!std::regex_search(report, m, std::regex("([0-9]+) " + what))) return -1;
-  return std::stoll(m[1].str());
+  for (std::size_t at = report.find(" " + what); at != std::string::npos;
+       at = report.find(" " + what, at + 1)) {
+    std::size_t begin = at;
+    while (begin > 0 && std::isdigit(static_cast<unsigned char>(report[begin - 1])) != 0) --begin;
+    if (begin < at) return std::stoll(report.substr(begin, at - begin));
+  }
+  return -1;
 }
 
 // Fast DDS's shared-memory files (segments, port queues, their lock files and semaphores).
