@@ -14,6 +14,21 @@
 #include "edgestamp/runtime/error.hpp"
 #include "scale_bench.hpp"
 
+// Sanitizer builds run 2-15x slower: a real-time run then measures the instrumentation, and
+// loses batches to it (the keep-last history overflows), so the runs are skipped there.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define EDGESTAMP_SLOW_BUILD 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define EDGESTAMP_SLOW_BUILD 1
+#endif
+#endif
+#ifdef EDGESTAMP_SLOW_BUILD
+#define SKIP_IN_SLOW_BUILDS() GTEST_SKIP() << "real-time run: not meaningful under a sanitizer"
+#else
+#define SKIP_IN_SLOW_BUILDS() (void)0
+#endif
+
 namespace edgestamp {
 namespace {
 
@@ -44,6 +59,7 @@ void expect_ordered(const Distribution& d, const char* what) {
 }
 
 TEST(ScaleBench, ShortRunsCountEveryBatchAndEstimateWithConsistentTimes) {
+  SKIP_IN_SLOW_BUILDS();
   std::vector<std::size_t> seen;
   ScaleOptions o = short_options();
   o.on_run = [&seen](const ScaleRun& r) { seen.push_back(r.axes); };
@@ -88,6 +104,7 @@ TEST(ScaleBench, ShortRunsCountEveryBatchAndEstimateWithConsistentTimes) {
 }
 
 TEST(ScaleBench, PerPeriodFramesCountEveryAxisBatchAndEstimate) {
+  SKIP_IN_SLOW_BUILDS();
   ScaleOptions o = short_options();
   o.samples = SampleLayout::kPerPeriod;
   o.axes = {8};
@@ -108,6 +125,7 @@ TEST(ScaleBench, PerPeriodFramesCountEveryAxisBatchAndEstimate) {
 }
 
 TEST(ScaleBench, WithoutConsumerTheHostStillWritesEveryEstimate) {
+  SKIP_IN_SLOW_BUILDS();
   ScaleOptions o = short_options();
   o.axes = {4};
   o.seconds = 0.5;

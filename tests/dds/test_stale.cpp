@@ -86,11 +86,12 @@ dds:
     EXPECT_EQ(stale.source_sequence_number(), 299u);  // the last sample it stands for
     EXPECT_EQ(stale.velocity(), last.velocity());     // held, not invented
     EXPECT_EQ(stale.position(), last.position());
-    // stale after 5 ms, checked every 2.5 ms; a loaded machine adds a few ms at most.
+    // Stale after 5 ms, checked every 2.5 ms; a loaded machine adds a few ms at most.
     const double after_ms =
         std::chrono::duration<double, std::milli>(list.back().at - list[list.size() - 2].at)
             .count();
-    EXPECT_GE(after_ms, 3.0);
+    // Only an upper bound: the host counts from when it took the last batch, and a
+    // subscriber that lags (a sanitizer build) receives the last fresh estimate late.
     EXPECT_LT(after_ms, 100.0);
   }
   EXPECT_GE(stats.stale_axes, 2u);
