@@ -19,10 +19,10 @@
 #include <vector>
 
 #include "edgestamp/msg/edgestamp_typesPubSubTypes.h"
-#include "guarded_type.hpp"
 #include "edgestamp/runtime/config_node.hpp"
 #include "edgestamp/runtime/plugin_loader.hpp"
 #include "estimator_host.hpp"
+#include "guarded_type.hpp"
 #include "runtime_config.hpp"
 
 namespace {
