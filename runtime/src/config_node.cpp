@@ -61,10 +61,17 @@ YAML::Node shallow_copy_map(const YAML::Node& map) {
 
 YAML::Node with_value_at(const YAML::Node& map, const std::vector<std::string>& path,
                          std::size_t depth, const YAML::Node& value) {
-  YAML::Node out =
-      map.IsDefined() && map.IsMap() ? shallow_copy_map(map) : YAML::Node(YAML::NodeType::Map);
+  const bool is_map = map.IsDefined() && map.IsMap();
+  YAML::Node out = is_map ? shallow_copy_map(map) : YAML::Node(YAML::NodeType::Map);
   const std::string& key = path[depth];
-  out[key] = depth + 1 == path.size() ? value : with_value_at(map[key], path, depth + 1, value);
+  if (depth + 1 == path.size()) {
+    out[key] = value;
+  } else {
+    // Indexing a missing key gives an invalid node, and indexing that throws
+    // YAML::InvalidNode (a sweep key naming a path that does not exist): start empty instead.
+    const YAML::Node child = is_map ? map[key] : YAML::Node();
+    out[key] = with_value_at(child, path, depth + 1, value);
+  }
   return out;
 }
 

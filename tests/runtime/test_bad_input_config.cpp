@@ -106,6 +106,14 @@ TEST_F(BadInputConfig, UnknownKeysNameTheKeyPathAndTheKnownKeys) {
                  {"@:6: estimator 'ts' (time_stamping): unknown key 'sigma'", "skip"});
 }
 
+// Found by fuzz_yaml_config: a sweep path through a key that does not exist threw
+// YAML::InvalidNode (not an Error: the process terminated).
+TEST_F(BadInputConfig, ASweepThroughAMissingKeyNamesTheUnknownKey) {
+  expect_refused(config("", "{name: ts, type: time_stamping}",
+                        "sweep:\n  card.fifo_depthx.ts.skip: [4, 64]\n"),
+                 {"@", "card.fifo_depthx: unknown key"});
+}
+
 TEST_F(BadInputConfig, WrongTypesNameTheKeyAndTheValue) {
   expect_refused(config("  rate_hz: fast\n"), {"@:5: card.rate_hz: 'fast' is not a finite number"});
   expect_refused(config("  fifo_depth: 2.5\n"), {"@:5: card.fifo_depth: '2.5' is not an integer"});
