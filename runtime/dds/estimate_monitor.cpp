@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "edgestamp/estimator.hpp"
+#include "edgestamp/runtime/host_status.hpp"
 #include "frames.hpp"
 
 namespace edgestamp {
@@ -100,10 +101,17 @@ void EstimateMonitor::take_frames(dds::DataReader* reader) {
 
 void EstimateMonitor::on_estimate(const msg::Estimate& e, long long received_ns) {
   std::lock_guard<std::mutex> lock(mutex_);
-  ++received_;
   Accumulator& a = rows_[{e.axis(), std::string(e.estimator().data())}];
   a.row.axis = e.axis();
   a.row.estimator = e.estimator().data();
+  if ((e.status() & status::kStale) != 0) {
+    // A republished last estimate (the card went silent): not a new sample, so not in the
+    // rate, the latency or the error, only in the flags.
+    ++a.row.not_valid;
+    ++a.row.flagged;
+    return;
+  }
+  ++received_;
   ++a.row.total;
   ++a.window_count;
   if ((e.status() & status::kValid) == 0) ++a.row.not_valid;

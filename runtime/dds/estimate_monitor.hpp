@@ -18,14 +18,14 @@ namespace edgestamp {
 struct MonitorRow {
   std::uint32_t axis = 0;
   std::string estimator;
-  std::uint64_t total = 0;    // estimates received since start
+  std::uint64_t total = 0;    // estimates received since start (STALE republications aside)
   double rate_hz = 0.0;       // over the last window
   double rms_velocity = 0.0;  // against the truth of the same sample, last window
   double rms_acceleration = 0.0;
   double latency_p50_us = 0.0;  // batch publish -> estimate receive, last window
   double latency_p99_us = 0.0;
   std::uint64_t not_valid = 0;   // since start
-  std::uint64_t flagged = 0;     // any host bit (gap, reset, invalid, stale) since start
+  std::uint64_t flagged = 0;     // any host bit (gap, reset, invalid, STALE) since start
   std::uint64_t with_truth = 0;  // estimates of the window matched to a truth sample
 };
 
@@ -40,7 +40,7 @@ class EstimateMonitor final : public eprosima::fastdds::dds::DataReaderListener 
 
   // The statistics of the window since the previous call (totals since start), sorted.
   std::vector<MonitorRow> take_window(double window_s);
-  std::uint64_t received() const;
+  std::uint64_t received() const;  // fresh estimates: STALE republications not counted
   // Waits up to `timeout_s` for `count` matched writers of the estimates topic.
   bool wait_for_writers(int count, double timeout_s) const;
 
