@@ -71,6 +71,7 @@ add_executable(edgestamp
   cli/latency_command.cpp
   cli/node_commands.cpp
   cli/plugins_command.cpp
+  cli/real_time.cpp
   cli/scale_command.cpp
   cli/stop_signal.cpp
 )

@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "edgestamp/runtime/error.hpp"
 #include "latency_bench.hpp"
+#include "real_time.hpp"
 #include "stop_signal.hpp"
 
 namespace edgestamp {
@@ -22,6 +23,7 @@ namespace {
 struct LatencyCli {
   LatencyOptions options;
   std::vector<std::string> transports{"intraprocess", "shm", "udp"};
+  int fifo = 0;  // SCHED_FIFO priority; 0: the default scheduler
   std::string json;
 };
 
@@ -68,10 +70,15 @@ std::string format_table(const LatencyReport& r) {
   }
   for (const LatencyRatio& ratio : latency_ratios(r)) {
     out += "ratio " + ratio.path + "/raw " + ratio.transport + ": p50 " + cell(ratio.p50, "%.2f") +
-           ", p99 " + cell(ratio.p99, "%.2f") + "\n";
+           ", p99 " + cell(ratio.p99, "%.2f") + " (median over block pairs " +
+           cell(ratio.p99_block_median, "%.2f") + ")\n";
   }
-  std::snprintf(line, sizeof line, "domain %d, timeout %.3g s per sample, run time %.1f s\n",
-                r.domain_id, r.timeout_s, r.seconds);
+  std::snprintf(line, sizeof line, "domain %d, timeout %.3g s per sample, %s, run time %.1f s\n",
+                r.domain_id, r.timeout_s,
+                r.fifo_priority > 0
+                    ? ("SCHED_FIFO " + std::to_string(r.fifo_priority) + ", memory locked").c_str()
+                    : "default scheduler",
+                r.seconds);
   return out + line;
 }
 
@@ -91,7 +98,9 @@ void run_latency_command(const LatencyCli& cli) {
                            static_cast<double>(options.transports.size()) / options.rate_hz;
     std::fprintf(stderr, "edgestamp: latency: about %.0f s at %.0f Hz\n", seconds, options.rate_hz);
   }
-  const LatencyReport report = run_latency(options);
+  if (cli.fifo > 0) make_real_time(cli.fifo);
+  LatencyReport report = run_latency(options);
+  report.fifo_priority = cli.fifo;
   std::printf("%s", format_table(report).c_str());
   std::size_t lost = 0;
   for (const LatencyStats& s : report.rows) lost += s.lost;
@@ -134,6 +143,9 @@ void add_latency_command(CLI::App& app) {
   c->add_flag("--zero-copy", o.zero_copy,
               "Also run the pipeline on data-sharing with loaned samples (pipeline-zero-copy), "
               "against the same raw relay with the default QoS");
+  c->add_option("--fifo", cli->fifo,
+                "Run every thread SCHED_FIFO at this priority, memory locked (default: not)")
+      ->check(CLI::Range(1, 99));
   c->add_option("--json", cli->json, "Also write the results as JSON to this file");
   c->callback([cli] { edgestamp::run_latency_command(*cli); });
 }

@@ -1,7 +1,5 @@
 // `edgestamp scale [CONFIG]`: how many axes one host process carries at each rate, with the
 // per-batch time distribution and where the CPU time goes (see runtime/dds/scale_bench.hpp).
-#include <sched.h>
-#include <sys/mman.h>
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -16,6 +14,7 @@
 
 #include "commands.hpp"
 #include "edgestamp/runtime/error.hpp"
+#include "real_time.hpp"
 #include "scale_bench.hpp"
 #include "stop_signal.hpp"
 
@@ -31,38 +30,6 @@ struct ScaleCli {
   int fifo = 0;  // SCHED_FIFO priority; 0: the default scheduler
   std::string json;
 };
-
-// --cpu N: every thread of the process on one core, before any participant exists; the
-// threads Fast DDS creates later inherit the mask of the thread that creates them.
-void pin_process(int cpu) {
-  cpu_set_t one;
-  CPU_ZERO(&one);
-  CPU_SET(static_cast<std::size_t>(cpu), &one);
-  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
-    const auto tid = static_cast<pid_t>(std::stol(task.path().filename().string()));
-    if (sched_setaffinity(tid, sizeof one, &one) != 0) {
-      throw Error("--cpu " + std::to_string(cpu) + ": sched_setaffinity refused that core");
-    }
-  }
-}
-
-// --fifo P: every thread of the process SCHED_FIFO at priority P, as a control stack runs its
-// real-time threads; threads created later inherit it. Memory locked so that no page fault
-// lands in a period.
-void make_real_time(int priority) {
-  sched_param param{};
-  param.sched_priority = priority;
-  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
-    const auto tid = static_cast<pid_t>(std::stol(task.path().filename().string()));
-    if (sched_setscheduler(tid, SCHED_FIFO, &param) != 0) {
-      throw Error("--fifo " + std::to_string(priority) +
-                  ": sched_setscheduler refused SCHED_FIFO (needs root or CAP_SYS_NICE)");
-    }
-  }
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
-    throw Error("--fifo: mlockall refused (raise the memlock limit)");
-  }
-}
 
 std::string num(double value, const char* format = "%.1f") {
   if (!std::isfinite(value)) return "-";

@@ -293,29 +293,41 @@ void run_block(Path& p, std::size_t count, const LatencyOptions& o) {
   for (std::size_t k = first; k < p.next; ++k) note(p.receiver->wait(k, last_write + timeout));
 }
 
-LatencyStats collect(const Path& p, Transport transport, const LatencyOptions& o) {
-  const auto timeout_ns = static_cast<long long>(o.timeout_s * 1e9);
-  std::vector<double> latency_us;
-  std::vector<double> host_us;
-  std::size_t lost = 0;
-  for (std::size_t k = o.warmup; k < p.next; ++k) {
-    const auto [latency_ns, host_ns] = p.receiver->result(k);
-    if (latency_ns == kNotYet || latency_ns > timeout_ns) {
-      ++lost;
-      continue;
-    }
-    latency_us.push_back(static_cast<double>(latency_ns) / 1e3);
-    host_us.push_back(static_cast<double>(host_ns) / 1e3);
-  }
-  return latency_stats(p.name, transport_name(transport), std::move(latency_us), lost,
-                       std::move(host_us));
-}
-
 // Nearest rank: the smallest sample with at least p of all samples at or below it.
 double rank(const std::vector<double>& sorted, double p) {
   const double n = static_cast<double>(sorted.size());
   const auto k = static_cast<std::size_t>(std::max(1.0, std::ceil(p * n)));
   return sorted[std::min(k, sorted.size()) - 1];
+}
+
+LatencyStats collect(const Path& p, Transport transport, const LatencyOptions& o) {
+  const auto timeout_ns = static_cast<long long>(o.timeout_s * 1e9);
+  std::vector<double> latency_us;
+  std::vector<double> host_us;
+  std::vector<double> block_p99_us;
+  std::vector<double> block_us;
+  std::size_t lost = 0;
+  const std::size_t block = std::min(o.block, o.samples);
+  for (std::size_t k = o.warmup; k < p.next; ++k) {
+    const auto [latency_ns, host_ns] = p.receiver->result(k);
+    if (latency_ns == kNotYet || latency_ns > timeout_ns) {
+      ++lost;
+    } else {
+      latency_us.push_back(static_cast<double>(latency_ns) / 1e3);
+      host_us.push_back(static_cast<double>(host_ns) / 1e3);
+      block_us.push_back(latency_us.back());
+    }
+    if ((k - o.warmup + 1) % block == 0 || k + 1 == p.next) {
+      std::sort(block_us.begin(), block_us.end());
+      block_p99_us.push_back(block_us.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                              : rank(block_us, 0.99));
+      block_us.clear();
+    }
+  }
+  LatencyStats s = latency_stats(p.name, transport_name(transport), std::move(latency_us), lost,
+                                 std::move(host_us));
+  s.block_p99_us = std::move(block_p99_us);
+  return s;
 }
 
 }  // namespace

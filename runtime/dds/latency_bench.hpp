@@ -5,10 +5,12 @@
 // All roles are participants of this one process, so one steady clock times both ends.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -43,6 +45,9 @@ struct LatencyStats {
   double stdev_us = 0, mean_us = 0, min_us = 0, p50_us = 0, p90_us = 0, p99_us = 0, p9999_us = 0,
          max_us = 0;       // NaN when no sample arrived
   double host_p50_us = 0;  // median host_processing_ns of the measured estimate
+  // p99 of each measured block, in run order (NaN for a block that received nothing). The
+  // paths alternate block by block, so block b of two paths saw the same stretch of machine.
+  std::vector<double> block_p99_us;
 };
 
 struct LatencyReport {
@@ -52,8 +57,9 @@ struct LatencyReport {
   double rate_hz = 0.0;
   std::size_t warmup = 0, samples = 0, block = 0;
   double timeout_s = 0.0;
-  double seconds = 0.0;  // wall time of the whole run
-  std::string order;     // how the paths alternated
+  double seconds = 0.0;   // wall time of the whole run
+  std::string order;      // how the paths alternated
+  int fifo_priority = 0;  // SCHED_FIFO priority the caller ran it at; 0: default scheduler
 };
 
 // Runs every transport of `options` in turn, raw and pipeline alternating in blocks.
@@ -70,6 +76,10 @@ struct LatencyRatio {
   std::string transport;
   double p50 = 0.0;
   double p99 = 0.0;
+  // Median over block pairs of path p99 / raw p99 of the same block: on a machine whose
+  // stalls come and go (a VM), one stall lands in one path's pooled p99; this ratio is
+  // robust to it. NaN when no pair has both.
+  double p99_block_median = 0.0;
 };
 
 // A domain id of this process's own in 1..232 (Fast DDS keeps every derived port valid).
@@ -83,7 +93,19 @@ inline std::vector<LatencyRatio> latency_ratios(const LatencyReport& report) {
     if (raw.path != "raw") continue;
     for (const LatencyStats& s : report.rows) {
       if (s.path == "raw" || s.transport != raw.transport) continue;
-      ratios.push_back({s.path, raw.transport, s.p50_us / raw.p50_us, s.p99_us / raw.p99_us});
+      std::vector<double> pairs;
+      for (std::size_t b = 0; b < std::min(s.block_p99_us.size(), raw.block_p99_us.size()); ++b) {
+        const double ratio = s.block_p99_us[b] / raw.block_p99_us[b];
+        if (std::isfinite(ratio)) pairs.push_back(ratio);
+      }
+      double median = std::numeric_limits<double>::quiet_NaN();
+      if (!pairs.empty()) {
+        std::sort(pairs.begin(), pairs.end());
+        const std::size_t h = pairs.size() / 2;
+        median = pairs.size() % 2 == 1 ? pairs[h] : 0.5 * (pairs[h - 1] + pairs[h]);
+      }
+      ratios.push_back(
+          {s.path, raw.transport, s.p50_us / raw.p50_us, s.p99_us / raw.p99_us, median});
     }
   }
   return ratios;
@@ -120,8 +142,9 @@ inline std::string latency_json(const LatencyReport& r) {
   out += count("warmup", r.warmup) + count("samples", r.samples) + count("block", r.block);
   number(out, "timeout_s", r.timeout_s);
   out += count("estimates_per_batch", r.estimates_per_batch) +
-         count("domain_id", static_cast<std::size_t>(r.domain_id)) + "\n  \"order\": \"" + r.order +
-         "\",\n  ";
+         count("domain_id", static_cast<std::size_t>(r.domain_id)) +
+         count("fifo_priority", static_cast<std::size_t>(r.fifo_priority)) + "\n  \"order\": \"" +
+         r.order + "\",\n  ";
   number(out, "seconds", r.seconds, ",\n  \"results\": [");
   for (std::size_t i = 0; i < r.rows.size(); ++i) {
     const LatencyStats& s = r.rows[i];
@@ -141,7 +164,8 @@ inline std::string latency_json(const LatencyReport& r) {
     out += std::string(i == 0 ? "" : ",") + "\n    {\"path\": \"" + ratios[i].path +
            "\", \"transport\": \"" + ratios[i].transport + "\", ";
     number(out, "p50", ratios[i].p50);
-    number(out, "p99", ratios[i].p99, "}");
+    number(out, "p99", ratios[i].p99);
+    number(out, "p99_block_median", ratios[i].p99_block_median, "}");
   }
   return out + "\n  ]\n}\n";
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -51,10 +52,10 @@ bool balanced(const std::string& json) {
 
 void expect_keys(const std::string& json) {
   EXPECT_TRUE(balanced(json)) << json;
-  for (const char* key :
-       {"\"results\"", "\"ratios\"", "\"path\"", "\"transport\"", "\"samples\"", "\"lost\"",
-        "\"min_us\"", "\"mean_us\"", "\"stdev_us\"", "\"p50_us\"", "\"p90_us\"", "\"p99_us\"",
-        "\"p9999_us\"", "\"max_us\"", "\"p50\"", "\"p99\"", "\"rate_hz\"", "\"order\""}) {
+  for (const char* key : {"\"results\"", "\"ratios\"", "\"path\"", "\"transport\"", "\"samples\"",
+                          "\"lost\"", "\"min_us\"", "\"mean_us\"", "\"stdev_us\"", "\"p50_us\"",
+                          "\"p90_us\"", "\"p99_us\"", "\"p9999_us\"", "\"max_us\"", "\"p50\"",
+                          "\"p99\"", "\"p99_block_median\"", "\"rate_hz\"", "\"order\""}) {
     EXPECT_TRUE(contains(json, key)) << key << " missing in\n" << json;
   }
 }
@@ -80,6 +81,8 @@ TEST(LatencyBench, ShortPingPongRunMeasuresBothPathsOverShmAndIntraprocessLosing
       SCOPED_TRACE(std::string(path) + " " + transport);
       EXPECT_EQ(s->samples, 300u);
       EXPECT_EQ(s->lost, 0u);
+      ASSERT_EQ(s->block_p99_us.size(), 3u);  // 300 samples in blocks of 100
+      for (double v : s->block_p99_us) EXPECT_LE(v, s->max_us);
       for (double v : {s->min_us, s->mean_us, s->stdev_us, s->p50_us, s->p90_us, s->p99_us,
                        s->p9999_us, s->max_us, s->host_p50_us}) {
         EXPECT_TRUE(std::isfinite(v));
@@ -211,6 +214,22 @@ TEST(LatencyBench, JsonHoldsEveryRowAndRatioAndNullWhereNothingArrived) {
   EXPECT_TRUE(contains(json, "\"p99\": 2.000")) << json;  // 40 / 20
   EXPECT_TRUE(contains(json, "\"p50_us\": null")) << json;
   EXPECT_EQ(std::count(json.begin(), json.end(), '{'), 1 + 4 + 2);  // top, rows, ratios
+}
+
+TEST(LatencyBench, BlockPairRatioIsTheMedianOfPerBlockRatiosAndIgnoresOneStalledBlock) {
+  LatencyReport report;
+  report.rows.push_back(latency_stats("raw", "shm", {10.0, 20.0}, 0, {0.0, 0.0}));
+  report.rows.push_back(latency_stats("pipeline", "shm", {10.0, 20.0}, 0, {0.0, 0.0}));
+  report.rows[0].block_p99_us = {100.0, 100.0, 100.0, 100.0};
+  // One block of the pipeline hit a 5 ms stall; another received nothing.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  report.rows[1].block_p99_us = {110.0, 5000.0, 90.0, nan};
+  const std::vector<LatencyRatio> ratios = latency_ratios(report);
+  ASSERT_EQ(ratios.size(), 1u);
+  EXPECT_DOUBLE_EQ(ratios[0].p99_block_median, 1.1);  // median of 0.9, 1.1, 50
+  EXPECT_TRUE(contains(latency_json(report), "\"p99_block_median\": 1.100"));
+  report.rows[1].block_p99_us.clear();
+  EXPECT_TRUE(std::isnan(latency_ratios(report)[0].p99_block_median));
 }
 
 }  // namespace
