@@ -2,22 +2,9 @@
 
 #include <cmath>
 
+#include "estimate_guard.hpp"
+
 namespace edgestamp {
-
-namespace {
-
-// c[k] - c[k-1] and the like modulo 2^64, as the registers wrap: exact whenever the result
-// fits in int64 (always, within one run); int64 arithmetic would be undefined behaviour for
-// the readings a corrupt sample can carry, these give a wrong but finite number instead.
-constexpr std::int64_t wrapping_sub(std::int64_t a, std::int64_t b) noexcept {
-  return static_cast<std::int64_t>(static_cast<std::uint64_t>(a) - static_cast<std::uint64_t>(b));
-}
-
-bool all_finite(const Estimate& e) {
-  return std::isfinite(e.position) && std::isfinite(e.velocity) && std::isfinite(e.acceleration);
-}
-
-}  // namespace
 
 NaiveDifferenceEstimator::NaiveDifferenceEstimator(const Axis& axis) : axis_(axis) {}
 
@@ -75,19 +62,9 @@ Estimate NaiveDifferenceEstimator::update(const Sample& sample) noexcept {
   previous_count_ = sample.sample_count;
   previous_ticks_ = sample.sample_ticks;
   if (samples_seen_ < 2) ++samples_seen_;
-  if (!all_finite(out)) {
-    // Legal but extreme axes (a huge rad_per_count, a clock so fast that a period squared
-    // underflows) can overflow; a controller must never see inf or NaN, so hold the last
-    // estimate, not valid, as for a sample whose time did not advance.
-    const std::uint32_t rejected = out.events_rejected;
-    out = last_estimate_;
-    out.events_rejected = rejected;
-    out.status = status::kBadInput;
-    return out;
-  }
-  out.status = status;
-  last_estimate_ = out;
-  return out;
+  // Legal but extreme axes (a huge rad_per_count, a clock so fast that a period squared
+  // underflows) can overflow: held, not valid, as a sample whose time did not advance.
+  return finish_estimate(out, status, last_estimate_);
 }
 
 }  // namespace edgestamp

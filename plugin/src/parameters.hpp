@@ -27,6 +27,20 @@ class Parameters {
   std::int64_t integer(std::string_view key, std::int64_t fallback, std::int64_t min,
                        std::int64_t max, std::string_view range = {});
 
+  // A finite real in [min, max] ("1e3", "0.5"); `fallback` when the key is absent.
+  double real(std::string_view key, double fallback, double min, double max,
+              std::string_view range = {});
+
+  // true / false; `fallback` when the key is absent.
+  bool boolean(std::string_view key, bool fallback);
+
+  // The text as given (a file name, a keyword); `fallback` when the key is absent.
+  std::string text(std::string_view key, std::string fallback);
+
+  // True when the key is present with exactly this text (e.g. skip: auto); marks it read
+  // only then, so that the caller can read the key otherwise with integer().
+  bool is(std::string_view key, std::string_view value);
+
   // Throws for any key not read by integer() so far, listing the keys that were read.
   void reject_unknown() const;
 

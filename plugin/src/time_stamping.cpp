@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 
+#include "estimate_guard.hpp"
 #include "polynomial_fit.hpp"
 
 namespace edgestamp {
@@ -17,22 +18,6 @@ constexpr double kStandstillVelocityCounts = 1.0;
 // stays within +-1 count for dt seconds has |a| <= (2 + sqrt 2)^2 counts / dt^2. Without
 // it, an order-2 fit keeps reporting its last acceleration through an hour of standstill.
 constexpr double kStandstillAccelerationCounts = 11.656854249492380;  // (2 + sqrt(2))^2
-
-// Differences of two tick or count readings, modulo 2^64 as the registers they come from:
-// exact whenever the result fits in int64, which it always does within one run (2^63 ticks
-// are 292 years at 1 GHz). Plain int64 arithmetic would be undefined behaviour for inputs
-// further apart, which a corrupt sample can deliver; these give a wrong but finite number,
-// and a fit that goes non-finite from it is caught below (BAD_INPUT).
-constexpr std::int64_t wrapping_sub(std::int64_t a, std::int64_t b) noexcept {
-  return static_cast<std::int64_t>(static_cast<std::uint64_t>(a) - static_cast<std::uint64_t>(b));
-}
-constexpr std::int64_t wrapping_add(std::int64_t a, std::int64_t b) noexcept {
-  return static_cast<std::int64_t>(static_cast<std::uint64_t>(a) + static_cast<std::uint64_t>(b));
-}
-
-bool all_finite(const Estimate& e) {
-  return std::isfinite(e.position) && std::isfinite(e.velocity) && std::isfinite(e.acceleration);
-}
 
 }  // namespace
 
@@ -91,16 +76,7 @@ Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
   out.velocity *= axis_.rad_per_count;
   out.acceleration *= axis_.rad_per_count;
   last_sample_ticks_ = sample.sample_ticks;
-  if (!all_finite(out)) {
-    const std::uint32_t rejected = out.events_rejected;
-    out = last_estimate_;
-    out.events_rejected = rejected;
-    out.status = status::kBadInput;
-    return out;
-  }
-  out.status = status | status::kValid;
-  last_estimate_ = out;
-  return out;
+  return finish_estimate(out, status, last_estimate_);
 }
 
 void TimeStampingEstimator::take_event_stream(const Sample& sample, std::uint32_t event_count,

@@ -75,5 +75,40 @@ TEST(Parameters, AxisMustHaveAClockAndAResolution) {
             std::string::npos);
 }
 
+TEST(Parameters, RealsBooleansTextAndKeywordsAreReadAndCheckedWithTheirKey) {
+  const std::vector<edgestamp_param> given{
+      {"bandwidth_hz", "1e2"}, {"calibrate", "true"}, {"file", "table.csv"}, {"skip", "auto"}};
+  Parameters p(given.data(), given.size());
+  EXPECT_FALSE(p.is("calibrate", "auto"));
+  EXPECT_TRUE(p.is("skip", "auto"));
+  EXPECT_DOUBLE_EQ(p.real("bandwidth_hz", 50.0, 0.1, 1e4), 100.0);
+  EXPECT_DOUBLE_EQ(p.real("absent", 50.0, 0.1, 1e4), 50.0);
+  EXPECT_TRUE(p.boolean("calibrate", false));
+  EXPECT_EQ(p.text("file", ""), "table.csv");
+  EXPECT_NO_THROW(p.reject_unknown());
+
+  const auto error = [](const char* key, const char* value, auto read) {
+    const std::vector<edgestamp_param> one{{key, value}};
+    Parameters q(one.data(), one.size());
+    try {
+      read(q);
+    } catch (const ParameterError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const auto real = [](Parameters& q) { q.real("bandwidth_hz", 1.0, 0.1, 1e4); };
+  EXPECT_EQ(error("bandwidth_hz", "fast", real),
+            "key 'bandwidth_hz' = 'fast' is not a number; allowed: [0.1, 10000]");
+  EXPECT_EQ(error("bandwidth_hz", "nan", real),
+            "key 'bandwidth_hz' = nan is out of range; allowed: [0.1, 10000]");
+  EXPECT_EQ(error("bandwidth_hz", "1e5", real),
+            "key 'bandwidth_hz' = 1e5 is out of range; allowed: [0.1, 10000]");
+  EXPECT_EQ(error("bandwidth_hz", "", real),
+            "key 'bandwidth_hz' = '' is not a number; allowed: [0.1, 10000]");
+  EXPECT_EQ(error("calibrate", "yes", [](Parameters& q) { q.boolean("calibrate", false); }),
+            "key 'calibrate' = 'yes' is not a boolean; allowed: true, false");
+}
+
 }  // namespace
 }  // namespace edgestamp

@@ -1,0 +1,45 @@
+// What every strategy needs between raw registers and a published estimate: differences of
+// wrapping readings that are never undefined behaviour, and the rule that a controller never
+// sees inf or NaN.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "edgestamp/estimator.hpp"
+
+namespace edgestamp {
+
+// Differences of two tick or count readings, modulo 2^64 as the registers they come from:
+// exact whenever the result fits in int64, which it always does within one run (2^63 ticks
+// are 292 years at 1 GHz). Plain int64 arithmetic would be undefined behaviour for inputs
+// further apart, which a corrupt sample can deliver; these give a wrong but finite number,
+// and an estimate that goes non-finite from it is caught by hold_if_not_finite().
+constexpr std::int64_t wrapping_sub(std::int64_t a, std::int64_t b) noexcept {
+  return static_cast<std::int64_t>(static_cast<std::uint64_t>(a) - static_cast<std::uint64_t>(b));
+}
+constexpr std::int64_t wrapping_add(std::int64_t a, std::int64_t b) noexcept {
+  return static_cast<std::int64_t>(static_cast<std::uint64_t>(a) + static_cast<std::uint64_t>(b));
+}
+
+inline bool all_finite(const Estimate& e) noexcept {
+  return std::isfinite(e.position) && std::isfinite(e.velocity) && std::isfinite(e.acceleration);
+}
+
+// Publishes `out` with `status` | VALID and remembers it, or, when it is not finite (a legal
+// but extreme axis overflowing, a corrupt sample), holds `last` flagged BAD_INPUT and not
+// VALID, keeping out's events_rejected. Returns what to publish.
+inline Estimate finish_estimate(Estimate out, std::uint32_t status_bits, Estimate& last) noexcept {
+  if (!all_finite(out)) {
+    const std::uint32_t rejected = out.events_rejected;
+    out = last;
+    out.events_rejected = rejected;
+    out.status = status::kBadInput;
+    return out;
+  }
+  out.status = status_bits | status::kValid;
+  last = out;
+  return out;
+}
+
+}  // namespace edgestamp
