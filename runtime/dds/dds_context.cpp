@@ -148,14 +148,24 @@ void apply(const TopicQos& t, double rate_hz, bool frame, bool intraprocess, Qos
   }
   qos.durability().kind = dds::VOLATILE_DURABILITY_QOS;
   qos.deadline().period = duration_of(deadline_s(t.deadline_periods, rate_hz));
-  qos.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
   // Intraprocess: every participant lives in this one process, so liveliness tells nothing,
   // and Fast DDS 2.9 can deadlock when two participants' automatic liveliness assertions are
   // delivered to each other intraprocess (each WLP holds its lock while delivering to the
   // other's; seen as a hang in a DataWriter's destructor). No lease, no assertions.
   const double lease_s = intraprocess ? 0.0 : t.lease_s;
+  qos.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
   qos.liveliness().lease_duration = duration_of(lease_s);
-  if (lease_s > 0.0) qos.liveliness().announcement_period = duration_of(lease_s / 3.0);
+  if (lease_s <= 0.0) return;
+  qos.liveliness().announcement_period = duration_of(lease_s / 3.0);
+  // Writers assert their liveliness by writing (the card every period, the host for every
+  // batch; an idle host asserts it explicitly: EstimatorHost::watch). AUTOMATIC would be
+  // wrong on Fast DDS 2.9: any participant's automatic assertion renews every AUTOMATIC
+  // writer a reader knows, a killed node's too (eProsima/Fast-DDS#4373, fixed after 2.9.1),
+  // so a dead host stayed alive for the 20 s participant lease while its card ran. Readers
+  // keep requesting AUTOMATIC, the weakest kind, so that they match any writer's.
+  if constexpr (std::is_same_v<Qos, dds::DataWriterQos>) {
+    qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+  }
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numbers>
 #include <thread>
 
@@ -287,10 +288,16 @@ EstimatorHost::EstimatorHost(const RuntimeConfig& config,
   }
   writer_ = dds.create_writer(per_period_ ? TopicKind::kEstimateFrames : TopicKind::kEstimates);
   reader_ = dds.create_reader(per_period_ ? TopicKind::kEventFrames : TopicKind::kEvents, this);
-  const double stale_after_s = config.dds.stale_after_periods / config.rate_hz;
-  if (stale_after_s > 0.0) {
-    const auto ns = static_cast<long long>(std::llround(stale_after_s * 1e9));
-    watchdog_ = std::thread([this, ns] { watch(ns); });
+  const auto ns = [](double seconds) {
+    return static_cast<long long>(std::llround(seconds * 1e9));
+  };
+  const long long stale_after_ns = ns(config.dds.stale_after_periods / config.rate_hz);
+  const bool manual_liveliness =
+      config.dds.transport != Transport::kIntraprocess && config.dds.estimates.lease_s > 0.0;
+  const long long assert_every_ns = manual_liveliness ? ns(config.dds.estimates.lease_s / 3.0) : 0;
+  if (stale_after_ns > 0 || assert_every_ns > 0) {
+    watchdog_ = std::thread(
+        [this, stale_after_ns, assert_every_ns] { watch(stale_after_ns, assert_every_ns); });
   }
 }
 
@@ -401,23 +408,32 @@ void EstimatorHost::learn_frame_instance(const dds::InstanceHandle_t& handle,
   }
 }
 
-void EstimatorHost::watch(long long stale_after_ns) {
+void EstimatorHost::watch(long long stale_after_ns, long long assert_every_ns) {
   // Checks twice per stale_after: an axis is flagged within 1.5 x stale_after of its last
   // batch. Fast DDS's deadline QoS would do the same per instance, but re-arms a timer on
   // every sample: at 4 kHz that cost a core (docs/benchmarks.md).
-  const auto interval = std::chrono::nanoseconds(std::max(stale_after_ns / 2, 100'000LL));
+  long long interval_ns = std::numeric_limits<long long>::max();
+  if (stale_after_ns > 0) interval_ns = std::max(stale_after_ns / 2, 100'000LL);
+  if (assert_every_ns > 0) interval_ns = std::min(interval_ns, assert_every_ns);
+  const auto interval = std::chrono::nanoseconds(interval_ns);
+  std::uint64_t written_before = 0;
   std::unique_lock<std::mutex> lock(mutex_);
   while (!stopping_) {
     wake_.wait_for(lock, interval);
     if (stopping_) break;
     const long long now = steady_now_ns();
     for (auto& [handle, instance] : instances_) {
-      if (instance.stale || instance.last_ns == 0 || now - instance.last_ns <= stale_after_ns) {
+      if (stale_after_ns <= 0 || instance.stale || instance.last_ns == 0 ||
+          now - instance.last_ns <= stale_after_ns) {
         continue;
       }
       instance.stale = true;
       flag_stale(instance.axes);
     }
+    // A write asserts liveliness; an idle host (no card, or a silent one) says it lives on.
+    const std::uint64_t written = stats_.estimates + stats_.stale_estimates;
+    if (assert_every_ns > 0 && written == written_before) writer_->assert_liveliness();
+    written_before = written;
   }
 }
 

@@ -169,8 +169,10 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
     bool stale = false;     // flagged since that sample
   };
   std::map<eprosima::fastdds::dds::InstanceHandle_t, Instance> instances_;
-  // The staleness watchdog: one thread, one wake-up per check, whatever the axis count.
-  void watch(long long stale_after_ns);
+  // The watchdog: one thread, one wake-up per check, whatever the axis count. Flags silent
+  // cards' axes STALE (stale_after_ns > 0) and, while the host has nothing to write, asserts
+  // its writer's liveliness (assert_every_ns > 0: the writer's MANUAL_BY_TOPIC lease / 3).
+  void watch(long long stale_after_ns, long long assert_every_ns);
   void flag_stale(const std::vector<std::uint32_t>& axes);
   std::condition_variable wake_;
   bool stopping_ = false;

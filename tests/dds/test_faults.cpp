@@ -515,20 +515,45 @@ void kill_and_restart_the_host(double restart_after_s, double lost_within_s,
             << left_after_restart << ", after the new host's exit " << left_at_exit << "\n";
 }
 
-// What Fast DDS 2.9 does today: while any other participant has an AUTOMATIC writer (here
-// the card), its liveliness messages keep every AUTOMATIC writer a reader knows alive, the
-// killed host's too (eProsima/Fast-DDS#4373, fixed upstream in 2024, not in Debian's
-// 2.9.1). The killed host's writer goes only with its participant, 20 s (Fast DDS's default
-// participant lease) after the kill. The restart does not wait for that.
-TEST(Faults, AKilledHostIsReplacedByItsRestartAndDroppedWithItsParticipantLease) {
-  kill_and_restart_the_host(2.0, 25.0, false);
+// What the configuration promises (dds.estimates.lease_s 0.5 s: a dead node is told from a
+// slow one within the lease) while the card runs on. With AUTOMATIC liveliness Fast DDS 2.9
+// kept the killed host's writer alive for its 20 s participant lease: any other participant's
+// automatic assertions renewed it (eProsima/Fast-DDS#4373). Writers are MANUAL_BY_TOPIC now.
+TEST(Faults, AKilledHostIsNotAliveAtSubscribersWithinItsLeaseAndItsRestartDelivers) {
+  kill_and_restart_the_host(2.0, 2.0, true);
 }
 
-// What the configuration promises (dds.estimates.lease_s 0.5 s: a dead node is told from a
-// slow one within the lease). Fails on Fast DDS 2.9 while the card runs (see above); enable
-// it with MANUAL_BY_TOPIC liveliness on the estimates topic's writers and readers.
-TEST(Faults, DISABLED_AKilledHostIsNotAliveAtSubscribersWithinItsLease) {
-  kill_and_restart_the_host(2.0, 2.0, true);
+// The other side of MANUAL_BY_TOPIC: a host with nothing to write (no card) must not look
+// dead. It asserts its liveliness every lease / 3 while idle.
+TEST(Faults, AnIdleHostStaysAliveAtSubscribers) {
+  const test::TempDir dir;
+  const std::string yaml = config_text("udp");
+  const std::string config_path = dir.write("faults.yaml", yaml);
+  const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "faults.yaml"));
+  EstimatesProbe probe;
+  DdsContext subscriber_dds(config.dds, "test_faults_subscriber", config.rate_hz);
+  dds::DataReader* reader = subscriber_dds.create_reader(TopicKind::kEstimates, &probe);
+  ChildProcess host({EDGESTAMP_CLI_PATH, "host", config_path, "--seconds", "60"},
+                    (dir.path() / "host.out").string(), (dir.path() / "host.err").string());
+  ASSERT_TRUE(host.started());
+  const auto alive = [](const dds::LivelinessChangedStatus& s) { return s.alive_count > 0; };
+  EstimatesProbe::Liveliness first;
+  ASSERT_TRUE(wait_until(20.0, [&] { return probe.find(Clock::time_point{}, alive, first); }))
+      << host.err();
+  // Eight leases without a single estimate written.
+  const double idle_s = 8 * config.dds.estimates.lease_s;
+  std::this_thread::sleep_for(std::chrono::duration<double>(idle_s));
+  EstimatesProbe::Liveliness lost;
+  EXPECT_FALSE(probe.find(
+      first.at, [](const dds::LivelinessChangedStatus& s) { return s.not_alive_count > 0; }, lost))
+      << "the idle host was seen not alive " << ms_between(first.at, lost.at)
+      << " ms after it was first seen alive";
+  dds::LivelinessChangedStatus now;
+  reader->get_liveliness_changed_status(now);
+  EXPECT_EQ(now.alive_count, 1);
+  EXPECT_TRUE(probe.arrivals.since(first.at).empty());  // it really wrote nothing
+  host.signal(SIGINT);
+  EXPECT_EQ(host.wait(), 0) << host.err();
 }
 
 }  // namespace
