@@ -22,13 +22,6 @@ namespace {
 constexpr std::uint32_t kHostBits = 0xFFFF0000u;
 constexpr std::size_t kTruthKept = 20000;  // samples of truth kept to match late estimates
 
-double percentile(std::vector<double>& values, double p) {
-  if (values.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(p * static_cast<double>(values.size() - 1) + 0.5);
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
-  return values[k];
-}
-
 }  // namespace
 
 EstimateMonitor::EstimateMonitor(DdsContext& dds, bool with_truth,
@@ -117,7 +110,7 @@ void EstimateMonitor::on_estimate(const msg::Estimate& e, long long received_ns)
   if ((e.status() & status::kValid) == 0) ++a.row.not_valid;
   if ((e.status() & kHostBits) != 0) ++a.row.flagged;
   // One steady clock on one machine: the latency is only meaningful when both ends share it.
-  a.latencies_us.push_back(static_cast<double>(received_ns - e.source_publish_time_ns()) / 1e3);
+  a.latencies_us.add(static_cast<double>(received_ns - e.source_publish_time_ns()) / 1e3);
   const auto truth = truth_.find({e.axis(), e.source_sequence_number()});
   if (truth != truth_.end()) {
     a.sum_sq_velocity += std::pow(e.velocity() - truth->second.velocity, 2);
@@ -135,8 +128,8 @@ std::vector<MonitorRow> EstimateMonitor::take_window(double window_s) {
     const double matched = static_cast<double>(a.row.with_truth);
     row.rms_velocity = matched > 0 ? std::sqrt(a.sum_sq_velocity / matched) : 0.0;
     row.rms_acceleration = matched > 0 ? std::sqrt(a.sum_sq_acceleration / matched) : 0.0;
-    row.latency_p50_us = percentile(a.latencies_us, 0.50);
-    row.latency_p99_us = percentile(a.latencies_us, 0.99);
+    row.latency_p50_us = a.latencies_us.percentile(0.50);
+    row.latency_p99_us = a.latencies_us.percentile(0.99);
     rows.push_back(row);
     a.window_count = 0;
     a.sum_sq_velocity = 0.0;

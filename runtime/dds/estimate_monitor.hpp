@@ -12,6 +12,7 @@
 
 #include "dds_context.hpp"
 #include "edgestamp/msg/edgestamp_types.h"
+#include "latency_window.hpp"
 
 namespace edgestamp {
 
@@ -57,7 +58,7 @@ class EstimateMonitor final : public eprosima::fastdds::dds::DataReaderListener 
     std::uint64_t window_count = 0;
     double sum_sq_velocity = 0.0;
     double sum_sq_acceleration = 0.0;
-    std::vector<double> latencies_us;
+    LatencyWindow latencies_us;
   };
   struct Truth {
     double velocity;

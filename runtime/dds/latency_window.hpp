@@ -1,0 +1,56 @@
+// The latency samples of one monitor row since its last window, bounded: a subscriber that
+// never takes a window (`edgestamp echo`) must not grow without limit (it did: 20-40 MB per
+// run). Past the capacity the newest samples overwrite the oldest, so the percentiles are
+// those of the window's newest `capacity` samples.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace edgestamp {
+
+class LatencyWindow {
+ public:
+  // 2^16: a 1 s window of one (axis, estimator) at 20 kHz fits 3 times.
+  static constexpr std::size_t kCapacity = 65536;
+
+  explicit LatencyWindow(std::size_t capacity = kCapacity) : capacity_(capacity) {}
+
+  void add(double value_us) {
+    if (values_.size() < capacity_) {
+      values_.push_back(value_us);
+    } else {
+      values_[next_] = value_us;
+    }
+    next_ = (next_ + 1) % capacity_;
+    ++seen_;
+  }
+
+  // Nearest rank of the kept samples; 0 when there are none. Reorders them.
+  double percentile(double p) {
+    if (values_.empty()) return 0.0;
+    const auto k = static_cast<std::size_t>(p * static_cast<double>(values_.size() - 1) + 0.5);
+    std::nth_element(values_.begin(), values_.begin() + static_cast<std::ptrdiff_t>(k),
+                     values_.end());
+    return values_[k];
+  }
+
+  void clear() {
+    values_.clear();
+    next_ = 0;
+    seen_ = 0;
+  }
+
+  std::size_t size() const { return values_.size(); }
+  std::uint64_t seen() const { return seen_; }  // added since the last clear, kept or not
+
+ private:
+  std::size_t capacity_;
+  std::vector<double> values_;
+  std::size_t next_ = 0;
+  std::uint64_t seen_ = 0;
+};
+
+}  // namespace edgestamp
