@@ -55,6 +55,7 @@ add_library(edgestamp_dds STATIC
   dds/dds_settings.cpp
   dds/frames.cpp
   dds/estimate_monitor.cpp
+  dds/shm_zombies.cpp
   dds/estimator_host.cpp
   dds/latency_bench.cpp
   dds/runtime_config.cpp

@@ -71,6 +71,7 @@ edgestamp_add_test(test_dds
   dds/test_stale.cpp
   dds/test_latency_bench.cpp
   dds/test_latency_window.cpp
+  dds/test_shm_zombies.cpp
   dds/test_bad_input_batches.cpp
 )
 target_link_libraries(test_dds PRIVATE edgestamp_dds)

@@ -12,13 +12,16 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
+#include <mutex>
 #include <thread>
 #include <type_traits>
 
 #include "edgestamp/msg/edgestamp_typesPubSubTypes.h"
 #include "edgestamp/runtime/error.hpp"
 #include "guarded_type.hpp"
+#include "shm_zombies.hpp"
 
 namespace edgestamp {
 
@@ -202,6 +205,25 @@ bool wait_for_matches(dds::DataReader* reader, int count, double timeout_s) {
   return poll_matches<dds::DataReader, dds::SubscriptionMatchedStatus>(reader, count, timeout_s);
 }
 
+namespace {
+
+// Once per process, before its first shm participant: what killed nodes left in /dev/shm
+// would otherwise be reused by this one (docs/reliability.md, "shared memory").
+void clean_shm_once() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const ShmZombies removed = remove_shm_zombies();
+    if (removed.segments + removed.ports > 0) {
+      std::fprintf(stderr,
+                   "edgestamp: removed %zu segments and %zu port queues that killed Fast DDS "
+                   "processes left in /dev/shm\n",
+                   removed.segments, removed.ports);
+    }
+  });
+}
+
+}  // namespace
+
 DdsContext::DdsContext(const DdsSettings& settings, const std::string& participant_name,
                        double rate_hz)
     : settings_(settings), rate_hz_(rate_hz) {
@@ -215,6 +237,7 @@ DdsContext::DdsContext(const DdsSettings& settings, const std::string& participa
   // it a discovery-server client profile is silently ignored. It acts once per process.
   factory->load_profiles();
   set_intraprocess(settings_.transport);
+  if (settings_.transport == Transport::kSharedMemory) clean_shm_once();
 
   dds::DomainParticipantQos qos = factory->get_default_participant_qos();
   qos.name(participant_name);

@@ -395,16 +395,14 @@ TEST(Faults, AKilledCardIsFlaggedStaleWithinAFewPeriodsAndItsRestartIsANewRun) {
 }
 
 // Kills the host while the card runs, restarts it after `restart_after_s`, and expects a
-// subscriber to see the killed host's estimates writer go within `lost_within_s` of the kill:
-// not alive (its liveliness lease expired) when `require_not_alive`, or else also removed
-// (its participant's lease expired, which Fast DDS reports as alive_count - 1).
-void kill_and_restart_the_host(double restart_after_s, double lost_within_s,
-                               bool require_not_alive) {
+// subscriber to see the killed host's estimates writer not alive (its liveliness lease
+// expired) within `lost_within_s` of the kill, and the restarted host to deliver. Over shm
+// the restart first removes what the killed host left in /dev/shm: without that, 3 of 10
+// restarted hosts were never discovered (docs/reliability.md).
+void kill_and_restart_the_host(const std::string& transport, double restart_after_s,
+                               double lost_within_s) {
   const test::TempDir dir;
-  // UDP: over shared memory Fast DDS 2.9 never discovered about one restarted host in seven
-  // (11 of 78 restarts; 0 of 30 over UDP), as if the survivors kept writing into the dead
-  // host's port queues. Documented in docs/reliability.md; shm restarts are not asserted.
-  const std::string yaml = config_text("udp");
+  const std::string yaml = config_text(transport);
   const std::string config_path = dir.write("faults.yaml", yaml);
   const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "faults.yaml"));
   const std::string cli = EDGESTAMP_CLI_PATH;
@@ -494,9 +492,7 @@ void kill_and_restart_the_host(double restart_after_s, double lost_within_s,
   ASSERT_TRUE(seen) << "the killed host's writer still counts as alive " << lost_within_s
                     << " s after the kill";
   const double lost_ms = ms_between(killed, lost.at);
-  if (require_not_alive) {
-    EXPECT_GT(lost.status.not_alive_count_change, 0) << "removed, not seen dead";
-  }
+  EXPECT_GT(lost.status.not_alive_count_change, 0) << "removed, not seen dead";
   // The new host's writer is the one alive; the dead one is no longer counted alive.
   EXPECT_EQ(lost.status.alive_count, lost.at > restarted ? 1 : 0);
 
@@ -519,8 +515,12 @@ void kill_and_restart_the_host(double restart_after_s, double lost_within_s,
 // slow one within the lease) while the card runs on. With AUTOMATIC liveliness Fast DDS 2.9
 // kept the killed host's writer alive for its 20 s participant lease: any other participant's
 // automatic assertions renewed it (eProsima/Fast-DDS#4373). Writers are MANUAL_BY_TOPIC now.
-TEST(Faults, AKilledHostIsNotAliveAtSubscribersWithinItsLeaseAndItsRestartDelivers) {
-  kill_and_restart_the_host(2.0, 2.0, true);
+TEST(Faults, AKilledHostIsNotAliveAtSubscribersWithinItsLeaseAndItsRestartDeliversOverUdp) {
+  kill_and_restart_the_host("udp", 2.0, 2.0);
+}
+
+TEST(Faults, AKilledHostIsNotAliveAtSubscribersWithinItsLeaseAndItsRestartDeliversOverShm) {
+  kill_and_restart_the_host("shm", 2.0, 2.0);
 }
 
 // The other side of MANUAL_BY_TOPIC: a host with nothing to write (no card) must not look
