@@ -20,7 +20,7 @@ bool locked(const std::filesystem::path& lock_file) {
   return held;
 }
 
-void remove(const std::filesystem::path& file) {
+void remove_quietly(const std::filesystem::path& file) {
   std::error_code ignored;
   std::filesystem::remove(file, ignored);
 }
@@ -46,10 +46,10 @@ ShmZombies remove_shm_zombies(const std::filesystem::path& dir, std::chrono::mil
       continue;
     }
     const std::string base = name.substr(0, name.size() - 3);  // without "_el"
-    remove(dir / base);
-    remove(entry.path());
+    remove_quietly(dir / base);
+    remove_quietly(entry.path());
     if (is_port) {
-      remove(dir / ("sem." + base + "_mutex"));  // the port's named POSIX semaphore
+      remove_quietly(dir / ("sem." + base + "_mutex"));  // the port's named POSIX semaphore
       ++found.ports;
     } else {
       ++found.segments;
