@@ -21,6 +21,7 @@ endif()
 install(TARGETS edgestamp RUNTIME DESTINATION ${edgestamp_install_bindir})
 install(TARGETS edgestamp_estimators LIBRARY DESTINATION ${edgestamp_install_libdir})
 install(PROGRAMS ${PROJECT_BINARY_DIR}/share/edgestamp/plot_compare.py
+                 ${PROJECT_BINARY_DIR}/share/edgestamp/plot_suite.py
         DESTINATION ${edgestamp_install_datadir})
 
 # The libraries a host application embeds. edgestamp_strategies stays internal: hosts reach

@@ -43,6 +43,9 @@ add_library(edgestamp_compare STATIC
   compare/compare_report.cpp
   compare/compare_runner.cpp
   compare/paper_reference.cpp
+  compare/ranking.cpp
+  compare/report_io.cpp
+  compare/tuning.cpp
 )
 target_include_directories(edgestamp_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/compare)
 target_link_libraries(edgestamp_compare PUBLIC edgestamp_runtime)
@@ -81,6 +84,8 @@ target_link_libraries(edgestamp PRIVATE edgestamp_dds edgestamp_compare edgestam
 edgestamp_set_warnings(edgestamp)
 # The CLI finds the plugin next to itself (../lib), in the build tree and when installed.
 add_dependencies(edgestamp edgestamp_estimators)
-# ... and the plot script in ../share/edgestamp.
-configure_file(${PROJECT_SOURCE_DIR}/scripts/plot_compare.py
-               ${PROJECT_BINARY_DIR}/share/edgestamp/plot_compare.py COPYONLY)
+# ... and the plot scripts in ../share/edgestamp (plot_compare.py imports plot_suite.py).
+foreach(script plot_compare.py plot_suite.py)
+  configure_file(${PROJECT_SOURCE_DIR}/scripts/${script}
+                 ${PROJECT_BINARY_DIR}/share/edgestamp/${script} COPYONLY)
+endforeach()

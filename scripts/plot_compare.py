@@ -15,9 +15,13 @@ first):
 and, over all scenarios:
   rms_vs_skip.png  RMS velocity and acceleration error against skip sigma, one line per scenario
       (skipped with a note on stderr when no time_stamping estimators differ by skip)
+  and, when DIR has a ranking.csv, the suite plots of plot_suite.py (next to this script):
+  rms_by_scenario.png, auto_skip.png, edge_errors.png
 
-Estimators (default): the naive_difference ones and the time_stamping ones with skip 0 and
-skip 3, as parameters.csv describes them; all of them when none of those exist. Names in
+Estimators (default): for a tuned run (DIR has tuning.csv) the ranked ones of ranking.csv (each
+tuned estimator at its chosen value); else the naive_difference ones and the time_stamping ones with skip 0 and skip 3,
+as parameters.csv describes them; all of them when none of those exist. Only estimators with a
+trace file count (`traces: ranked` writes none for the grid points not chosen). Names in
 --estimators may contain commas inside brackets (ts[events=5,skip=3]).
 
 Reads only files; any missing or malformed one ends the script with a one-line message and
@@ -41,12 +45,17 @@ import matplotlib.mlab as mlab  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import plot_suite  # noqa: E402  (next to this script: Python puts its directory on sys.path)
+
 PROG = "plot_compare.py"
 
 SUMMARY_COLUMNS = ["scenario", "estimator", "samples", "rms_position", "rms_velocity",
                    "rms_acceleration", "max_position", "max_velocity", "max_acceleration"]
 PARAMETER_COLUMNS = ["scenario", "estimator", "key", "value"]
 TRACE_COLUMNS = ["sample", "t", "position", "velocity", "acceleration", "status"]
+# Since issue 7 a trace ends with the skip in effect (empty for the reference); older output
+# directories have the six columns above.
+TRACE_COLUMNS_SKIP = TRACE_COLUMNS + ["skip"]
 
 STATUS_VALID = 1  # EDGESTAMP_STATUS_VALID in plugin_abi.h
 
@@ -100,8 +109,9 @@ def split_names(text):
     return [n.strip() for n in names if n.strip()]
 
 
-def read_rows(path, columns):
-    """Rows of a CSV with exactly `columns` as its header, as (line number, fields)."""
+def read_rows(path, columns, alternative=None):
+    """Rows of a CSV with exactly `columns` (or `alternative`) as its header, as (line number,
+    fields)."""
     if not os.path.isfile(path):
         raise InputError(f"{path}: missing")
     try:
@@ -112,7 +122,7 @@ def read_rows(path, columns):
     if not lines:
         raise InputError(f"{path}: empty file")
     header = [h.strip() for h in lines[0]]
-    if header != columns:
+    if header != columns and header != alternative:
         raise InputError(f"{path}: header is '{','.join(header)}', expected '{','.join(columns)}'")
     return [(n, row) for n, row in enumerate(lines[1:], start=2) if row]
 
@@ -227,16 +237,16 @@ class Trace:
     """One <estimator>.csv or reference.csv."""
 
     def __init__(self, path):
-        rows = read_rows(path, TRACE_COLUMNS)
+        rows = read_rows(path, TRACE_COLUMNS, TRACE_COLUMNS_SKIP)
         if len(rows) < 2:
             raise InputError(f"{path}: fewer than 2 samples")
-        data = np.empty((len(rows), len(TRACE_COLUMNS)))
+        columns = TRACE_COLUMNS if len(rows[0][1]) == len(TRACE_COLUMNS) else TRACE_COLUMNS_SKIP
+        data = np.empty((len(rows), len(columns)))
         for i, (line, row) in enumerate(rows):
-            if len(row) != len(TRACE_COLUMNS):
-                raise InputError(f"{path}:{line}: {len(row)} fields, expected "
-                                 f"{len(TRACE_COLUMNS)}")
-            for j, (column, text) in enumerate(zip(TRACE_COLUMNS, row)):
-                data[i, j] = number(path, line, column, text)
+            if len(row) != len(columns):
+                raise InputError(f"{path}:{line}: {len(row)} fields, expected {len(columns)}")
+            for j, (column, text) in enumerate(zip(columns, row)):
+                data[i, j] = number(path, line, column, text, allow_empty=(column == "skip"))
         for j in (0, 5):
             bad = np.flatnonzero((data[:, j] != np.round(data[:, j])) | (data[:, j] < 0))
             if len(bad):
@@ -250,6 +260,8 @@ class Trace:
         self.velocity = data[:, 3]
         self.acceleration = data[:, 4]
         self.status = data[:, 5].astype(np.int64)
+        # NaN where the file has no skip (the reference, or a directory from before issue 7).
+        self.skip = data[:, 6] if len(columns) > 6 else np.full(len(rows), math.nan)
         if np.any(np.diff(self.sample) <= 0):
             raise InputError(f"{path}: sample numbers are not increasing")
 
@@ -269,12 +281,19 @@ def default_scenario(results):
 
 
 def default_estimators(results, scenario):
+    traced = [e for e in results.estimators[scenario]
+              if os.path.isfile(os.path.join(results.directory, scenario, e + ".csv"))]
+    # A tuned run ranks one variant per estimator; without tuning the paper's choice stands.
+    tuned = os.path.isfile(os.path.join(results.directory, "tuning.csv"))
+    ranked = plot_suite.ranked_variants(results.directory, scenario) if tuned else []
+    if ranked:
+        return [e for e in ranked if e in traced] or traced
     chosen = []
-    for estimator in results.estimators[scenario]:
+    for estimator in traced:
         strategy = results.parameter(scenario, estimator, "strategy")
         if strategy == "naive_difference" or results.skip(scenario, estimator) in (0, 3):
             chosen.append(estimator)
-    return chosen or list(results.estimators[scenario])
+    return chosen or traced
 
 
 def pi_fraction(value):
@@ -607,7 +626,9 @@ def main(argv):
             plot_signal(results, scenario, reference, traces, styles, quantity, window, out_dir)
         plot_psd(results, scenario, reference, traces, styles, out_dir)
         plot_rms_vs_skip(results, out_dir)
-    except InputError as e:
+        if os.path.isfile(os.path.join(args.dir, "ranking.csv")):
+            plot_suite.plot_all(args.dir, out_dir)
+    except (InputError, plot_suite.InputError) as e:
         fail(str(e))
     except OSError as e:
         fail(f"{e.filename or ''}: {e.strerror}")

@@ -60,6 +60,8 @@ edgestamp_add_test(test_compare
   compare/test_compare.cpp
   compare/test_paper_experiment.cpp
   compare/test_paper_reference.cpp
+  compare/test_ranking.cpp
+  compare/test_suite.cpp
 )
 target_link_libraries(test_compare PRIVATE edgestamp_compare)
 target_compile_definitions(test_compare PRIVATE EDGESTAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

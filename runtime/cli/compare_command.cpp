@@ -102,7 +102,7 @@ void run_compare(const CompareOptions& options) {
   }
   if (show_progress) progress(runs.size(), runs.size(), "");
 
-  print_table(stdout, config, runs);
+  print_report(stdout, config, runs);
   std::uint64_t lost = 0;
   for (const ScenarioRun& run : runs) lost += run.events_lost;
   if (lost > 0) {
@@ -112,8 +112,9 @@ void run_compare(const CompareOptions& options) {
   write_results(out, config, runs);
   std::fflush(stdout);
   if (options.plots) make_plots(out);
-  std::printf("\nresults: %s/summary.csv, %s/<scenario>/<estimator>.csv%s\n", out.c_str(),
-              out.c_str(), options.plots ? (", plots in " + out + "/plots").c_str() : "");
+  std::printf("\nresults: %s/summary.csv, ranking.csv, overall_ranking.csv%s, <scenario>/*.csv%s\n",
+              out.c_str(), config.tuned ? ", tuning.csv" : "",
+              options.plots ? (", plots in " + out + "/plots").c_str() : "");
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "compare_config.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -35,6 +36,8 @@ std::string file_safe(std::string text) {
 struct SweepAxis {
   std::vector<std::string> path;  // after "card." or "estimators.NAME."
   std::vector<ConfigNode> values;
+  std::string location;  // "FILE:LINE: sweep.estimators.NAME.KEY: "
+  bool tuned = false;    // from `tune`: its values compete instead of being separate estimators
 };
 
 // Every combination of one value per axis (the cartesian product), in order.
@@ -49,6 +52,90 @@ std::vector<std::vector<std::size_t>> combinations(const std::vector<SweepAxis>&
       }
     }
     out = std::move(next);
+  }
+  return out;
+}
+
+using EstimatorAxes = std::map<std::string, std::vector<SweepAxis>>;
+
+// The `sweep` or `tune` map. Both give estimator axes; only a sweep may vary the card (a
+// tuned card key would pick the easiest scenario, not the best estimator).
+void read_axes(const ConfigNode& map, const std::set<std::string>& names, bool tune,
+               std::vector<SweepAxis>& card_axes, EstimatorAxes& estimator_axes) {
+  for (const std::string& key : map.keys()) {
+    const ConfigNode values = map.child(key);
+    SweepAxis axis{
+        {}, values.elements(), location(values.file(), values.line()) + values.path() + ": ", tune};
+    const char* what = tune ? "a tune" : "a sweep";
+    if (axis.values.empty()) values.fail(std::string(what) + " needs at least one value");
+    const auto parts = split(key, '.');
+    if (!tune && parts.size() >= 2 && parts[0] == "card") {
+      axis.path.assign(parts.begin() + 1, parts.end());
+      card_axes.push_back(std::move(axis));
+    } else if (parts.size() == 3 && parts[0] == "estimators") {
+      if (names.count(parts[1]) == 0) values.fail("no estimator named '" + parts[1] + "'");
+      if (is_estimator_meta_key(parts[2])) {
+        values.fail("'" + parts[2] + "' names the estimator; only its parameters vary");
+      }
+      if (tune) {
+        std::set<std::string> seen;
+        for (const ConfigNode& value : axis.values) {
+          if (!seen.insert(value.scalar()).second) {
+            value.fail("'" + value.scalar() + "' is listed twice");
+          }
+        }
+      }
+      for (const SweepAxis& other : estimator_axes[parts[1]]) {
+        if (other.path[0] == parts[2]) {
+          values.fail("is also in sweep: an estimator key is swept or tuned, not both");
+        }
+      }
+      axis.path = {parts[2]};
+      estimator_axes[parts[1]].push_back(std::move(axis));
+    } else if (tune) {
+      values.fail("tune keys are estimators.<name>.<key> (vary the card with sweep)");
+    } else {
+      values.fail("sweep keys are card.<key>[.<key>...] or estimators.<name>.<key>");
+    }
+  }
+  map.reject_unknown();
+}
+
+// Each estimator over its own axes, the cartesian product: ts -> ts[skip=0], ts[skip=1], ...
+// Swept keys make separate estimators (the group keeps their values in its name); tuned keys
+// make variants of one group that the ranking lets compete.
+std::vector<EstimatorEntry> expand_estimators(const std::vector<EstimatorEntry>& bases,
+                                              const EstimatorAxes& estimator_axes) {
+  std::vector<EstimatorEntry> out;
+  for (const EstimatorEntry& base : bases) {
+    const auto axes = estimator_axes.find(base.spec.name);
+    if (axes == estimator_axes.end()) {
+      out.push_back(base);
+      continue;
+    }
+    for (const auto& combination : combinations(axes->second)) {
+      EstimatorEntry variant = base;
+      std::string suffix;
+      std::string swept;
+      for (std::size_t a = 0; a < combination.size(); ++a) {
+        const SweepAxis& axis = axes->second[a];
+        const std::string& key = axis.path[0];
+        const std::string value = axis.values[combination[a]].scalar();
+        std::erase_if(variant.spec.parameters, [&](const Parameter& p) { return p.key == key; });
+        variant.spec.parameters.push_back({key, value});
+        std::erase_if(variant.parameters, [&](const auto& p) { return p.first == key; });
+        variant.parameters.emplace_back(key, value);
+        variant.key_locations.emplace_back(key, axis.location);
+        if (axis.tuned) variant.tuned.emplace_back(key, value);
+        const std::string pair = key + "=" + value;
+        suffix += (suffix.empty() ? "" : ",") + pair;
+        if (!axis.tuned) swept += (swept.empty() ? "" : ",") + pair;
+      }
+      variant.spec.name = file_safe(base.spec.name + "[" + suffix + "]");
+      variant.group =
+          swept.empty() ? base.spec.name : file_safe(base.spec.name + "[" + swept + "]");
+      out.push_back(std::move(variant));
+    }
   }
   return out;
 }
@@ -79,6 +166,7 @@ EstimatorEntry read_estimator_entry(const ConfigNode& entry) {
   EstimatorEntry e;
   e.spec.name = entry.text("name");
   e.spec.strategy = entry.text("type");
+  e.group = e.spec.name;
   e.location = location(entry.file(), entry.line());
   if (file_safe(e.spec.name) != e.spec.name) {
     entry.fail_at("name", "'" + e.spec.name + "' may only use letters, digits and . _ - + =");
@@ -96,6 +184,16 @@ EstimatorEntry read_estimator_entry(const ConfigNode& entry) {
 }  // namespace
 
 bool is_estimator_meta_key(const std::string& key) { return key == "name" || key == "type"; }
+
+std::vector<std::string> estimator_groups(const CompareConfig& config) {
+  std::vector<std::string> groups;
+  for (const EstimatorEntry& e : config.estimators) {
+    if (std::find(groups.begin(), groups.end(), e.group) == groups.end()) {
+      groups.push_back(e.group);
+    }
+  }
+  return groups;
+}
 
 std::vector<EstimatorEntry> read_estimators(const ConfigNode& list) {
   std::vector<EstimatorEntry> estimators;
@@ -123,6 +221,8 @@ CompareConfig load_compare_config(const ConfigNode& root) {
   config.warmup_s = root.number("warmup_s", 1.0);
   if (config.warmup_s < 0.0) root.fail_at("warmup_s", "must be >= 0");
   config.baseline = root.text("baseline", "");
+  config.traces =
+      root.choice("traces", "all", {"all", "ranked"}) == "ranked" ? Traces::kRanked : Traces::kAll;
 
   const std::vector<EstimatorEntry> base_estimators = read_estimators(root.child("estimators"));
   if (base_estimators.empty()) root.fail_at("estimators", "list at least one estimator");
@@ -132,52 +232,18 @@ CompareConfig load_compare_config(const ConfigNode& root) {
   const ConfigNode card = root.child("card");
   if (!card.is_map()) card.fail("expected a map of keys");
 
-  // Sweep axes: "card.a.b" varies the scenarios, "estimators.NAME.key" an estimator.
+  // Sweep axes: "card.a.b" varies the scenarios, "estimators.NAME.key" an estimator; tune
+  // axes vary estimators only.
   std::vector<SweepAxis> card_axes;
-  std::map<std::string, std::vector<SweepAxis>> estimator_axes;
+  EstimatorAxes estimator_axes;
   if (const auto sweep = root.optional_child("sweep")) {
-    for (const std::string& key : sweep->keys()) {
-      const ConfigNode values = sweep->child(key);
-      SweepAxis axis{{}, values.elements()};
-      if (axis.values.empty()) values.fail("a sweep needs at least one value");
-      const auto parts = split(key, '.');
-      if (parts.size() >= 2 && parts[0] == "card") {
-        axis.path.assign(parts.begin() + 1, parts.end());
-        card_axes.push_back(std::move(axis));
-      } else if (parts.size() == 3 && parts[0] == "estimators") {
-        if (names.count(parts[1]) == 0) values.fail("no estimator named '" + parts[1] + "'");
-        axis.path = {parts[2]};
-        estimator_axes[parts[1]].push_back(std::move(axis));
-      } else {
-        values.fail("sweep keys are card.<key>[.<key>...] or estimators.<name>.<key>");
-      }
-    }
-    sweep->reject_unknown();
+    read_axes(*sweep, names, false, card_axes, estimator_axes);
   }
-
-  // Estimators, each expanded over its own sweep axes: ts -> ts[skip=0], ts[skip=1], ...
-  for (const EstimatorEntry& base : base_estimators) {
-    const auto axes = estimator_axes.find(base.spec.name);
-    if (axes == estimator_axes.end()) {
-      config.estimators.push_back(base);
-      continue;
-    }
-    for (const auto& combination : combinations(axes->second)) {
-      EstimatorEntry variant = base;
-      std::string suffix;
-      for (std::size_t a = 0; a < combination.size(); ++a) {
-        const std::string& key = axes->second[a].path[0];
-        const std::string value = axes->second[a].values[combination[a]].scalar();
-        std::erase_if(variant.spec.parameters, [&](const Parameter& p) { return p.key == key; });
-        variant.spec.parameters.push_back({key, value});
-        std::erase_if(variant.parameters, [&](const auto& p) { return p.first == key; });
-        variant.parameters.emplace_back(key, value);
-        suffix += (suffix.empty() ? "" : ",") + key + "=" + value;
-      }
-      variant.spec.name = file_safe(base.spec.name + "[" + suffix + "]");
-      config.estimators.push_back(std::move(variant));
-    }
+  if (const auto tune = root.optional_child("tune")) {
+    read_axes(*tune, names, true, card_axes, estimator_axes);
+    config.tuned = true;
   }
+  config.estimators = expand_estimators(base_estimators, estimator_axes);
 
   // Scenarios: the listed ones (or one from the card alone), each over the card sweep.
   std::vector<ScenarioEntry> bases;
@@ -224,10 +290,11 @@ CompareConfig load_compare_config(const ConfigNode& root) {
     }
   }
 
-  if (config.baseline.empty()) config.baseline = config.estimators.front().spec.name;
+  if (config.baseline.empty()) config.baseline = config.estimators.front().group;
   bool baseline_found = false;
-  for (const EstimatorEntry& e : config.estimators)
-    baseline_found |= e.spec.name == config.baseline;
+  for (const EstimatorEntry& e : config.estimators) {
+    baseline_found |= e.spec.name == config.baseline || e.group == config.baseline;
+  }
   if (!baseline_found) root.fail_at("baseline", "no estimator named '" + config.baseline + "'");
   // Keys of the DDS runtime, which shares this file.
   root.mark_used("dds");

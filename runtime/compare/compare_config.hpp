@@ -1,5 +1,6 @@
-// The `compare` configuration: estimators, a base card, scenarios overriding it, and a
-// sweep (cartesian product over card and estimator parameters).
+// The `compare` configuration: estimators, a base card, scenarios overriding it, a sweep
+// (cartesian product over card and estimator parameters) and a tune (estimator parameters
+// searched per scenario, the best value kept for the ranking).
 #pragma once
 
 #include <string>
@@ -18,6 +19,13 @@ struct EstimatorEntry {
   EstimatorSpec spec;
   std::string location;  // "FILE:LINE: " of its entry, for messages
   ParameterList parameters;
+  // The name it is ranked under: spec.name, or for a variant of a `tune` grid the name
+  // without the tuned keys (all variants of one group compete; the best one is ranked).
+  std::string group;
+  ParameterList tuned;  // the values this variant takes from `tune`; empty: not tuned
+  // Keys set by a sweep or tune axis -> "FILE:LINE: sweep.estimators.NAME.KEY: ", so that a
+  // value the plugin refuses is reported where it was written.
+  ParameterList key_locations;
 };
 
 struct ScenarioEntry {
@@ -28,13 +36,19 @@ struct ScenarioEntry {
 
 enum class Reference { kExact, kPaper };
 
+// Which per-sample traces are written: every estimator, or only the ranked ones (untuned
+// estimators and each tuned one's chosen variant), which keeps a large tune grid small.
+enum class Traces { kAll, kRanked };
+
 struct CompareConfig {
   std::string file;
   std::string plugin;           // empty: the default plugin next to the binary
   std::string plugin_location;  // "FILE:LINE: plugin: " when the config names the plugin
   Reference reference = Reference::kExact;
   double warmup_s = 1.0;
-  std::string baseline;  // estimator the improvement is relative to; default: the first
+  std::string baseline;  // estimator (or tuned group) the improvement is relative to
+  Traces traces = Traces::kAll;
+  bool tuned = false;  // a `tune` map was given
   std::vector<ScenarioEntry> scenarios;
   std::vector<EstimatorEntry> estimators;
 };
@@ -43,6 +57,9 @@ CompareConfig load_compare_config(const ConfigNode& root);
 
 // The `estimators` list: {name, type, <strategy parameters>} each; duplicate names refused.
 std::vector<EstimatorEntry> read_estimators(const ConfigNode& list);
+
+// The ranking groups in config order: each estimator's group, once.
+std::vector<std::string> estimator_groups(const CompareConfig& config);
 
 // Keys of an estimator entry that are the host's, not the strategy's.
 bool is_estimator_meta_key(const std::string& key);

@@ -1,39 +1,15 @@
 #include "compare_report.hpp"
 
-#include <algorithm>
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
-#include <memory>
 
 #include "edgestamp/runtime/error.hpp"
+#include "ranking.hpp"
+#include "report_io.hpp"
+#include "tuning.hpp"
 
 namespace edgestamp {
 
 namespace {
-
-std::string format(const char* pattern, double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, pattern, value);
-  return buffer;
-}
-
-std::string number(double value) { return format("%.9g", value); }
-
-// RFC 4180: names from a sweep over several keys contain commas ("ts[events=8,skip=3]").
-std::string field(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return quoted + "\"";
-}
-
-const EstimatorRun* find(const ScenarioRun& run, const std::string& name) {
-  for (const EstimatorRun& e : run.estimators) {
-    if (e.name == name) return &e;
-  }
-  return nullptr;
-}
 
 // Reduction of the RMS error relative to the baseline: +54 % means 54 % smaller.
 std::string improvement(double rms, double baseline_rms) {
@@ -43,41 +19,43 @@ std::string improvement(double rms, double baseline_rms) {
   return format("%+.1f%%", 100.0 * (1.0 - ratio));
 }
 
-struct File {
-  explicit File(const std::filesystem::path& path) : path_(path) {
-    handle_ = std::fopen(path.c_str(), "w");
-    if (handle_ == nullptr) {
-      throw Error(path.string() + ": cannot write: " + std::strerror(errno));
-    }
-  }
-  ~File() {
-    if (handle_ != nullptr) std::fclose(handle_);
-  }
-  File(const File&) = delete;
-  File& operator=(const File&) = delete;
-  void line(const std::string& text) { std::fprintf(handle_, "%s\n", text.c_str()); }
-  void close() {
-    const bool failed = std::ferror(handle_) != 0;
-    const int closed = std::fclose(handle_);
-    handle_ = nullptr;
-    if (failed || closed != 0) throw Error(path_.string() + ": write failed");
-  }
-
- private:
-  std::filesystem::path path_;
-  std::FILE* handle_;
-};
-
+// `skip` is the σ the estimator reports in effect (it changes over time with skip: auto);
+// `with_skip` false leaves it empty, for the reference.
 void write_trace(const std::filesystem::path& path, const std::vector<double>& t_s,
-                 const std::vector<Estimate>& estimates) {
+                 const std::vector<Estimate>& estimates, bool with_skip) {
   File file(path);
-  file.line("sample,t,position,velocity,acceleration,status");
+  file.line("sample,t,position,velocity,acceleration,status,skip");
   for (std::size_t k = 0; k < estimates.size(); ++k) {
     const Estimate& e = estimates[k];
     file.line(std::to_string(k) + "," + number(t_s[k]) + "," + number(e.position) + "," +
-              number(e.velocity) + "," + number(e.acceleration) + "," + std::to_string(e.status));
+              number(e.velocity) + "," + number(e.acceleration) + "," + std::to_string(e.status) +
+              "," + (with_skip ? std::to_string(e.skip) : std::string()));
   }
   file.close();
+}
+
+// edge,true_offset_counts: see ScenarioRun::edge_offsets_counts.
+void write_edge_errors(const std::filesystem::path& path, const std::vector<double>& offsets) {
+  File file(path);
+  file.line("edge,true_offset_counts");
+  for (std::size_t e = 0; e < offsets.size(); ++e) {
+    file.line(std::to_string(e) + "," + format("%.17g", offsets[e]));
+  }
+  file.close();
+}
+
+// Whether `estimator` (an index into config.estimators) gets a trace file in `run`.
+bool traced(const CompareConfig& config, const std::vector<GroupChoice>& choices,
+            std::size_t estimator) {
+  if (config.traces == Traces::kAll) return true;
+  for (const GroupChoice& c : choices) {
+    if (c.group == config.estimators[estimator].group) {
+      // Untuned estimators always; a tuned group's chosen variant (or all of them when none
+      // could be chosen, which happens only without a reference).
+      return c.variants.size() == 1 || c.chosen == estimator || c.chosen == kNoVariant;
+    }
+  }
+  return true;
 }
 
 }  // namespace
@@ -89,33 +67,37 @@ void print_table(std::FILE* out, const CompareConfig& config,
                   "max acc", "vel vs " + config.baseline, "acc vs " + config.baseline});
   rows.push_back({"", "", "[rad]", "[rad/s]", "[rad/s2]", "[rad]", "[rad/s]", "[rad/s2]", "", ""});
   for (const ScenarioRun& run : runs) {
-    const EstimatorRun* baseline = find(run, config.baseline);
+    // The baseline may be a tuned estimator: its chosen variant in this scenario.
+    const std::size_t baseline_index = resolve_estimator(config, run, config.baseline);
     for (const EstimatorRun& e : run.estimators) {
-      if (!run.has_reference) {
+      if (!run.has_reference || baseline_index == kNoVariant) {
         rows.push_back({run.name, e.name, "-", "-", "-", "-", "-", "-", "-", "-"});
         continue;
       }
       const auto& m = e.metrics;
+      const auto& baseline = run.estimators[baseline_index].metrics;
       rows.push_back({run.name, e.name, format("%.3e", m.rms[0]), format("%.3e", m.rms[1]),
                       format("%.3e", m.rms[2]), format("%.3e", m.max[0]), format("%.3e", m.max[1]),
-                      format("%.3e", m.max[2]), improvement(m.rms[1], baseline->metrics.rms[1]),
-                      improvement(m.rms[2], baseline->metrics.rms[2])});
+                      format("%.3e", m.max[2]), improvement(m.rms[1], baseline.rms[1]),
+                      improvement(m.rms[2], baseline.rms[2])});
     }
   }
-  std::vector<std::size_t> width(rows.front().size(), 0);
-  for (const auto& row : rows) {
-    for (std::size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], row[c].size());
+  print_aligned(out, rows, 2);
+}
+
+void print_report(std::FILE* out, const CompareConfig& config,
+                  const std::vector<ScenarioRun>& runs) {
+  // A tune grid would make the full table mostly grid points: summary.csv has them all.
+  if (!config.tuned) {
+    print_table(out, config, runs);
+    std::fprintf(out, "\n");
   }
-  for (const auto& row : rows) {
-    std::string line;
-    for (std::size_t c = 0; c < row.size(); ++c) {
-      const std::string pad(width[c] - row[c].size(), ' ');
-      line += c < 2 ? row[c] + pad : pad + row[c];  // names left, numbers right
-      if (c + 1 < row.size()) line += "  ";
-    }
-    while (!line.empty() && line.back() == ' ') line.pop_back();
-    std::fprintf(out, "%s\n", line.c_str());
+  const std::vector<ScenarioRanking> rankings = rank_scenarios(config, runs);
+  if (rankings.empty()) {
+    std::fprintf(out, "no ranking: no scenario has a reference to measure errors against\n");
+    return;
   }
+  print_ranking(out, rankings, overall_ranking(rankings));
 }
 
 void write_results(const std::string& dir, const CompareConfig& config,
@@ -157,12 +139,22 @@ void write_results(const std::string& dir, const CompareConfig& config,
   }
   parameters.close();
 
+  const std::vector<ScenarioRanking> rankings = rank_scenarios(config, runs);
+  write_ranking(dir, rankings, overall_ranking(rankings));
+  if (config.tuned) write_tuning(fs::path(dir) / "tuning.csv", config, runs);
+
   for (const ScenarioRun& run : runs) {
     const fs::path scenario_dir = fs::path(dir) / run.name;
     fs::create_directories(scenario_dir, error);
     if (error) throw Error(scenario_dir.string() + ": cannot create: " + error.message());
-    for (const EstimatorRun& e : run.estimators) {
-      write_trace(scenario_dir / (e.name + ".csv"), run.t_s, e.estimates);
+    const std::vector<GroupChoice> choices = choose_variants(config, run);
+    for (std::size_t i = 0; i < run.estimators.size(); ++i) {
+      if (!traced(config, choices, i)) continue;
+      const EstimatorRun& e = run.estimators[i];
+      write_trace(scenario_dir / (e.name + ".csv"), run.t_s, e.estimates, true);
+    }
+    if (!run.edge_offsets_counts.empty()) {
+      write_edge_errors(scenario_dir / "edge_errors.csv", run.edge_offsets_counts);
     }
     if (run.has_reference) {
       std::vector<Estimate> reference;
@@ -170,7 +162,7 @@ void write_results(const std::string& dir, const CompareConfig& config,
       for (const TruthSample& t : run.reference) {
         reference.push_back({t.position_rad, t.velocity_rad_s, t.acceleration_rad_s2, 0, 0, 0, 0});
       }
-      write_trace(scenario_dir / "reference.csv", run.t_s, reference);
+      write_trace(scenario_dir / "reference.csv", run.t_s, reference, false);
     }
   }
 }

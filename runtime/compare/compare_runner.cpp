@@ -7,11 +7,21 @@
 #include "edgestamp/runtime/card_config.hpp"
 #include "edgestamp/runtime/error.hpp"
 #include "edgestamp/runtime/register_decoder.hpp"
+#include "edgestamp/runtime/simulated_card.hpp"
 #include "paper_reference.hpp"
 
 namespace edgestamp {
 
 namespace {
+
+// The plugin names the key it refuses ("key 'skip' = ..."); a value that came from a sweep or
+// tune list is the list's mistake, so the message points there instead of at the entry.
+std::string where_written(const EstimatorEntry& entry, const std::string& message) {
+  for (const auto& [key, where] : entry.key_locations) {
+    if (message.find("key '" + key + "'") != std::string::npos) return where;
+  }
+  return entry.location;
+}
 
 std::vector<std::unique_ptr<Estimator>> create_estimators(const CompareConfig& config,
                                                           const PluginLibrary& plugin,
@@ -22,7 +32,7 @@ std::vector<std::unique_ptr<Estimator>> create_estimators(const CompareConfig& c
       estimators.push_back(
           plugin.create(entry.spec.name, entry.spec.strategy, axis, entry.spec.parameters));
     } catch (const Error& e) {
-      throw Error(entry.location + e.what());
+      throw Error(where_written(entry, e.what()) + e.what());
     }
   }
   return estimators;
@@ -75,6 +85,9 @@ ScenarioRun run_scenario(const ScenarioEntry& scenario, const CompareConfig& con
 
   ScenarioRun run;
   run.name = scenario.name;
+  if (const auto* simulated = dynamic_cast<const SimulatedCard*>(card.get())) {
+    run.edge_offsets_counts = simulated->encoder().edge_offsets_counts();
+  }
   for (const EstimatorEntry& entry : config.estimators) {
     run.estimators.emplace_back().name = entry.spec.name;
   }

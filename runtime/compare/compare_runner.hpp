@@ -30,6 +30,7 @@ struct EstimatorRun {
   std::uint64_t events_rejected = 0;
 };
 
+// estimators[i] is config.estimators[i]'s run.
 struct ScenarioRun {
   std::string name;
   std::vector<double> t_s;
@@ -38,6 +39,9 @@ struct ScenarioRun {
   std::vector<EstimatorRun> estimators;
   std::uint64_t events = 0;
   std::uint64_t events_lost = 0;  // FIFO overflow reported by the card
+  // A simulated card's true edge positions: entry e (0 <= e < counts_per_rev) is where edge e
+  // sits minus e, in counts (sim::EncoderModel::edge_offsets_counts). Empty for a replay.
+  std::vector<double> edge_offsets_counts;
 };
 
 ScenarioRun run_scenario(const ScenarioEntry& scenario, const CompareConfig& config,

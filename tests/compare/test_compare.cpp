@@ -202,14 +202,16 @@ TEST(Compare, SameConfigAndSeedGiveByteIdenticalCsvs) {
     EXPECT_EQ(read(entry.path()), read(twin)) << entry.path();
     ++files;
   }
-  EXPECT_EQ(files, 2u + 4u + 1u);  // summary, parameters; 4 estimators; reference
+  // summary, parameters, ranking, overall_ranking; 4 estimators; reference, edge_errors
+  EXPECT_EQ(files, 4u + 4u + 2u);
   const std::string summary = read(first / "summary.csv");
   EXPECT_EQ(summary.substr(0, summary.find('\n')),
             "scenario,estimator,samples,rms_position,rms_velocity,rms_acceleration,"
             "max_position,max_velocity,max_acceleration");
   EXPECT_NE(summary.find("default,ts[skip=2],4000,"), std::string::npos) << summary;
   const std::string trace = read(first / "default" / "ts[skip=2].csv");
-  EXPECT_EQ(trace.substr(0, trace.find('\n')), "sample,t,position,velocity,acceleration,status");
+  EXPECT_EQ(trace.substr(0, trace.find('\n')),
+            "sample,t,position,velocity,acceleration,status,skip");
 }
 
 TEST(Compare, DifferentSeedsGiveDifferentEncoders) {
