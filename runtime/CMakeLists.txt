@@ -53,6 +53,7 @@ edgestamp_set_warnings(edgestamp_compare)
 
 # The DDS nodes: card, estimator host, monitor, on Fast DDS with the generated wire types.
 add_library(edgestamp_dds STATIC
+  dds/axis_pipeline.cpp
   dds/card_node.cpp
   dds/dds_context.cpp
   dds/dds_settings.cpp
