@@ -1,8 +1,6 @@
 // Runs the installed-layout CLI as a user would, through the shell, and checks the exit code
 // and what lands on stdout and stderr.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -12,53 +10,15 @@
 #include <string>
 #include <vector>
 
+#include "run_cli.hpp"
+
 namespace {
 
-struct CliResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using edgestamp::test::shell_quoted;
+using CliResult = edgestamp::test::CliRun;
 
-std::string shell_quoted(const std::string& text) {
-  std::string quoted = "'";
-  for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
-
-std::string read_file(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// stdout through the pipe, stderr through a file, so the two can be checked separately.
 CliResult run_cli(const std::string& arguments) {
-  std::string pattern = std::filesystem::temp_directory_path() / "edgestamp_cli_XXXXXX";
-  const int fd = ::mkstemp(pattern.data());
-  if (fd < 0) {
-    ADD_FAILURE() << "mkstemp failed";
-    return {};
-  }
-  ::close(fd);
-  const std::string command =
-      shell_quoted(EDGESTAMP_CLI_PATH) + " " + arguments + " 2>" + shell_quoted(pattern);
-
-  CliResult run;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    ADD_FAILURE() << "popen failed: " << command;
-    return {};
-  }
-  char buffer[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.err = read_file(pattern);
-  std::filesystem::remove(pattern);
-  return run;
+  return edgestamp::test::run_cli(EDGESTAMP_CLI_PATH, arguments);
 }
 
 std::vector<std::string> lines_of(const std::string& text) {
