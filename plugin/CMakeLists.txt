@@ -2,8 +2,11 @@
 # by tests and benchmarks) and into the loadable plugin that exports one C entry point.
 
 add_library(edgestamp_strategies STATIC
+  src/edge_calibration.cpp
+  src/edge_time.cpp
   src/naive_difference.cpp
   src/parameters.cpp
+  src/pll_tracker.cpp
   src/strategy_registry.cpp
   src/time_stamping.cpp
 )

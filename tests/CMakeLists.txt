@@ -41,9 +41,14 @@ function(edgestamp_add_test name)
 endfunction()
 
 edgestamp_add_test(test_plugin
+  plugin/test_auto_skip.cpp
+  plugin/test_calibration.cpp
+  plugin/test_edge_time.cpp
   plugin/test_event_window.cpp
   plugin/test_naive_difference.cpp
   plugin/test_parameters.cpp
+  plugin/test_pll.cpp
+  plugin/test_pll_bounds.cpp
   plugin/test_polynomial_fit.cpp
   plugin/test_time_stamping.cpp
 )

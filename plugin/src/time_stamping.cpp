@@ -24,10 +24,28 @@ constexpr double kStandstillAccelerationCounts = 11.656854249492380;  // (2 + sq
 TimeStampingEstimator::TimeStampingEstimator(const Axis& axis, const TimeStampingConfig& config)
     : axis_(axis), config_(config) {
   window_.configure(config_.events, config_.skip);
+  stride_ = config_.skip + 1;
+  std::size_t history_events = 0;
+  if (config_.auto_skip) {
+    // Room for K at the largest stride: (n-1)(max_skip+1) + 1 events.
+    history_events = std::size_t{config_.events - 1} * (config_.auto_skip_config.max_skip + 1) + 1;
+    auto_skip_ = AutoSkip(config_.events, config_.auto_skip_config);
+    const double ticks = config_.auto_skip_config.window_s * axis_.clock_hz;
+    auto_window_ticks_ = ticks < 0x1p62 ? static_cast<std::int64_t>(ticks) : std::int64_t{1} << 62;
+    stride_ = 1;
+  }
+  if (config_.calibrate) {
+    calibration_ = std::make_unique<EdgeCalibration>(config_.calibration);
+    history_events = std::max<std::size_t>(history_events, config_.calibration.window_events);
+  }
+  if (history_events > 0) history_.configure(history_events);
 }
 
 void TimeStampingEstimator::reset() noexcept {
   window_.reset();
+  history_.reset();  // the edge table is the encoder's, not the motion's: it is kept
+  auto_skip_.reset();
+  if (config_.auto_skip) stride_ = 1;
   fit_ = FitCache{};
   started_ = false;
   have_event_ = false;
@@ -38,6 +56,7 @@ Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
   std::uint32_t status = 0;
   Estimate out{};
   out.skip = config_.skip;
+  learns_left_ = kLearnsPerUpdate;
 
   const std::uint32_t event_count = sample.events != nullptr ? sample.event_count : 0;
   if (started_ && sample.sample_ticks <= last_sample_ticks_) {
@@ -67,7 +86,12 @@ Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
     estimate_from(k_set, sample.sample_ticks, out, status);
   } else {
     take_event_stream(sample, event_count, out, status);
-    estimate_from(window_, sample.sample_ticks, out, status);
+    if (config_.auto_skip) {
+      out.skip = select_auto_skip(sample.sample_ticks);
+      estimate_from(auto_k_, sample.sample_ticks, out, status);
+    } else {
+      estimate_from(window_, sample.sample_ticks, out, status);
+    }
   }
   apply_standstill_bound(sample.sample_ticks, out, status);
   clamp_to_count_interval(sample.sample_count, out, status);
@@ -84,6 +108,7 @@ void TimeStampingEstimator::take_event_stream(const Sample& sample, std::uint32_
   const bool lost = sample.overflow_count > 0;
   if (lost) {
     window_.count_lost(sample.overflow_count);
+    if (history_.capacity() > 0) history_.push_lost(sample.overflow_count);
     status |= status::kEventsLost;
   }
   for (std::uint32_t i = 0; i < event_count; ++i) {
@@ -137,10 +162,36 @@ bool TimeStampingEstimator::accept_event(const Event& event, bool after_lost_eve
   // the window at every direction reversal.
   const std::int64_t edge = step > 0 ? event.count : wrapping_add(event.count, 1);
   window_.push({event.ticks, edge});
+  if (history_.capacity() > 0) {
+    history_.push({event.ticks, edge});
+    if (calibration_ != nullptr && learns_left_ > 0) {
+      --learns_left_;
+      calibration_->learn(history_, axis_.clock_hz);
+    }
+  }
   last_count_ = event.count;
   last_event_ticks_ = event.ticks;
   have_event_ = true;
   return true;
+}
+
+std::uint32_t TimeStampingEstimator::select_auto_skip(std::int64_t sample_ticks) {
+  const std::size_t in_window =
+      history_.count_since(wrapping_sub(sample_ticks, auto_window_ticks_));
+  double events = static_cast<double>(in_window);
+  if (in_window == history_.size() && in_window > 1) {
+    // Every event held falls in the window (a rate beyond what the history holds, or just
+    // started): scale the count over the time they span to the window.
+    const std::int64_t span_ticks =
+        wrapping_sub(sample_ticks, history_.back(in_window - 1).event.ticks);
+    if (span_ticks > auto_window_ticks_ / 1000) {
+      events *= static_cast<double>(auto_window_ticks_) / static_cast<double>(span_ticks);
+    }
+  }
+  const std::uint32_t skip = auto_skip_.update(events, history_.size());
+  stride_ = skip + 1;
+  auto_k_.select(history_, stride_, config_.events);
+  return skip;
 }
 
 template <typename EventSet>
@@ -159,16 +210,21 @@ void TimeStampingEstimator::estimate_from(const EventSet& k_set, std::int64_t sa
   // evaluate the same fit at a later instant, which costs a few multiplications.
   const EdgeEvent newest = k_set[0];
   if (!fit_.valid || fit_.newest.ticks != newest.ticks || fit_.newest.edge != newest.edge ||
-      fit_.size != available) {
+      fit_.size != available || fit_.stride != stride_) {
     refit(k_set, available);
   }
   if (fit_.polynomial.order < config_.order) status |= status::kWarmingUp;
+  if (fit_.calibrated) status |= status::kCalibrated;
   PolynomialAtZero at{0.0, 0.0, 0.0};  // order 0: hold the newest edge
   if (fit_.polynomial.order >= 1) {
     at = evaluate(fit_.polynomial,
                   static_cast<double>(wrapping_sub(sample_ticks, newest.ticks)) / axis_.clock_hz);
   }
-  out.position = static_cast<double>(newest.edge) + at.position;
+  if (calibration_ != nullptr) {
+    out.position = (static_cast<double>(newest.edge) + offset_counts(newest.edge)) + at.position;
+  } else {
+    out.position = static_cast<double>(newest.edge) + at.position;
+  }
   out.velocity = at.velocity;
   out.acceleration = fit_.polynomial.order >= 2 ? at.acceleration : 0.0;
 }
@@ -185,6 +241,17 @@ void TimeStampingEstimator::refit(const EventSet& k_set, std::uint32_t available
     tau_s[i] = static_cast<double>(wrapping_sub(k_set[i].ticks, newest.ticks)) / axis_.clock_hz;
     x_counts[i] = static_cast<double>(wrapping_sub(k_set[i].edge, newest.edge));
   }
+  fit_.calibrated = false;
+  if (calibration_ != nullptr) {
+    // Corrected positions: where each edge really is (the learned table), not where it
+    // should be.
+    const double newest_offset = offset_counts(newest.edge);
+    fit_.calibrated = true;
+    for (std::uint32_t i = 0; i < available; ++i) {
+      x_counts[i] += offset_counts(k_set[i].edge) - newest_offset;
+      fit_.calibrated = fit_.calibrated && calibration_->calibrated(k_set[i].edge);
+    }
+  }
   std::uint32_t order = std::min(config_.order, available - 1);
   while (order >= 1 &&
          !fit_polynomial(order, tau_s.data(), x_counts.data(), available, fit_.polynomial)) {
@@ -194,6 +261,7 @@ void TimeStampingEstimator::refit(const EventSet& k_set, std::uint32_t available
   fit_.valid = true;
   fit_.newest = newest;
   fit_.size = available;
+  fit_.stride = stride_;
 }
 
 void TimeStampingEstimator::apply_standstill_bound(std::int64_t sample_ticks, Estimate& out,
@@ -218,8 +286,10 @@ void TimeStampingEstimator::clamp_to_count_interval(std::int64_t sample_count, E
                                                     std::uint32_t& status) {
   // A counter reading c means the axis is in [c, c + 1) counts; an extrapolation outside
   // it is known to be wrong, so the nearest point of the interval replaces it.
-  const double low = static_cast<double>(sample_count);
-  const double high = low + 1.0;
+  // With calibration the interval is between the true positions of edges c and c + 1.
+  const double low = static_cast<double>(sample_count) + offset_counts(sample_count);
+  const double high =
+      static_cast<double>(sample_count) + 1.0 + offset_counts(wrapping_add(sample_count, 1));
   if (out.position < low || out.position > high) {
     out.position = std::clamp(out.position, low, high);
     status |= status::kClamped;

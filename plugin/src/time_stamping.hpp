@@ -4,9 +4,13 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 
+#include "auto_skip.hpp"
+#include "edge_calibration.hpp"
 #include "edgestamp/estimator.hpp"
 #include "edgestamp/skip_event_window.hpp"
+#include "event_history.hpp"
 #include "polynomial_fit.hpp"
 
 namespace edgestamp {
@@ -15,6 +19,10 @@ struct TimeStampingConfig {
   std::uint32_t events = 5;  // n, events in the fit
   std::uint32_t order = 2;   // m, polynomial order
   std::uint32_t skip = 0;    // sigma, events skipped between stored events
+  bool auto_skip = false;    // skip: auto, sigma chosen every sample (auto_skip.hpp)
+  AutoSkipConfig auto_skip_config{};
+  bool calibrate = false;  // learn and correct edge positions (edge_calibration.hpp)
+  EdgeCalibrationConfig calibration{};
 };
 
 class TimeStampingEstimator final : public Estimator {
@@ -24,6 +32,9 @@ class TimeStampingEstimator final : public Estimator {
 
   void reset() noexcept override;
   Estimate update(const Sample& sample) noexcept override;
+
+  // The learned edge table, or null without calibrate (for tests and tools).
+  const EdgeCalibration* calibration() const { return calibration_.get(); }
 
  private:
   // K as a card that applies skip itself delivers it: its registers, newest first.
@@ -44,6 +55,11 @@ class TimeStampingEstimator final : public Estimator {
                                       Estimate& out, std::uint32_t& status);
   // Turns one raw event into the edge it crossed; false if the event is unusable.
   bool accept_event(const Event& event, bool after_lost_events, std::uint32_t& status);
+  // skip: auto: sigma from the event rate, and K selected with it into auto_k_.
+  std::uint32_t select_auto_skip(std::int64_t sample_ticks);
+  double offset_counts(std::int64_t edge) const {
+    return calibration_ != nullptr ? calibration_->offset_counts(edge) : 0.0;
+  }
   // Fit through K, falling back to fewer events / lower order while warming up.
   template <typename EventSet>
   void estimate_from(const EventSet& k_set, std::int64_t sample_ticks, Estimate& out,
@@ -56,6 +72,17 @@ class TimeStampingEstimator final : public Estimator {
   Axis axis_;
   TimeStampingConfig config_;
   SkipEventWindow window_;
+  EventHistory history_;  // raw accepted events, with auto skip or calibration only
+  AutoSkip auto_skip_;
+  StrideSelection auto_k_;
+  std::int64_t auto_window_ticks_ = 0;
+  std::uint32_t stride_ = 1;  // sigma + 1 of the K in use
+  std::unique_ptr<EdgeCalibration> calibration_;
+  // Learning fits left in this update: each costs ~0.5 us, and a full FIFO (64 events) would
+  // otherwise spend 32 us of a control period on calibration alone. Fast motion, where the
+  // cap bites, crosses every edge often enough to learn from a few events per sample.
+  static constexpr std::uint32_t kLearnsPerUpdate = 4;
+  std::uint32_t learns_left_ = 0;
   bool started_ = false;
   std::int64_t last_sample_ticks_ = 0;
   std::int64_t last_count_ = 0;        // counter value after the newest accepted event
@@ -68,6 +95,8 @@ class TimeStampingEstimator final : public Estimator {
     bool valid = false;
     EdgeEvent newest{};
     std::uint32_t size = 0;
+    std::uint32_t stride = 0;
+    bool calibrated = false;  // every event of K has a calibrated edge
     FittedPolynomial polynomial;
   };
   FitCache fit_;

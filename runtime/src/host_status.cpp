@@ -14,6 +14,7 @@ std::string describe(std::uint32_t bits) {
                 {kClamped, "CLAMPED"},
                 {kBadInput, "BAD_INPUT"},
                 {kEventsLost, "EVENTS_LOST"},
+                {kCalibrated, "CALIBRATED"},
                 {kSequenceGap, "SEQUENCE_GAP"},
                 {kAxisReset, "AXIS_RESET"},
                 {kInvalidBatch, "INVALID_BATCH"},

@@ -131,6 +131,69 @@ TEST(NoAllocation, StrategiesCalledDirectly) {
   }
 }
 
+TEST(NoAllocation, AutoSkipAndCalibrationCalledDirectly) {
+  EDGESTAMP_SKIP_UNDER_SANITIZER();
+  const auto batches = stream();
+  const Axis axis{20e6, 1.0};
+  const std::vector<std::vector<edgestamp_param>> configs = {
+      {{"skip", "auto"}},
+      {{"skip", "auto"}, {"max_skip", "1000"}, {"events", "64"}, {"order", "4"}},
+      {{"calibrate", "true"}, {"counts_per_rev", "64"}, {"calibration_events", "129"}},
+      {{"skip", "auto"}, {"calibrate", "true"}, {"counts_per_rev", "400"}}};
+  for (const auto& params : configs) {
+    auto estimator = create_strategy("time_stamping", axis, params.data(), params.size());
+    ASSERT_TRUE(estimator);
+    EXPECT_EQ(allocations_during_updates(*estimator, batches), 0) << params[0].key;
+  }
+  // A lost-event report takes the history's placeholder path.
+  const std::vector<edgestamp_param> lossy = {
+      {"skip", "auto"}, {"calibrate", "true"}, {"counts_per_rev", "400"}};
+  auto estimator = create_strategy("time_stamping", axis, lossy.data(), lossy.size());
+  double sink = 0.0;
+  g_allocations = 0;
+  g_counting = true;
+  for (std::size_t k = 0; k < batches.size(); ++k) {
+    Sample sample = batches[k].view();
+    sample.overflow_count = k % 97 == 0 ? 3 : 0;
+    sink += estimator->update(sample).velocity;
+  }
+  g_counting = false;
+  EXPECT_TRUE(sink == sink);
+  EXPECT_EQ(g_allocations.load(), 0);
+}
+
+TEST(NoAllocation, TrackingLoopAndEdgeTimeCalledDirectly) {
+  EDGESTAMP_SKIP_UNDER_SANITIZER();
+  const auto batches = stream();
+  const Axis axis{20e6, 1.0};
+  struct Config {
+    const char* name;
+    std::vector<edgestamp_param> params;
+  };
+  const std::vector<Config> configs = {{"pll", {}},
+                                       {"pll", {{"order", "3"}, {"bandwidth_hz", "50"}}},
+                                       {"edge_time", {}},
+                                       {"edge_time", {{"timeout_s", "0.01"}}}};
+  for (const Config& config : configs) {
+    auto estimator = create_strategy(config.name, axis, config.params.data(), config.params.size());
+    ASSERT_TRUE(estimator);
+    EXPECT_EQ(allocations_during_updates(*estimator, batches), 0) << config.name;
+  }
+  // edge_time reads register files on another path.
+  auto edge_time = create_strategy("edge_time", axis, nullptr, 0);
+  double sink = 0.0;
+  g_allocations = 0;
+  g_counting = true;
+  for (const sim::Batch& batch : batches) {
+    Sample sample = batch.view();
+    sample.flags = EDGESTAMP_SAMPLE_REGISTER_FILE;
+    sink += edge_time->update(sample).velocity;
+  }
+  g_counting = false;
+  EXPECT_TRUE(sink == sink);
+  EXPECT_EQ(g_allocations.load(), 0);
+}
+
 TEST(NoAllocation, StrategiesThroughThePlugin) {
   EDGESTAMP_SKIP_UNDER_SANITIZER();
   const auto batches = stream();
@@ -141,6 +204,17 @@ TEST(NoAllocation, StrategiesThroughThePlugin) {
                                 {{"events", "8"}, {"order", "3"}, {"skip", "1"}});
   EXPECT_EQ(allocations_during_updates(*naive, batches), 0);
   EXPECT_EQ(allocations_during_updates(*fitted, batches), 0);
+}
+
+TEST(NoAllocation, TrackingLoopAndEdgeTimeThroughThePlugin) {
+  EDGESTAMP_SKIP_UNDER_SANITIZER();
+  const auto batches = stream();
+  const auto library = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  const Axis axis{20e6, 1.0};
+  auto pll = library->create("pll", "pll", axis, {{"order", "3"}});
+  auto edge_time = library->create("edge", "edge_time", axis, {});
+  EXPECT_EQ(allocations_during_updates(*pll, batches), 0);
+  EXPECT_EQ(allocations_during_updates(*edge_time, batches), 0);
 }
 
 }  // namespace

@@ -22,6 +22,7 @@ inline constexpr std::uint32_t kStandstillBound = EDGESTAMP_STATUS_STANDSTILL_BO
 inline constexpr std::uint32_t kClamped = EDGESTAMP_STATUS_CLAMPED;
 inline constexpr std::uint32_t kBadInput = EDGESTAMP_STATUS_BAD_INPUT;
 inline constexpr std::uint32_t kEventsLost = EDGESTAMP_STATUS_EVENTS_LOST;
+inline constexpr std::uint32_t kCalibrated = EDGESTAMP_STATUS_CALIBRATED;
 }  // namespace status
 
 // Largest number of events a time-stamping fit may use (the `events` parameter).

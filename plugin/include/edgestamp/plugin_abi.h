@@ -57,7 +57,9 @@ enum {
   EDGESTAMP_STATUS_STANDSTILL_BOUND = 1u << 2, /* |v|, |a| bounded: no recent event */
   EDGESTAMP_STATUS_CLAMPED = 1u << 3,          /* position clamped to the count interval */
   EDGESTAMP_STATUS_BAD_INPUT = 1u << 4,        /* input rejected in part or whole */
-  EDGESTAMP_STATUS_EVENTS_LOST = 1u << 5       /* the card reported FIFO overflow */
+  EDGESTAMP_STATUS_EVENTS_LOST = 1u << 5,      /* the card reported FIFO overflow */
+  EDGESTAMP_STATUS_CALIBRATED = 1u << 6        /* every event used was corrected by a
+                                                  converged edge calibration */
 };
 
 /* What the estimator returns for one sample; SI units (rad, rad/s, rad/s^2) for rotary axes,

@@ -1,0 +1,82 @@
+// Online edge calibration: where each of the 4 x lines edges of a revolution really is,
+// learned from the motion itself, without a reference encoder.
+//
+// The paper (§5) cancels duty-cycle and phase errors by skipping to the same edge again, at
+// the cost of a longer window. Here the errors are learned instead: a smooth polynomial
+// through a run of consecutive events around one event, leaving that event out, says where
+// its edge really is; the value is attributed to the edge (index = edge mod counts_per_rev)
+// and averaged over the passes. A second stage repeats the fit with the neighbours corrected
+// by the first stage's table, which removes most of what the first fit's leakage left. A
+// constant offset of all edges is unobservable: the table is kept at zero mean. Method,
+// convergence and the file format: docs/time_stamping.md, "Online edge calibration".
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "event_history.hpp"
+
+namespace edgestamp {
+
+struct EdgeCalibrationConfig {
+  std::int64_t counts_per_rev = 0;   // table size: edges per revolution (4 x lines)
+  std::uint32_t window_events = 33;  // consecutive events in each learning fit (odd)
+  std::uint32_t memory = 64;         // updates per edge after which old ones are forgotten
+  std::string file{};                // load at creation if present, save at destruction
+};
+
+class EdgeCalibration {
+ public:
+  static constexpr std::uint32_t kMaxWindowEvents = 129;
+  // An edge counts as calibrated once it has been learned this many times.
+  static constexpr std::uint32_t kMinUpdates = 8;
+
+  // Allocates the table and loads config.file when it exists. Throws ParameterError naming
+  // the file when it cannot be read, is not a calibration file, or is for another
+  // counts_per_rev.
+  explicit EdgeCalibration(const EdgeCalibrationConfig& config);
+  // Saves to config.file when one is configured; a failure is reported on stderr.
+  ~EdgeCalibration();
+  EdgeCalibration(const EdgeCalibration&) = delete;
+  EdgeCalibration& operator=(const EdgeCalibration&) = delete;
+
+  // Position of edge `edge` minus `edge`, in counts: add it to an event's edge before the fit.
+  double offset_counts(std::int64_t edge) const noexcept {
+    return table_counts_[index(edge)] - sum_counts_ / static_cast<double>(table_counts_.size());
+  }
+  bool calibrated(std::int64_t edge) const noexcept { return updates_[index(edge)] >= kMinUpdates; }
+  std::size_t calibrated_edges() const noexcept { return calibrated_edges_; }
+  std::int64_t counts_per_rev() const noexcept {
+    return static_cast<std::int64_t>(table_counts_.size());
+  }
+
+  // One learning step for the middle one of the window_events newest history entries, when
+  // they are consecutive events (reversals allowed) and a smooth motion fits them.
+  // Real-time: O(window_events), no allocation.
+  void learn(const EventHistory& history, double clock_hz) noexcept;
+
+  // Writes the table (throws ParameterError naming the file on failure).
+  void save(const std::string& path) const;
+
+ private:
+  std::size_t index(std::int64_t edge) const noexcept {
+    const auto size = static_cast<std::int64_t>(table_counts_.size());
+    std::int64_t i = edge % size;
+    if (i < 0) i += size;
+    return static_cast<std::size_t>(i);
+  }
+  void load(const std::string& path);
+
+  std::vector<double> table_counts_;  // offsets before the zero-mean shift
+  std::vector<double> first_counts_;  // first-stage estimates, (I - L) o (see learn())
+  std::vector<std::uint32_t> updates_;
+  double sum_counts_ = 0.0;
+  std::size_t calibrated_edges_ = 0;
+  std::uint32_t window_events_;
+  std::uint32_t memory_;
+  std::string file_;
+};
+
+}  // namespace edgestamp

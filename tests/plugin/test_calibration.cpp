@@ -1,0 +1,232 @@
+// Online edge calibration: it recovers the simulator's injected HEDS-type edge errors, leaves
+// an ideal encoder alone, makes σ = 0 as good as skipping, survives a file round trip, and
+// refuses a file that is not for this axis.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "edgestamp/sim/encoder_simulator.hpp"
+#include "parameters.hpp"
+#include "strategy_registry.hpp"
+#include "temp_dir.hpp"
+#include "time_stamping.hpp"
+#include "trajectory_events.hpp"
+
+namespace edgestamp {
+namespace {
+
+constexpr std::int64_t kLines = 100;
+constexpr std::int64_t kCounts = 4 * kLines;
+const sim::CardTiming kTiming{20e6, 1e3};
+const Axis kAxis{20e6, 2.0 * M_PI / kCounts};  // counts_per_rev derived: 400
+
+// Two revolutions per second (800 events/s) for `seconds`: every edge is crossed twice a
+// second, always as the middle of a run of consecutive events.
+std::vector<sim::Batch> turning(const sim::EncoderModel& model, double seconds) {
+  const sim::ConstantVelocityProfile profile(4.0 * M_PI, 0.001);
+  return sim::simulate_batches(profile, model, kTiming, static_cast<std::size_t>(seconds * 1e3));
+}
+
+std::unique_ptr<TimeStampingEstimator> make(std::vector<edgestamp_param> params) {
+  params.push_back({"calibrate", "true"});
+  auto estimator = create_strategy("time_stamping", kAxis, params.data(), params.size());
+  return std::unique_ptr<TimeStampingEstimator>(
+      dynamic_cast<TimeStampingEstimator*>(estimator.release()));
+}
+
+// The learned and the true table, both without their mean (a constant is unobservable).
+struct TableError {
+  double rms_true = 0.0;
+  double rms_error = 0.0;
+  double max_error = 0.0;
+  double max_type_error = 0.0;   // of the mean over the lines of each of the 4 edge types
+  double rms_within_line = 0.0;  // error minus its mean over the line's 4 edges
+};
+
+TableError compare(const EdgeCalibration& learned, const std::vector<double>& truth) {
+  double true_mean = 0.0;
+  for (double t : truth) true_mean += t / kCounts;
+  TableError r;
+  double type_error[4] = {0.0, 0.0, 0.0, 0.0};
+  std::vector<double> errors;
+  for (std::int64_t e = 0; e < kCounts; ++e) {
+    const double t = truth[static_cast<std::size_t>(e)] - true_mean;
+    const double error = learned.offset_counts(e) - t;
+    r.rms_true += t * t / kCounts;
+    r.rms_error += error * error / kCounts;
+    r.max_error = std::fmax(r.max_error, std::fabs(error));
+    type_error[e % 4] += error / kLines;
+    errors.push_back(error);
+  }
+  for (std::size_t line = 0; line < kLines; ++line) {
+    double mean = 0.0;
+    for (std::size_t k = 0; k < 4; ++k) mean += errors[4 * line + k] / 4.0;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const double d = errors[4 * line + k] - mean;
+      r.rms_within_line += d * d / kCounts;
+    }
+  }
+  r.rms_within_line = std::sqrt(r.rms_within_line);
+  r.rms_true = std::sqrt(r.rms_true);
+  r.rms_error = std::sqrt(r.rms_error);
+  for (double t : type_error) r.max_type_error = std::fmax(r.max_type_error, std::fabs(t));
+  return r;
+}
+
+double rms_velocity_error(const std::vector<Estimate>& estimates,
+                          const std::vector<sim::Batch>& batches, std::size_t from) {
+  double sum = 0.0;
+  for (std::size_t k = from; k < batches.size(); ++k) {
+    const double e = estimates[k].velocity - batches[k].truth.velocity_rad_s;
+    sum += e * e;
+  }
+  return std::sqrt(sum / static_cast<double>(batches.size() - from));
+}
+
+TEST(Calibration, RecoversTheSimulatorsEdgeErrors) {
+  // Datasheet-typical errors: cycle 3 °e, pulse width 7 °e, phase 2 °e (0.04 counts RMS).
+  const sim::EncoderModel model(kLines, sim::EncoderErrors{});
+  const auto batches = turning(model, 6.0);
+  auto estimator = make({});
+  test::run(*estimator, batches);
+  const EdgeCalibration& table = *estimator->calibration();
+  EXPECT_EQ(table.calibrated_edges(), static_cast<std::size_t>(kCounts));
+  const TableError r = compare(table, model.edge_offsets_counts());
+  ASSERT_GT(r.rms_true, 0.03);
+  // Duty-cycle and phase errors, which differ among the four edges of a line, to 5 %
+  // (measured: 0.0011 counts RMS of 0.040).
+  EXPECT_LT(r.rms_within_line, 0.05 * r.rms_true) << r.rms_within_line;
+  EXPECT_LT(r.max_type_error, 0.001);
+  // The line-spacing error only in part: its components that are smooth over the 33 events
+  // of a learning fit look like motion to any method without a reference (measured: 0.0066
+  // counts RMS, 0.016 max).
+  EXPECT_LT(r.rms_error, 0.2 * r.rms_true) << r.rms_error;
+  EXPECT_LT(r.max_error, 0.02);
+}
+
+TEST(Calibration, LeavesAnIdealEncoderUncorrected) {
+  const sim::EncoderModel model = sim::EncoderModel::ideal(kLines);
+  auto estimator = make({});
+  test::run(*estimator, turning(model, 6.0));
+  const EdgeCalibration& table = *estimator->calibration();
+  EXPECT_EQ(table.calibrated_edges(), static_cast<std::size_t>(kCounts));
+  double largest = 0.0;
+  for (std::int64_t e = 0; e < kCounts; ++e) {
+    largest = std::fmax(largest, std::fabs(table.offset_counts(e)));
+  }
+  EXPECT_LT(largest, 1e-3);  // the 50 ns latch is 4e-5 counts at this speed
+}
+
+TEST(Calibration, SkipZeroCalibratedBeatsSkipThreeUncalibrated) {
+  const sim::EncoderModel model(kLines, sim::EncoderErrors{});
+  const sim::SineProfile profile(M_PI / 2.0, 1.0, 0.0);  // the paper's experiment
+  const auto batches = sim::simulate_batches(profile, model, kTiming, 10000);
+  auto calibrated = make({{"skip", "0"}});
+  TimeStampingEstimator plain0(kAxis, TimeStampingConfig{5, 2, 0});
+  TimeStampingEstimator plain3(kAxis, TimeStampingConfig{5, 2, 3});
+  const auto with_calibration = test::run(*calibrated, batches);
+  const std::size_t after = 5000;  // 5 s: 10 passes over every edge of the stroke
+  const double rms_calibrated = rms_velocity_error(with_calibration, batches, after);
+  const double rms0 = rms_velocity_error(test::run(plain0, batches), batches, after);
+  const double rms3 = rms_velocity_error(test::run(plain3, batches), batches, after);
+  EXPECT_LT(rms_calibrated, 0.3 * rms0);
+  EXPECT_LT(rms_calibrated, rms3);
+  std::size_t flagged = 0;
+  for (std::size_t k = 0; k < batches.size(); ++k) {
+    const bool bit = (with_calibration[k].status & status::kCalibrated) != 0;
+    if (k < 2000) {
+      EXPECT_FALSE(bit) << "sample " << k << ": 8 updates per edge take 4 s";
+    }
+    if (k >= after && bit) ++flagged;
+  }
+  EXPECT_GT(flagged, 9 * (batches.size() - after) / 10);
+}
+
+TEST(Calibration, FileRoundTrip) {
+  const test::TempDir dir;
+  const std::string file = (dir.path() / "axis0.cal").string();
+  const sim::EncoderModel model(kLines, sim::EncoderErrors{});
+  const auto batches = turning(model, 6.0);
+  std::vector<double> learned(kCounts);
+  {
+    auto first = make({{"calibration_file", file.c_str()}});
+    const auto estimates = test::run(*first, batches);
+    EXPECT_FALSE(estimates[100].status & status::kCalibrated);
+    for (std::int64_t e = 0; e < kCounts; ++e) {
+      learned[static_cast<std::size_t>(e)] = first->calibration()->offset_counts(e);
+    }
+    EXPECT_FALSE(std::filesystem::exists(file)) << "no I/O before destruction";
+  }
+  ASSERT_TRUE(std::filesystem::exists(file));
+  auto second = make({{"calibration_file", file.c_str()}});
+  for (std::int64_t e = 0; e < kCounts; ++e) {
+    EXPECT_NEAR(second->calibration()->offset_counts(e), learned[static_cast<std::size_t>(e)],
+                1e-15);
+  }
+  EXPECT_EQ(second->calibration()->calibrated_edges(), static_cast<std::size_t>(kCounts));
+  const auto estimates = test::run(*second, batches);
+  EXPECT_TRUE(estimates[100].status & status::kCalibrated) << "calibrated from the start";
+}
+
+std::string creation_error(const std::vector<edgestamp_param>& params, const Axis& axis = kAxis) {
+  try {
+    create_strategy("time_stamping", axis, params.data(), params.size());
+    return "";
+  } catch (const ParameterError& e) {
+    return e.what();
+  }
+}
+
+TEST(Calibration, ABadOrMismatchedFileIsRefusedNamingIt) {
+  const test::TempDir dir;
+  std::string table = "edgestamp-edge-calibration 1\ncounts_per_rev 400\n";
+  std::string half;
+  for (int e = 0; e < 400; ++e) {
+    table += std::to_string(e) + " 0.01 0.009 64\n";
+    if (e == 199) half = table;
+  }
+  struct Case {
+    std::string name, text, reason;
+  };
+  const std::vector<Case> cases = {
+      {"good.cal", table, ""},
+      {"other.cal", "a,b,c\n", "not an edge calibration file"},
+      {"wrong_axis.cal", "edgestamp-edge-calibration 1\ncounts_per_rev 404\n", "this axis has 400"},
+      {"short.cal", half, "ends after 200 of 400 edges"},
+      {"bad_value.cal", "edgestamp-edge-calibration 1\ncounts_per_rev 400\n0 x 0 1\n", "line 3"},
+      {"too_far.cal", "edgestamp-edge-calibration 1\ncounts_per_rev 400\n0 1.5 0 1\n", "|x| < 1"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = dir.write(c.name, c.text);
+    const std::string message =
+        creation_error({{"calibrate", "true"}, {"calibration_file", path.c_str()}});
+    if (c.reason.empty()) {
+      EXPECT_EQ(message, "") << c.name;
+      continue;
+    }
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    EXPECT_NE(message.find(c.reason), std::string::npos) << message;
+  }
+}
+
+TEST(Calibration, ParametersAreCheckedAtCreation) {
+  // 2 pi / rad_per_count = 6.28...: no whole number of counts per revolution to derive.
+  EXPECT_NE(creation_error({{"calibrate", "true"}}, Axis{20e6, 1.0}).find("'counts_per_rev'"),
+            std::string::npos);
+  EXPECT_EQ(creation_error({{"calibrate", "true"}, {"counts_per_rev", "400"}}, Axis{20e6, 1.0}),
+            "");
+  EXPECT_NE(creation_error({{"counts_per_rev", "400"}}).find("need 'calibrate' = true"),
+            std::string::npos);
+  EXPECT_NE(creation_error({{"calibrate", "true"}, {"calibration_events", "32"}}).find("odd"),
+            std::string::npos);
+  EXPECT_NE(creation_error({{"calibrate", "yes"}}).find("not a boolean"), std::string::npos);
+  auto derived = make({});
+  EXPECT_EQ(derived->calibration()->counts_per_rev(), kCounts);
+}
+
+}  // namespace
+}  // namespace edgestamp
