@@ -90,6 +90,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   strategies.push_back(
       {"time_stamping(skip=3)",
        edgestamp::create_strategy("time_stamping", axis, paper.data(), paper.size())});
+  const std::string counts_text = std::to_string(static_cast<long long>(4.0 * lines));
+  const std::array<edgestamp_param, 2> adaptive{{{"skip", "auto"}, {"max_skip", "63"}}};
+  const std::array<edgestamp_param, 2> calibrated{
+      {{"calibrate", "true"}, {"counts_per_rev", counts_text.c_str()}}};
+  const std::array<edgestamp_param, 1> pll3{{{"order", "3"}}};
+  strategies.push_back(
+      {"time_stamping(auto)",
+       edgestamp::create_strategy("time_stamping", axis, adaptive.data(), adaptive.size())});
+  strategies.push_back(
+      {"time_stamping(calibrate)",
+       edgestamp::create_strategy("time_stamping", axis, calibrated.data(), calibrated.size())});
+  strategies.push_back({"pll", edgestamp::create_strategy("pll", axis, nullptr, 0)});
+  strategies.push_back({"pll(order=3)", edgestamp::create_strategy("pll", axis, pll3.data(), 1)});
+  strategies.push_back({"edge_time", edgestamp::create_strategy("edge_time", axis, nullptr, 0)});
 
   std::vector<edgestamp::RawEvent> raw;
   std::vector<edgestamp::Event> out(out_capacity);
