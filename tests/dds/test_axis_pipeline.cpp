@@ -10,37 +10,16 @@
 #include "edgestamp/runtime/card_config.hpp"
 #include "edgestamp/runtime/host_status.hpp"
 #include "estimator_host.hpp"
+#include "pipeline_fixture.hpp"
 #include "runtime_config.hpp"
 
 namespace edgestamp {
 namespace {
 
-const char* kConfig = R"(
-card:
-  lines: 100
-  duration_s: 3
-  errors: {seed: 3}
-  profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}
-estimators:
-  - {name: naive, type: naive_difference}
-  - {name: ts3, type: time_stamping, events: 5, order: 2, skip: 3}
-)";
+const char* const kConfig = test::kPipelineConfig;
 
-class AxisPipelineTest : public ::testing::Test {
+class AxisPipelineTest : public test::PipelineFixture {
  protected:
-  void SetUp() override {
-    plugin_ = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
-    config_ = load_runtime_config(ConfigNode::from_string(kConfig, "test.yaml"));
-    auto card = make_card(config_.axes[0].card);
-    RawBatch raw;
-    while (card->next(raw)) {
-      batches_.emplace_back();
-      to_message(0, raw, card->properties(), batches_.back());
-      truth_.push_back(*raw.truth);
-    }
-    pipeline_ = std::make_unique<AxisPipeline>(0, config_.estimators, *plugin_);
-  }
-
   std::size_t feed(const msg::EncoderEventBatch& batch) {
     return pipeline_->process(batch, stats_, out_);
   }
@@ -55,14 +34,6 @@ class AxisPipelineTest : public ::testing::Test {
     EXPECT_NEAR(out_[1].velocity(), truth_[k].velocity_rad_s, 1.5) << "sample " << k;
     EXPECT_NEAR(out_[1].position(), truth_[k].position_rad, 0.02) << "sample " << k;
   }
-
-  std::shared_ptr<PluginLibrary> plugin_;
-  RuntimeConfig config_;
-  std::vector<msg::EncoderEventBatch> batches_;
-  std::vector<TruthSample> truth_;
-  std::unique_ptr<AxisPipeline> pipeline_;
-  HostStats stats_;
-  std::vector<msg::Estimate> out_;
 };
 
 TEST_F(AxisPipelineTest, CleanStreamGivesWhatCompareComputes) {
