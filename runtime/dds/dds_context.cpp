@@ -207,19 +207,40 @@ bool wait_for_matches(dds::DataReader* reader, int count, double timeout_s) {
 
 namespace {
 
-// Once per process, before its first shm participant: what killed nodes left in /dev/shm
-// would otherwise be reused by this one (docs/reliability.md, "shared memory").
+// Once per process, before its first shm participant: the data segments killed nodes left
+// in /dev/shm (docs/reliability.md, "shared memory").
 void clean_shm_once() {
   static std::once_flag once;
   std::call_once(once, [] {
     const ShmZombies removed = remove_shm_zombies();
-    if (removed.segments + removed.ports > 0) {
+    if (removed.segments > 0) {
       std::fprintf(stderr,
-                   "edgestamp: removed %zu segments and %zu port queues that killed Fast DDS "
+                   "edgestamp: removed %zu shared-memory segments that killed Fast DDS "
                    "processes left in /dev/shm\n",
-                   removed.segments, removed.ports);
+                   removed.segments);
     }
   });
+}
+
+// Participants of this process, and of others starting at the same moment, may find the same
+// id free: a participant whose ports another one already listens on is refused, and the next
+// free id is tried. Serialized within the process so that its own participants never race.
+dds::DomainParticipant* create_shm_participant(dds::DomainParticipantFactory* factory,
+                                               int domain_id, dds::DomainParticipantQos qos) {
+  static std::mutex creating;
+  std::lock_guard<std::mutex> lock(creating);
+  constexpr int kAttempts = 8;
+  for (int attempt = 0, id = 0; attempt < kAttempts; ++attempt, ++id) {
+    id = unused_shm_participant_id(domain_id, id);
+    if (id < 0) break;
+    qos.wire_protocol().participant_id = id;
+    dds::DomainParticipant* participant =
+        factory->create_participant(static_cast<dds::DomainId_t>(domain_id), qos);
+    if (participant != nullptr) return participant;
+  }
+  // No free id found (120 used or dead on this domain): Fast DDS's own choice.
+  qos.wire_protocol().participant_id = -1;
+  return factory->create_participant(static_cast<dds::DomainId_t>(domain_id), qos);
 }
 
 }  // namespace
@@ -243,7 +264,9 @@ DdsContext::DdsContext(const DdsSettings& settings, const std::string& participa
   qos.name(participant_name);
   configure_transports(settings_, qos);
   participant_ =
-      factory->create_participant(static_cast<dds::DomainId_t>(settings_.domain_id), qos);
+      settings_.transport == Transport::kSharedMemory
+          ? create_shm_participant(factory, settings_.domain_id, qos)
+          : factory->create_participant(static_cast<dds::DomainId_t>(settings_.domain_id), qos);
   if (participant_ == nullptr) {
     throw Error("Fast DDS refused a participant on domain " + std::to_string(settings_.domain_id) +
                 " with transport " + transport_name(settings_.transport));

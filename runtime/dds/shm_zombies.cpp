@@ -29,15 +29,12 @@ void remove_quietly(const std::filesystem::path& file) {
 
 ShmZombies remove_shm_zombies(const std::filesystem::path& dir, std::chrono::milliseconds min_age) {
   static const std::regex segment_lock("^fastrtps_[0-9a-z]{16}_el$");
-  static const std::regex port_lock("^fastrtps_port[0-9]{1,5}_el$");
   ShmZombies found;
   std::error_code error;
   const auto now = std::filesystem::file_time_type::clock::now();
   for (const auto& entry : std::filesystem::directory_iterator(dir, error)) {
     const std::string name = entry.path().filename().string();
-    const bool is_segment = std::regex_match(name, segment_lock);
-    const bool is_port = !is_segment && std::regex_match(name, port_lock);
-    if (!is_segment && !is_port) continue;
+    if (!std::regex_match(name, segment_lock)) continue;
     std::error_code stat_error;
     const auto written = std::filesystem::last_write_time(entry.path(), stat_error);
     if (stat_error || now - written < min_age) continue;
@@ -45,17 +42,34 @@ ShmZombies remove_shm_zombies(const std::filesystem::path& dir, std::chrono::mil
       ++found.in_use;
       continue;
     }
-    const std::string base = name.substr(0, name.size() - 3);  // without "_el"
-    remove_quietly(dir / base);
+    remove_quietly(dir / name.substr(0, name.size() - 3));  // the segment, without "_el"
     remove_quietly(entry.path());
-    if (is_port) {
-      remove_quietly(dir / ("sem." + base + "_mutex"));  // the port's named POSIX semaphore
-      ++found.ports;
-    } else {
-      ++found.segments;
-    }
+    ++found.segments;
   }
   return found;
+}
+
+int metatraffic_unicast_port(int domain_id, int participant_id) {
+  return 7400 + 250 * domain_id + 10 + 2 * participant_id;
+}
+
+int user_unicast_port(int domain_id, int participant_id) {
+  return 7400 + 250 * domain_id + 11 + 2 * participant_id;
+}
+
+int unused_shm_participant_id(int domain_id, int first_id, const std::filesystem::path& dir,
+                              int max_id) {
+  const auto exists = [&dir](int port) {
+    std::error_code ignored;
+    return std::filesystem::exists(dir / ("fastrtps_port" + std::to_string(port)), ignored);
+  };
+  for (int id = first_id; id <= max_id; ++id) {
+    if (!exists(metatraffic_unicast_port(domain_id, id)) &&
+        !exists(user_unicast_port(domain_id, id))) {
+      return id;
+    }
+  }
+  return -1;
 }
 
 }  // namespace edgestamp

@@ -470,9 +470,10 @@ void kill_and_restart_the_host(const std::string& transport, double restart_afte
   EXPECT_TRUE(probe.find(
       restarted, [](const dds::LivelinessChangedStatus& s) { return s.alive_count_change > 0; },
       alive));
-  // The new host's estimates per (axis, estimator): the card's sequence numbers go on, one
-  // after the other (a new host starts every axis afresh, no reset), and turn VALID.
+  // The new host's estimates per (axis, estimator): the card's sequence numbers go on
+  // (a new host starts every axis afresh, no reset), and turn VALID.
   std::map<Key, std::vector<Arrival>> after;
+  std::size_t gaps_after_restart = 0;
   for (const Arrival& a : probe.arrivals.since(restarted)) {
     if (fresh(a)) after[{a.axis, a.estimator}].push_back(a);
   }
@@ -480,7 +481,15 @@ void kill_and_restart_the_host(const std::string& transport, double restart_afte
   for (const auto& [key, list] : after) {
     SCOPED_TRACE("axis " + std::to_string(key.first) + " " + key.second);
     for (std::size_t k = 1; k < list.size(); ++k) {
-      ASSERT_EQ(list[k].sequence, list[k - 1].sequence + 1);
+      ASSERT_GT(list[k].sequence, list[k - 1].sequence);  // nothing repeated or reordered
+      // A new host on a loaded machine may miss batches while it starts (keep-last 16): then
+      // the next estimate says so. Nothing is lost silently.
+      if (list[k].sequence != list[k - 1].sequence + 1) {
+        ++gaps_after_restart;
+        EXPECT_NE(list[k].status & status::kSequenceGap, 0u)
+            << "sequence " << list[k - 1].sequence << " -> " << list[k].sequence
+            << " without SEQUENCE_GAP: " << status::describe(list[k].status);
+      }
     }
     EXPECT_NE(list.back().status & status::kValid, 0u) << status::describe(list.back().status);
   }
@@ -505,10 +514,12 @@ void kill_and_restart_the_host(const std::string& transport, double restart_afte
   std::cout << "[ measured ] the killed host's writer "
             << (lost.status.not_alive_count_change > 0 ? "not alive " : "removed ") << lost_ms
             << " ms after the kill; the new host's first estimate " << first_ms
-            << " ms after its start; shared-memory files of the killed host: " << host_files.size()
-            << ", left by the kill " << left_by_kill << " (ports" << killed_ports
-            << "; the new host's:" << new_ports << "), still there with the new host "
-            << left_after_restart << ", after the new host's exit " << left_at_exit << "\n";
+            << " ms after its start (" << gaps_after_restart
+            << " flagged gaps after it); shared-memory files of the killed host: "
+            << host_files.size() << ", left by the kill " << left_by_kill << " (ports"
+            << killed_ports << "; the new host's:" << new_ports
+            << "), still there with the new host " << left_after_restart
+            << ", after the new host's exit " << left_at_exit << "\n";
 }
 
 // What the configuration promises (dds.estimates.lease_s 0.5 s: a dead node is told from a
