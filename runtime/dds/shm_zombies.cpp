@@ -4,8 +4,8 @@
 #include <sys/file.h>
 #include <unistd.h>
 
-#include <regex>
 #include <string>
+#include <string_view>
 #include <system_error>
 
 namespace edgestamp {
@@ -20,6 +20,21 @@ bool locked(const std::filesystem::path& lock_file) {
   return held;
 }
 
+// fastrtps_<16 of [0-9a-z]>_el, a data segment's lock file (not std::regex: g++ 12 warns
+// falsely inside it under -O2 with sanitizers).
+bool is_segment_lock(const std::string& name) {
+  constexpr std::string_view prefix = "fastrtps_", suffix = "_el";
+  constexpr std::size_t id_length = 16;
+  if (name.size() != prefix.size() + id_length + suffix.size()) return false;
+  if (name.compare(0, prefix.size(), prefix) != 0) return false;
+  if (name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) return false;
+  for (std::size_t i = prefix.size(); i < prefix.size() + id_length; ++i) {
+    const char c = name[i];
+    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'z'))) return false;
+  }
+  return true;
+}
+
 void remove_quietly(const std::filesystem::path& file) {
   std::error_code ignored;
   std::filesystem::remove(file, ignored);
@@ -28,13 +43,12 @@ void remove_quietly(const std::filesystem::path& file) {
 }  // namespace
 
 ShmZombies remove_shm_zombies(const std::filesystem::path& dir, std::chrono::milliseconds min_age) {
-  static const std::regex segment_lock("^fastrtps_[0-9a-z]{16}_el$");
   ShmZombies found;
   std::error_code error;
   const auto now = std::filesystem::file_time_type::clock::now();
   for (const auto& entry : std::filesystem::directory_iterator(dir, error)) {
     const std::string name = entry.path().filename().string();
-    if (!std::regex_match(name, segment_lock)) continue;
+    if (!is_segment_lock(name)) continue;
     std::error_code stat_error;
     const auto written = std::filesystem::last_write_time(entry.path(), stat_error);
     if (stat_error || now - written < min_age) continue;
