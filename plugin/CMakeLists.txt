@@ -2,6 +2,7 @@
 # by tests and benchmarks) and into the loadable plugin that exports one C entry point.
 
 add_library(edgestamp_strategies STATIC
+  src/auto_skip.cpp
   src/edge_calibration.cpp
   src/edge_time.cpp
   src/naive_difference.cpp

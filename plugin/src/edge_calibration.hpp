@@ -5,12 +5,16 @@
 // the cost of a longer window. Here the errors are learned instead: a smooth polynomial
 // through a run of consecutive events around one event, leaving that event out, says where
 // its edge really is; the value is attributed to the edge (index = edge mod counts_per_rev)
-// and averaged over the passes. A second stage repeats the fit with the neighbours corrected
-// by the first stage's table, which removes most of what the first fit's leakage left. A
-// constant offset of all edges is unobservable: the table is kept at zero mean. Method,
-// convergence and the file format: docs/time_stamping.md, "Online edge calibration".
+// and averaged over the passes. The fit has one constant per edge type (A/B rising/falling),
+// which takes up the duty-cycle and phase errors, so that its residual tests the motion's
+// smoothness at any error size; edges not crossed yet get their type's mean. A second stage
+// repeats the fit with the neighbours corrected by the first stage's table, which removes
+// most of what the first fit's leakage left. A constant offset of all edges is unobservable:
+// the table is kept at zero mean. Method, convergence and the file format:
+// docs/time_stamping.md, "Online edge calibration".
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -32,6 +36,9 @@ class EdgeCalibration {
   static constexpr std::uint32_t kMaxWindowEvents = 129;
   // An edge counts as calibrated once it has been learned this many times.
   static constexpr std::uint32_t kMinUpdates = 8;
+  // The shorter window tried when the full one is no smooth motion (see learn()), only when
+  // at least this long: the fit has 8 terms.
+  static constexpr std::uint32_t kMinFallbackEvents = 13;
 
   // Allocates the table and loads config.file when it exists. Throws ParameterError naming
   // the file when it cannot be read, is not a calibration file, or is for another
@@ -43,8 +50,12 @@ class EdgeCalibration {
   EdgeCalibration& operator=(const EdgeCalibration&) = delete;
 
   // Position of edge `edge` minus `edge`, in counts: add it to an event's edge before the fit.
+  // An edge not learned yet gets the mean of the learned edges of its type (A rising, B
+  // rising, A falling, B falling): duty-cycle and phase errors are the same on every line,
+  // so one pass over a few lines already corrects most of a revolution.
   double offset_counts(std::int64_t edge) const noexcept {
-    return table_counts_[index(edge)] - sum_counts_ / static_cast<double>(table_counts_.size());
+    const std::size_t i = index(edge);
+    return (updates_[i] > 0 ? table_counts_[i] : prior_counts_[type_of(i)]) - mean_counts_;
   }
   bool calibrated(std::int64_t edge) const noexcept { return updates_[index(edge)] >= kMinUpdates; }
   std::size_t calibrated_edges() const noexcept { return calibrated_edges_; }
@@ -53,8 +64,9 @@ class EdgeCalibration {
   }
 
   // One learning step for the middle one of the window_events newest history entries, when
-  // they are consecutive events (reversals allowed) and a smooth motion fits them.
-  // Real-time: O(window_events), no allocation.
+  // they are consecutive events (reversals allowed) and a smooth motion fits them, or else
+  // the window_events / 2 around the same middle do. Real-time: at most two fits of
+  // O(window_events), no allocation.
   void learn(const EventHistory& history, double clock_hz) noexcept;
 
   // Writes the table (throws ParameterError naming the file on failure).
@@ -67,12 +79,26 @@ class EdgeCalibration {
     if (i < 0) i += size;
     return static_cast<std::size_t>(i);
   }
+  std::size_t type_of(std::size_t i) const noexcept { return i & (types_ - 1); }  // 4 or 1
+  enum class Outcome { kLearned, kNotSmooth, kUnusable };
+  // One fit through the w history entries from back(newest) on, for the middle one.
+  Outcome learn_window(const EventHistory& history, double clock_hz, std::uint32_t newest,
+                       std::uint32_t w) noexcept;
   void load(const std::string& path);
+  void update_prior() noexcept;
 
   std::vector<double> table_counts_;  // offsets before the zero-mean shift
   std::vector<double> first_counts_;  // first-stage estimates, (I - L) o (see learn())
   std::vector<std::uint32_t> updates_;
-  double sum_counts_ = 0.0;
+  // Per edge type (index mod types_): learned edges, the sum of their table entries, all
+  // edges, and the value for edges not learned yet. One type when counts_per_rev is not a
+  // multiple of 4 (no quadrature structure to use).
+  std::size_t types_ = 4;
+  std::array<std::size_t, 4> type_learned_{};
+  std::array<double, 4> type_sum_counts_{};
+  std::array<std::size_t, 4> type_edges_{};
+  std::array<double, 4> prior_counts_{};
+  double mean_counts_ = 0.0;  // of the applied table (learned entries and priors)
   std::size_t calibrated_edges_ = 0;
   std::uint32_t window_events_;
   std::uint32_t memory_;

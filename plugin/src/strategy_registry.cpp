@@ -24,12 +24,13 @@ constexpr std::array<edgestamp_strategy_info, 4> kStrategies{{
      "events  5  [order+1, 64]  n, events in the fit\n"
      "order   2  [1, 4]         m, polynomial order\n"
      "skip    0  [0, 1000000]   sigma, events skipped between stored events, or auto\n"
-     "window_s  0.055  [1e-4, 10]  skip auto: window span at 1000 events/s, (1000/rate)^(1/3)\n"
+     "edge_error_counts  0.2  [1e-4, 10]  skip auto: RMS edge error e; span T^(m+1)|x^(m+1)|=k e\n"
+     "max_window_s  0.25  [1e-4, 100]  skip auto: longest span T (motion without jerk)\n"
      "max_skip  63  [0, 1000]  skip auto: largest sigma\n"
      "calibrate  false  bool      learn each edge's position offset online, correct events\n"
      "counts_per_rev  2pi/rad_per_count  [4, 16777216]  calibrate: edges per revolution\n"
      "calibration_file  none  path  calibrate: load at create if present, save at destroy\n"
-     "calibration_events  33  odd [9, 129]  calibrate: consecutive events per learning fit\n"
+     "calibration_events  33  odd [13, 129]  calibrate: consecutive events per learning fit\n"
      "calibration_memory  64  [8, 1000000]  calibrate: updates per edge averaged\n"},
     {"pll", "tracking loop on the counter (ODrive, moteus); order 2 reports acceleration 0",
      "bandwidth_hz  20    (0, rate_hz/(2*pi*order))  critically damped loop bandwidth\n"
@@ -60,19 +61,23 @@ std::unique_ptr<Estimator> make_time_stamping(const Axis& axis, Parameters& para
     config.skip = static_cast<std::uint32_t>(params.integer("skip", 0, 0, 1'000'000, "or auto"));
   }
   constexpr double kAbsent = std::numeric_limits<double>::quiet_NaN();
-  const double window_s = params.real("window_s", kAbsent, 1e-4, 10.0);
+  const double edge_error = params.real("edge_error_counts", kAbsent, 1e-4, 10.0);
+  const double max_window_s = params.real("max_window_s", kAbsent, 1e-4, 100.0);
   const std::int64_t max_skip = params.integer("max_skip", -1, 0, 1000);
-  if ((!std::isnan(window_s) || max_skip >= 0) && !config.auto_skip) {
-    throw ParameterError("keys 'window_s' and 'max_skip' need 'skip' = auto");
+  if ((!std::isnan(edge_error) || !std::isnan(max_window_s) || max_skip >= 0) &&
+      !config.auto_skip) {
+    throw ParameterError(
+        "keys 'edge_error_counts', 'max_window_s' and 'max_skip' need 'skip' = auto");
   }
-  if (!std::isnan(window_s)) config.auto_skip_config.window_s = window_s;
+  if (!std::isnan(edge_error)) config.auto_skip_config.edge_error_counts = edge_error;
+  if (!std::isnan(max_window_s)) config.auto_skip_config.max_window_s = max_window_s;
   if (max_skip >= 0) config.auto_skip_config.max_skip = static_cast<std::uint32_t>(max_skip);
 
   config.calibrate = params.boolean("calibrate", false);
   EdgeCalibrationConfig& calibration = config.calibration;
   const std::int64_t counts = params.integer("counts_per_rev", -1, 4, 16'777'216);
   calibration.file = params.text("calibration_file", "");
-  const std::int64_t window_events = params.integer("calibration_events", -1, 9, 129, "odd");
+  const std::int64_t window_events = params.integer("calibration_events", -1, 13, 129, "odd");
   const std::int64_t memory = params.integer("calibration_memory", -1, 8, 1'000'000);
   params.reject_unknown();
   if (!config.calibrate) {

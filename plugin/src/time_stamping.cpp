@@ -29,9 +29,7 @@ TimeStampingEstimator::TimeStampingEstimator(const Axis& axis, const TimeStampin
   if (config_.auto_skip) {
     // Room for K at the largest stride: (n-1)(max_skip+1) + 1 events.
     history_events = std::size_t{config_.events - 1} * (config_.auto_skip_config.max_skip + 1) + 1;
-    auto_skip_ = AutoSkip(config_.events, config_.auto_skip_config);
-    const double ticks = config_.auto_skip_config.window_s * axis_.clock_hz;
-    auto_window_ticks_ = ticks < 0x1p62 ? static_cast<std::int64_t>(ticks) : std::int64_t{1} << 62;
+    auto_skip_ = AutoSkip(config_.events, config_.order, config_.auto_skip_config);
     stride_ = 1;
   }
   if (config_.calibrate) {
@@ -176,19 +174,7 @@ bool TimeStampingEstimator::accept_event(const Event& event, bool after_lost_eve
 }
 
 std::uint32_t TimeStampingEstimator::select_auto_skip(std::int64_t sample_ticks) {
-  const std::size_t in_window =
-      history_.count_since(wrapping_sub(sample_ticks, auto_window_ticks_));
-  double events = static_cast<double>(in_window);
-  if (in_window == history_.size() && in_window > 1) {
-    // Every event held falls in the window (a rate beyond what the history holds, or just
-    // started): scale the count over the time they span to the window.
-    const std::int64_t span_ticks =
-        wrapping_sub(sample_ticks, history_.back(in_window - 1).event.ticks);
-    if (span_ticks > auto_window_ticks_ / 1000) {
-      events *= static_cast<double>(auto_window_ticks_) / static_cast<double>(span_ticks);
-    }
-  }
-  const std::uint32_t skip = auto_skip_.update(events, history_.size());
+  const std::uint32_t skip = auto_skip_.update(history_, sample_ticks, axis_.clock_hz);
   stride_ = skip + 1;
   auto_k_.select(history_, stride_, config_.events);
   return skip;

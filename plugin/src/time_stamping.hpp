@@ -55,7 +55,7 @@ class TimeStampingEstimator final : public Estimator {
                                       Estimate& out, std::uint32_t& status);
   // Turns one raw event into the edge it crossed; false if the event is unusable.
   bool accept_event(const Event& event, bool after_lost_events, std::uint32_t& status);
-  // skip: auto: sigma from the event rate, and K selected with it into auto_k_.
+  // skip: auto: sigma from the motion (auto_skip.hpp), and K selected with it into auto_k_.
   std::uint32_t select_auto_skip(std::int64_t sample_ticks);
   double offset_counts(std::int64_t edge) const {
     return calibration_ != nullptr ? calibration_->offset_counts(edge) : 0.0;
@@ -75,7 +75,6 @@ class TimeStampingEstimator final : public Estimator {
   EventHistory history_;  // raw accepted events, with auto skip or calibration only
   AutoSkip auto_skip_;
   StrideSelection auto_k_;
-  std::int64_t auto_window_ticks_ = 0;
   std::uint32_t stride_ = 1;  // sigma + 1 of the K in use
   std::unique_ptr<EdgeCalibration> calibration_;
   // Learning fits left in this update: each costs ~0.5 us, and a full FIFO (64 events) would

@@ -1,11 +1,13 @@
-// skip: auto: the rule (larger σ at higher event rates, within [0, max_skip], σ+1 a multiple
-// of 4 where the rate allows, hysteresis), the reported σ, and fixed σ left bit for bit as it
-// was before automatic skip existed.
+// skip: auto: the rule (a shorter window at higher jerk, larger σ at higher event rates for the
+// same motion shape, within [0, max_skip], σ+1 1, 2 or a multiple of 4, hysteresis), the
+// reported σ, and fixed σ left bit for bit as it was before automatic skip existed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <set>
+#include <utility>
 #include <vector>
 
 #include "auto_skip.hpp"
@@ -20,10 +22,10 @@ namespace {
 constexpr double kClockHz = 20e6;
 const sim::CardTiming kTiming{kClockHz, 1e3};
 
-TimeStampingEstimator make_auto(std::uint32_t max_skip, double window_s = 0.055) {
+TimeStampingEstimator make_auto(std::uint32_t max_skip) {
   TimeStampingConfig config;
   config.auto_skip = true;
-  config.auto_skip_config = AutoSkipConfig{window_s, max_skip};
+  config.auto_skip_config.max_skip = max_skip;
   return TimeStampingEstimator(Axis{kClockHz, 1.0}, config);
 }
 
@@ -38,35 +40,40 @@ std::set<std::uint32_t> steady_skips(double counts_per_s, std::uint32_t max_skip
   return skips;
 }
 
-TEST(AutoSkipRule, StridesAreOneTwoThreeThenMultiplesOfFourUpToMaxSkip) {
-  const AutoSkip rule(5, AutoSkipConfig{0.055, 63});
+AutoSkipConfig with_max_skip(std::uint32_t max_skip) {
+  AutoSkipConfig config;
+  config.max_skip = max_skip;
+  return config;
+}
+
+TEST(AutoSkipRule, StridesAreOneTwoThenMultiplesOfFourUpToMaxSkip) {
+  const AutoSkip rule(5, 2, with_max_skip(63));
   EXPECT_EQ(rule.quantize(0.0), 1u);
   EXPECT_EQ(rule.quantize(1.9), 1u);
   EXPECT_EQ(rule.quantize(2.5), 2u);
-  EXPECT_EQ(rule.quantize(3.99), 3u);
+  EXPECT_EQ(rule.quantize(3.99), 2u);  // 3 mixes all four edge types, as 1 does
   EXPECT_EQ(rule.quantize(4.0), 4u);
   EXPECT_EQ(rule.quantize(11.9), 8u);
   EXPECT_EQ(rule.quantize(1e9), 64u);
   // max_skip 5: σ+1 = 6 is allowed by the bound but not a multiple of 4; 4 is preferred.
-  EXPECT_EQ(AutoSkip(5, AutoSkipConfig{0.055, 5}).quantize(1e9), 4u);
-  EXPECT_EQ(AutoSkip(5, AutoSkipConfig{0.055, 2}).quantize(1e9), 3u);
-  EXPECT_EQ(AutoSkip(5, AutoSkipConfig{0.055, 0}).quantize(1e9), 1u);
+  EXPECT_EQ(AutoSkip(5, 2, with_max_skip(5)).quantize(1e9), 4u);
+  EXPECT_EQ(AutoSkip(5, 2, with_max_skip(2)).quantize(1e9), 3u);
+  EXPECT_EQ(AutoSkip(5, 2, with_max_skip(0)).quantize(1e9), 1u);
 }
 
-TEST(AutoSkipRule, HysteresisKeepsSigmaWhenTheRateSitsOnABoundary) {
-  // 9 and 10 events in the window fall on either side of the stride 3 / 4 boundary.
-  AutoSkip rule(5, AutoSkipConfig{0.055, 63});
-  const AutoSkip plain(5, AutoSkipConfig{0.055, 63});
-  const auto wanted = [](double n) { return (std::cbrt(n * n) * std::cbrt(55.0) - 1.0) / 4.0; };
-  ASSERT_NE(plain.quantize(wanted(9.0)), plain.quantize(wanted(10.0)));
+TEST(AutoSkipRule, HysteresisKeepsSigmaWhenTheMotionSitsOnABoundary) {
+  // A wanted stride of 3.9 and 4.1 falls on either side of the stride 2 / 4 boundary.
+  AutoSkip rule(5, 2, with_max_skip(63));
+  ASSERT_NE(rule.quantize(3.9), rule.quantize(4.1));
   int changes = 0;
-  std::uint32_t previous = rule.update(10, 1000);
+  std::uint32_t previous = rule.settle(4.1, 1000);
   for (int i = 0; i < 200; ++i) {
-    const std::uint32_t skip = rule.update(i % 2 == 0 ? 9 : 10, 1000);
+    const std::uint32_t skip = rule.settle(i % 2 == 0 ? 3.9 : 4.1, 1000);
     if (skip != previous) ++changes;
     previous = skip;
   }
   EXPECT_LE(changes, 1);
+  EXPECT_EQ(rule.settle(1e9, 9), 1u);  // capped to what the history holds: 2 * 4 + 1 events
 }
 
 TEST(AutoSkipRule, KIsTheNewestThenEveryStrideBackAndLostEventsKeepThePhase) {
@@ -103,9 +110,47 @@ TEST(AutoSkip, PicksLargerSigmaAtHigherEventRates) {
     }
     previous = skip;
   }
-  EXPECT_EQ(*steady_skips(50.0, 63).begin(), 0u);
+  // No jerk: the window spans max_window_s, 0.25 s; at 50 events/s 12 events fall in it,
+  // (12 - 1) / 4 = 2.75 strides: σ+1 = 2.
+  EXPECT_EQ(*steady_skips(50.0, 63).begin(), 1u);
   EXPECT_EQ(*steady_skips(100000.0, 63).begin(), 63u);  // capped
   EXPECT_GT(*steady_skips(1000.0, 63).begin(), *steady_skips(200.0, 63).begin());
+}
+
+// σ over the samples near the velocity peaks (x = 0) of a sine of `counts` at `hz`, seconds
+// 1 to 3 (ideal encoder), as [smallest, largest].
+std::pair<std::uint32_t, std::uint32_t> skips_at_peak_speed(double counts, double hz) {
+  const sim::SineProfile profile(counts, hz, 0.0);
+  const auto batches = sim::simulate_batches(profile, 1.0, kTiming, 3000);
+  auto estimator = make_auto(63);
+  const auto estimates = test::run(estimator, batches);
+  std::pair<std::uint32_t, std::uint32_t> range{1000, 0};
+  for (std::size_t k = 1000; k < estimates.size(); ++k) {
+    const double half_cycles = 2.0 * hz * batches[k].t_s;
+    if (std::fabs(half_cycles - std::round(half_cycles)) > 0.04) continue;
+    range.first = std::min(range.first, estimates[k].skip);
+    range.second = std::max(range.second, estimates[k].skip);
+  }
+  return range;
+}
+
+TEST(AutoSkip, PicksLargerSigmaAtHigherEventRatesForTheSameSine) {
+  // The paper's case (Fig. 10): one frequency, larger amplitudes. Jerk and rate both grow
+  // with the amplitude A; T ~ A^(-1/3), events in T ~ A^(2/3).
+  const auto small = skips_at_peak_speed(20.0, 1.0);
+  const auto medium = skips_at_peak_speed(80.0, 1.0);
+  const auto large = skips_at_peak_speed(320.0, 1.0);
+  EXPECT_LT(small.second, medium.first);
+  EXPECT_LT(medium.second, large.first);
+}
+
+TEST(AutoSkip, PicksAShorterWindowAtHigherJerkForTheSameEventRate) {
+  // The same peak speed, 1005 counts/s, so the same event rate; the 4 Hz sine has 16 times
+  // the jerk (A w^3) at the peak, and the fit window should be 16^(1/3) = 2.5 times shorter.
+  const auto slow = skips_at_peak_speed(160.0, 1.0);
+  const auto fast = skips_at_peak_speed(40.0, 4.0);
+  EXPECT_LT(fast.second, slow.first);
+  EXPECT_LE(2 * (fast.second + 1), slow.first + 1);
 }
 
 TEST(AutoSkip, NeverLeavesTheAllowedRange) {
@@ -170,12 +215,16 @@ TEST(AutoSkip, ParametersAreCheckedAtCreation) {
     }
   };
   EXPECT_EQ(error({{"skip", "auto"}}), "");
-  EXPECT_EQ(error({{"skip", "auto"}, {"window_s", "0.02"}, {"max_skip", "7"}}), "");
-  EXPECT_NE(error({{"window_s", "0.02"}}).find("need 'skip' = auto"), std::string::npos);
+  EXPECT_EQ(error({{"skip", "auto"}, {"max_skip", "7"}}), "");
+  EXPECT_EQ(error({{"skip", "auto"}, {"edge_error_counts", "0.05"}, {"max_window_s", "1"}}), "");
+  EXPECT_NE(error({{"edge_error_counts", "0.05"}}).find("need 'skip' = auto"), std::string::npos);
+  EXPECT_NE(error({{"max_window_s", "1"}}).find("need 'skip' = auto"), std::string::npos);
   EXPECT_NE(error({{"skip", "3"}, {"max_skip", "7"}}).find("need 'skip' = auto"),
             std::string::npos);
   EXPECT_NE(error({{"skip", "auto"}, {"max_skip", "1001"}}).find("'max_skip'"), std::string::npos);
-  EXPECT_NE(error({{"skip", "auto"}, {"window_s", "0"}}).find("'window_s'"), std::string::npos);
+  EXPECT_NE(error({{"skip", "auto"}, {"edge_error_counts", "0"}}).find("'edge_error_counts'"),
+            std::string::npos);
+  EXPECT_NE(error({{"skip", "auto"}, {"window_s", "0.05"}}), "");  // the rate rule's key is gone
 }
 
 // A deterministic stream with reversals, four speeds and per-edge jitter, integers only.

@@ -1,6 +1,7 @@
-// Online edge calibration: it recovers the simulator's injected HEDS-type edge errors, leaves
-// an ideal encoder alone, makes σ = 0 as good as skipping, survives a file round trip, and
-// refuses a file that is not for this axis.
+// Online edge calibration: it recovers the simulator's injected HEDS-type edge errors, at the
+// datasheet's typical values and maxima and from slow motion, corrects edges not crossed yet
+// by their type's mean, leaves an ideal encoder alone, makes σ = 0 as good as skipping,
+// survives a file round trip, and refuses a file that is not for this axis.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -106,6 +107,75 @@ TEST(Calibration, RecoversTheSimulatorsEdgeErrors) {
   // counts RMS, 0.016 max).
   EXPECT_LT(r.rms_error, 0.2 * r.rms_true) << r.rms_error;
   EXPECT_LT(r.max_error, 0.02);
+}
+
+TEST(Calibration, RecoversTheDatasheetMaximumErrors) {
+  // Cycle 5.5, pulse width 30, phase 15 degrees e: 0.2 counts RMS, up to 0.33 per edge. The
+  // fit's residual is far above a smooth-motion gate of a few hundredths without the
+  // per-type constants, which take up the duty-cycle and phase part.
+  const sim::EncoderModel model(kLines, sim::EncoderErrors{5.5, 30.0, 15.0, 0.0, 1});
+  auto estimator = make({});
+  test::run(*estimator, turning(model, 6.0));
+  const EdgeCalibration& table = *estimator->calibration();
+  EXPECT_EQ(table.calibrated_edges(), static_cast<std::size_t>(kCounts));
+  const TableError r = compare(table, model.edge_offsets_counts());
+  ASSERT_GT(r.rms_true, 0.15);
+  // Duty-cycle and phase to 2 % (measured: 0.0018 counts RMS of 0.19, type means 0.0007).
+  EXPECT_LT(r.rms_within_line, 0.02 * r.rms_true) << r.rms_within_line;
+  EXPECT_LT(r.max_type_error, 0.002);
+  // What is left is the smooth part of the line-spacing error, +-0.031 counts at C = 5.5
+  // (measured: 0.012 counts RMS, 0.030 max).
+  EXPECT_LT(r.rms_error, 0.1 * r.rms_true) << r.rms_error;
+  EXPECT_LT(r.max_error, 0.04);
+}
+
+TEST(Calibration, AnEdgeNotYetLearnedGetsItsTypesMean) {
+  // 0.1 s at 2 rev/s crosses 80 of the 400 edges (about 48 learned, as the middle of 33);
+  // the others are corrected by the mean of the learned edges of the same type, which
+  // carries the duty-cycle and phase errors (the same on every line) to the whole
+  // revolution at once.
+  const sim::EncoderModel model(kLines, sim::EncoderErrors{5.5, 30.0, 15.0, 0.0, 1});
+  auto estimator = make({});
+  test::run(*estimator, turning(model, 0.1));
+  const EdgeCalibration& table = *estimator->calibration();
+  const std::vector<double>& truth = model.edge_offsets_counts();
+  double true_mean = 0.0;
+  for (double t : truth) true_mean += t / kCounts;
+  double largest = 0.0;
+  double square_sum = 0.0;
+  double true_square_sum = 0.0;
+  for (std::int64_t e = 200; e < kCounts; ++e) {
+    const double t = truth[static_cast<std::size_t>(e)] - true_mean;
+    largest = std::fmax(largest, std::fabs(table.offset_counts(e) - t));
+    square_sum += (table.offset_counts(e) - t) * (table.offset_counts(e) - t);
+    true_square_sum += t * t;
+  }
+  // Off by what the type mean does not hold, the line-spacing error (+-0.031 counts), and by
+  // the error of a mean over ~12 first passes per type (measured: 0.043 max, 0.021 RMS of
+  // 0.19).
+  EXPECT_LT(largest, 0.06);
+  EXPECT_LT(square_sum, 0.02 * true_square_sum);
+}
+
+TEST(Calibration, LearnsFromASlowSine) {
+  // pi at 0.25 Hz: 33 events take up to 0.5 s near the ends of the stroke, where the speed
+  // goes through zero; the fit's smooth-motion assumption holds there too.
+  const sim::EncoderModel model(kLines, sim::EncoderErrors{});
+  const sim::SineProfile profile(M_PI, 0.25, 0.0);
+  const auto batches = sim::simulate_batches(profile, model, kTiming, 12000);
+  auto calibrated = make({{"skip", "0"}});
+  TimeStampingEstimator plain0(kAxis, TimeStampingConfig{5, 2, 0});
+  const auto with_calibration = test::run(*calibrated, batches);
+  const TableError r = compare(*calibrated->calibration(), model.edge_offsets_counts());
+  const double rms_calibrated = rms_velocity_error(with_calibration, batches, 4000);
+  const double rms0 = rms_velocity_error(test::run(plain0, batches), batches, 4000);
+  // Three periods cross every edge 6 times; as well learned as at 2 rev/s (measured:
+  // within-line 0.0011 counts RMS, whole table 0.0067 RMS, 0.016 max; velocity error 0.042
+  // against 0.30 rad/s uncalibrated).
+  EXPECT_LT(r.rms_within_line, 0.05 * r.rms_true) << r.rms_within_line;
+  EXPECT_LT(r.rms_error, 0.2 * r.rms_true) << r.rms_error;
+  EXPECT_LT(r.max_error, 0.02);
+  EXPECT_LT(rms_calibrated, 0.2 * rms0) << rms_calibrated << " vs " << rms0;
 }
 
 TEST(Calibration, LeavesAnIdealEncoderUncorrected) {
@@ -223,6 +293,10 @@ TEST(Calibration, ParametersAreCheckedAtCreation) {
             std::string::npos);
   EXPECT_NE(creation_error({{"calibrate", "true"}, {"calibration_events", "32"}}).find("odd"),
             std::string::npos);
+  // The fit has 8 terms (order 4 and 3 type constants): 13 events leave 4 degrees of freedom.
+  const std::string too_few = creation_error({{"calibrate", "true"}, {"calibration_events", "11"}});
+  EXPECT_NE(too_few.find("calibration_events"), std::string::npos) << too_few;
+  EXPECT_EQ(creation_error({{"calibrate", "true"}, {"calibration_events", "13"}}), "");
   EXPECT_NE(creation_error({{"calibrate", "yes"}}).find("not a boolean"), std::string::npos);
   auto derived = make({});
   EXPECT_EQ(derived->calibration()->counts_per_rev(), kCounts);

@@ -1,0 +1,127 @@
+// The least-squares fit behind EdgeCalibration::learn(): x(t) through a window of events as a
+// polynomial in time plus one constant per edge type. Internal to edge_calibration.cpp.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "polynomial_fit.hpp"
+
+namespace edgestamp::edge_fit {
+
+// Order of the learning fit. It is evaluated at the centre of the window, where the odd
+// terms the fit misses cancel. Order 2 was biased by up to 0.04 counts near the ends of the
+// paper's strokes, where 33 events are far from a parabola; order 4 leaves < 1e-3.
+constexpr std::uint32_t kLearningOrder = 4;
+constexpr int kPolynomialTerms = static_cast<int>(kLearningOrder) + 1;
+
+// Two least-squares fits through (tau, a) and (tau, b), with one factorization of the normal
+// equations: a polynomial of order kLearningOrder in time plus one constant per edge type
+// other than type 0. Their polynomials' values at tau = 0 and the residual sum of squares of
+// a. Times centred and scaled onto [-1, 1] as in polynomial_fit. The type constants absorb
+// the duty-cycle and phase errors, which repeat on every line: what is left in the residual
+// is the line-spacing error (< 0.03 counts even at the datasheet maxima) and the motion that
+// the polynomial misses, so the residual measures smoothness whatever the errors' size.
+struct TwoFits {
+  double a_at_zero;
+  double b_at_zero;
+  double a_square_sum;
+};
+
+constexpr int kTerms = kPolynomialTerms + 3;  // and one constant for each type but type 0
+
+inline bool fit_two(const double* tau_s, const double* a, const double* b, const std::uint8_t* type,
+                    std::uint32_t n, std::size_t types, TwoFits& out) {
+  using Vector = Eigen::Matrix<double, kTerms, 1>;
+  using Matrix = Eigen::Matrix<double, kTerms, kTerms>;
+  constexpr int kPowers = 2 * kPolynomialTerms - 1;
+  double tau_min = tau_s[0];
+  double tau_max = tau_s[0];
+  for (std::uint32_t i = 1; i < n; ++i) {
+    tau_min = std::fmin(tau_min, tau_s[i]);
+    tau_max = std::fmax(tau_max, tau_s[i]);
+  }
+  const double centre_s = 0.5 * (tau_min + tau_max);
+  const double half_span_s = 0.5 * (tau_max - tau_min);
+  if (!(half_span_s > 0.0)) return false;
+  // Sums instead of outer products of the 8-term rows: the polynomial block is a Hankel
+  // matrix of the power sums of u; a type column (the indicator of type c minus that of
+  // type 0, a zero-sum gauge, so that the polynomial keeps the mean of the types) needs the
+  // power sums of u over each type's events.
+  std::array<double, kPowers> power_sums{};
+  std::array<std::array<double, kPolynomialTerms>, 4> type_power_sums{};  // [t][0]: count
+  std::array<double, 4> type_a{};
+  std::array<double, 4> type_b{};
+  Vector rhs_a = Vector::Zero();
+  Vector rhs_b = Vector::Zero();
+  double a_squares = 0.0;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const double u = (tau_s[i] - centre_s) / half_span_s;
+    std::array<double, kPolynomialTerms>& type_sums = type_power_sums[type[i]];
+    double power = 1.0;
+    for (int k = 0; k < kPowers; ++k) {
+      power_sums[static_cast<std::size_t>(k)] += power;
+      if (k < kPolynomialTerms) {
+        type_sums[static_cast<std::size_t>(k)] += power;
+        rhs_a[k] += power * a[i];
+        rhs_b[k] += power * b[i];
+      }
+      power *= u;
+    }
+    type_a[type[i]] += a[i];
+    type_b[type[i]] += b[i];
+    a_squares += a[i] * a[i];
+  }
+  Matrix gram = Matrix::Identity();  // the type block stays 1 with one type: q = 0 there
+  for (int j = 0; j < kPolynomialTerms; ++j) {
+    for (int k = 0; k < kPolynomialTerms; ++k) {
+      gram(j, k) = power_sums[static_cast<std::size_t>(j + k)];
+    }
+  }
+  if (types == 4) {
+    // Every type must be in the window, or its constant is not determined.
+    for (const auto& sums : type_power_sums) {
+      if (!(sums[0] > 0.0)) return false;
+    }
+    for (std::size_t c = 1; c < 4; ++c) {
+      const int row = kPolynomialTerms + static_cast<int>(c) - 1;
+      for (int j = 0; j < kPolynomialTerms; ++j) {
+        const auto k = static_cast<std::size_t>(j);
+        gram(row, j) = type_power_sums[c][k] - type_power_sums[0][k];
+        gram(j, row) = gram(row, j);
+      }
+      for (std::size_t d = 1; d < 4; ++d) {
+        gram(row, kPolynomialTerms + static_cast<int>(d) - 1) =
+            type_power_sums[0][0] + (c == d ? type_power_sums[c][0] : 0.0);
+      }
+      rhs_a[row] = type_a[c] - type_a[0];
+      rhs_b[row] = type_b[c] - type_b[0];
+    }
+  }
+  const Eigen::LDLT<Matrix> ldlt(gram);
+  if (ldlt.info() != Eigen::Success) return false;
+  const auto pivots = ldlt.vectorD();
+  if (!(pivots.minCoeff() > detail::kRankTolerance * pivots.maxCoeff())) return false;
+  const Vector q_a = ldlt.solve(rhs_a);
+  const Vector q_b = ldlt.solve(rhs_b);
+  double a_at_zero = 0.0;
+  double b_at_zero = 0.0;
+  double power = 1.0;
+  for (int j = 0; j < kPolynomialTerms; ++j) {
+    a_at_zero += q_a[j] * power;
+    b_at_zero += q_b[j] * power;
+    power *= -centre_s / half_span_s;
+  }
+  out.a_at_zero = a_at_zero;
+  out.b_at_zero = b_at_zero;
+  // |a - A q|^2 = a.a - q.(A^T a) at the least-squares solution.
+  out.a_square_sum = std::fmax(0.0, a_squares - q_a.dot(rhs_a));
+  return std::isfinite(out.a_at_zero) && std::isfinite(out.b_at_zero);
+}
+
+}  // namespace edgestamp::edge_fit
