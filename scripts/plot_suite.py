@@ -226,8 +226,9 @@ def read_learned(path):
             fields = text.split()
             if n <= 2 or not fields or fields[0].startswith("#"):
                 continue  # the header line, counts_per_rev N, comments
-            if len(fields) != 3:
-                raise InputError(f"{path}:{n}: expected 'edge offset_counts updates'")
+            if len(fields) != 4:
+                raise InputError(
+                    f"{path}:{n}: expected 'edge offset_counts first_stage_counts updates'")
             offsets.append(to_float(path, n, "offset_counts", fields[1]))
     return np.array(offsets)
 
