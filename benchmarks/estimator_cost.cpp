@@ -87,6 +87,32 @@ void BM_NaivePlugin(benchmark::State& state) {
   run_updates(state, *estimator);
 }
 
+// The strategies beyond the paper, at their defaults (issue 7), on the same stream.
+struct Variant {
+  const char* label;
+  const char* strategy;
+  std::vector<edgestamp_param> params;
+};
+
+const std::vector<Variant>& variants() {
+  static const std::vector<Variant> all{
+      {"pll", "pll", {}},
+      {"pll_order3", "pll", {{"order", "3"}}},
+      {"edge_time", "edge_time", {}},
+      {"ts_skip_auto", "time_stamping", {{"skip", "auto"}}},
+      {"ts_calibrate", "time_stamping", {{"calibrate", "true"}, {"counts_per_rev", "400"}}},
+  };
+  return all;
+}
+
+void BM_StrategyDirect(benchmark::State& state) {
+  const Variant& v = variants()[static_cast<std::size_t>(state.range(0))];
+  state.SetLabel(v.label);
+  auto estimator =
+      edgestamp::create_strategy(v.strategy, Axis{20e6, 1.0}, v.params.data(), v.params.size());
+  run_updates(state, *estimator);
+}
+
 void fit_sizes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"n", "m", "skip"});
   for (int skip : {0, 3}) {
@@ -104,5 +130,6 @@ BENCHMARK(BM_NaiveDirect);
 BENCHMARK(BM_NaivePlugin);
 BENCHMARK(BM_TimeStampingDirect)->Apply(fit_sizes);
 BENCHMARK(BM_TimeStampingPlugin)->Args({5, 2, 0})->Args({5, 2, 3})->ArgNames({"n", "m", "skip"});
+BENCHMARK(BM_StrategyDirect)->DenseRange(0, 4)->ArgName("variant");
 
 BENCHMARK_MAIN();
