@@ -13,8 +13,9 @@ namespace edgestamp {
 
 class LatencyWindow {
  public:
-  // 2^16: a 1 s window of one (axis, estimator) at 20 kHz fits 3 times.
-  static constexpr std::size_t kCapacity = 65536;
+  // 2^13 per (axis, estimator): a 1 s window at up to 8 kHz whole, the newest 0.4 s at 20 kHz;
+  // 3 MiB for 16 axes x 3 estimators (2^16 let `edgestamp echo` grow by 14 MiB in a soak).
+  static constexpr std::size_t kCapacity = 8192;
 
   explicit LatencyWindow(std::size_t capacity = kCapacity) : capacity_(capacity) {}
 
