@@ -6,16 +6,6 @@
 
 namespace edgestamp {
 
-namespace {
-
-// With no edge for dt seconds the axis moved less than one count in that time: |v| <= 1
-// count / dt (hostmot2 and LinuxCNC's software encoder). The acceleration bound is the one
-// of docs/time_stamping.md: a parabola from an edge staying within +-1 count for dt.
-constexpr double kStandstillVelocityCounts = 1.0;
-constexpr double kStandstillAccelerationCounts = 11.656854249492380;  // (2 + sqrt(2))^2
-
-}  // namespace
-
 EdgeTimeEstimator::EdgeTimeEstimator(const Axis& axis, const EdgeTimeConfig& config)
     : axis_(axis), timeout_s_(config.timeout_s) {}
 
@@ -37,10 +27,7 @@ void EdgeTimeEstimator::forget_events(std::int64_t sample_count) noexcept {
 
 Estimate EdgeTimeEstimator::update(const Sample& sample) noexcept {
   if (started_ && sample.sample_ticks <= last_sample_ticks_) {
-    Estimate held = last_estimate_;  // time did not advance: hold, not valid
-    held.status = status::kBadInput;
-    held.events_rejected = sample.event_count;
-    return held;
+    return hold_last(last_estimate_, sample);  // time did not advance
   }
   std::uint32_t status = 0;
   Estimate out{};

@@ -22,6 +22,23 @@ constexpr std::int64_t wrapping_add(std::int64_t a, std::int64_t b) noexcept {
   return static_cast<std::int64_t>(static_cast<std::uint64_t>(a) + static_cast<std::uint64_t>(b));
 }
 
+// With no edge for dt seconds the axis moved less than one count in that time: |v| <= 1 count
+// / dt (LinuxCNC's encoder and hostmot2, IHMC's fitting processor). The same argument for a
+// constant acceleration: a parabola that starts on an edge and stays within +-1 count for dt
+// seconds has |a| <= (2 + sqrt 2)^2 counts / dt^2. Without it, an order-2 fit keeps reporting
+// its last acceleration through an hour of standstill.
+inline constexpr double kStandstillVelocityCounts = 1.0;
+inline constexpr double kStandstillAccelerationCounts = 11.656854249492380;  // (2 + sqrt(2))^2
+
+// For a sample whose time did not advance, where nothing can be trusted: the last estimate
+// again, flagged BAD_INPUT and not VALID, with every event of the sample rejected.
+inline Estimate hold_last(const Estimate& last, const Sample& sample) noexcept {
+  Estimate held = last;
+  held.status = status::kBadInput;
+  held.events_rejected = sample.event_count;
+  return held;
+}
+
 inline bool all_finite(const Estimate& e) noexcept {
   return std::isfinite(e.position) && std::isfinite(e.velocity) && std::isfinite(e.acceleration);
 }

@@ -9,18 +9,6 @@
 
 namespace edgestamp {
 
-namespace {
-
-// With no edge for dt seconds the axis moved less than one count in that time; LinuxCNC's
-// encoder and IHMC's fitting processor bound the velocity by one count / dt.
-constexpr double kStandstillVelocityCounts = 1.0;
-// The same argument for a constant acceleration: a parabola that starts on an edge and
-// stays within +-1 count for dt seconds has |a| <= (2 + sqrt 2)^2 counts / dt^2. Without
-// it, an order-2 fit keeps reporting its last acceleration through an hour of standstill.
-constexpr double kStandstillAccelerationCounts = 11.656854249492380;  // (2 + sqrt(2))^2
-
-}  // namespace
-
 TimeStampingEstimator::TimeStampingEstimator(const Axis& axis, const TimeStampingConfig& config)
     : axis_(axis), config_(config) {
   window_.configure(config_.events, config_.skip);
@@ -58,11 +46,7 @@ Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
 
   const std::uint32_t event_count = sample.events != nullptr ? sample.event_count : 0;
   if (started_ && sample.sample_ticks <= last_sample_ticks_) {
-    // Time did not advance: nothing here can be trusted. Hold the last numbers, not valid.
-    out = last_estimate_;
-    out.status = status::kBadInput;
-    out.events_rejected = sample.event_count;
-    return out;
+    return hold_last(last_estimate_, sample);  // time did not advance
   }
   if (event_count != sample.event_count) status |= status::kBadInput;  // events == nullptr
   out.events_rejected = sample.event_count - event_count;

@@ -11,29 +11,19 @@
 
 #include "finite_estimate.hpp"
 #include "parameters.hpp"
+#include "pll_test_axis.hpp"
 #include "pll_tracker.hpp"
 #include "strategy_registry.hpp"
 
 namespace edgestamp {
 namespace {
 
-constexpr double kClockHz = 1e6;  // 1 us ticks: T = 1 ms is 1000 ticks
-constexpr double kRadPerCount = 0.01;
-constexpr double kOmega100Hz = 50.0 / std::numbers::pi;  // omega = 2 pi f = 100 rad/s
-
-Sample sample_at(std::int64_t ticks, std::int64_t count) {
-  return {ticks, count, nullptr, 0, 0, 0, 0};
-}
-
-PllTrackerEstimator make(std::uint32_t order, double bandwidth_hz = kOmega100Hz,
-                         double rad_per_count = kRadPerCount) {
-  return PllTrackerEstimator(Axis{kClockHz, rad_per_count},
-                             PllTrackerConfig{bandwidth_hz, order, 1000.0});
-}
-
-std::unique_ptr<Estimator> create(const std::vector<edgestamp_param>& params) {
-  return create_strategy("pll", Axis{kClockHz, kRadPerCount}, params.data(), params.size());
-}
+using test::create;
+using test::kClockHz;
+using test::kOmega100Hz;
+using test::kRadPerCount;
+using test::make;
+using test::sample_at;
 
 // Creation must throw a one-line ParameterError containing every part.
 void expect_refused(const std::vector<edgestamp_param>& params,
