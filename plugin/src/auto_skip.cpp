@@ -78,7 +78,8 @@ void AutoSkip::estimate_derivative(const EventHistory& history, double clock_hz)
     tau_s[i] = static_cast<double>(wrapping_sub(window_[i].ticks, newest.ticks)) / clock_hz;
     x_counts[i] = static_cast<double>(offset);
   }
-  if (highest - lowest < static_cast<std::int64_t>(rule_order_)) {
+  // highest >= 0 >= lowest: their distance is exact in uint64 whatever a corrupt batch holds.
+  if (static_cast<std::uint64_t>(highest) - static_cast<std::uint64_t>(lowest) < rule_order_) {
     // At most d distinct edges in 2n - 1 events: the axis dithers across them (a vibration
     // below the resolution), and the fit would measure the quantization, not x^(d). The
     // velocity cannot be followed; the longest window averages it to its mean.
