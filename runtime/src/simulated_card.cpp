@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <string>
 
@@ -19,6 +20,15 @@ std::int64_t ticks_per_sample(const SimulatedCardSettings& s) {
     throw Error("card.rate_hz = " + std::to_string(s.rate_hz) + " must be in (0, clock_hz]");
   }
   const double ratio = s.clock_hz / s.rate_hz;
+  // Beyond 2^53 ticks a sample is no longer a whole number of ticks in a double, and the
+  // int64 clock would wrap within a few samples (found by fuzz_yaml_config: 2.5e59).
+  constexpr double kMaxTicksPerSample = 9007199254740992.0;  // 2^53
+  if (ratio > kMaxTicksPerSample) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", ratio);
+    throw Error("card.clock_hz / card.rate_hz = " + std::string(text) +
+                " clock ticks per controller sample: at most 2^53");
+  }
   const double whole = std::round(ratio);
   if (std::fabs(ratio - whole) > 1e-9 * ratio) {
     throw Error("card.clock_hz / card.rate_hz = " + std::to_string(ratio) +

@@ -144,6 +144,9 @@ TEST_F(BadInputConfig, NanInfiniteZeroAndNegativeRatesAreRefused) {
   expect_refused(config("  clock_hz: -20e6\n"), {"@:5: card.clock_hz: -2e+07 must be > 0"});
   expect_refused(config("  rate_hz: 3000\n"),
                  {"@:2: card: card.clock_hz / card.rate_hz", "whole number"});
+  // Found by fuzz_yaml_config: a double to int64 conversion out of range.
+  expect_refused(config("  clock_hz: 50e61\n"),
+                 {"@:5: card.clock_hz / card.rate_hz = 5e+59 clock ticks", "at most 2^53"});
   expect_refused(
       "card:\n  profile: {type: sine, amplitude_rad: 1, frequency_hz: -1}\n"
       "estimators:\n  - {name: ts, type: time_stamping}\n",
