@@ -191,8 +191,11 @@ std::size_t AxisPipeline::check_and_estimate(const msg::EncoderEventBatch& batch
   } else if (reset) {
     // The decoder starts a new origin; carry the position over by the counter's own step.
     const std::int64_t moved = sign_extend(batch.sample_count() - last_count_raw_, counter_bits_);
-    position_offset_rad_ +=
-        static_cast<double>(last_count_ + moved - sample.sample_count) * rad_per_count_;
+    // In double: exact below 2^53 counts, and no int64 overflow on a corrupt batch (found
+    // by fuzz_event_batch_cdr).
+    position_offset_rad_ += (static_cast<double>(last_count_) + static_cast<double>(moved) -
+                             static_cast<double>(sample.sample_count)) *
+                            rad_per_count_;
   }
   started_ = true;
   refused_since_valid_ = 0;
