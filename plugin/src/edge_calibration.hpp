@@ -58,6 +58,12 @@ class EdgeCalibration {
     return (updates_[i] > 0 ? table_counts_[i] : prior_counts_[type_of(i)]) - mean_counts_;
   }
   bool calibrated(std::int64_t edge) const noexcept { return updates_[index(edge)] >= kMinUpdates; }
+  // offset_counts(edge) comes from learning: the edge's own or its type's (within the
+  // line-spacing error, < 0.03 counts at the datasheet maxima, of the edge's own).
+  bool learned(std::int64_t edge) const noexcept {
+    const std::size_t i = index(edge);
+    return updates_[i] > 0 || type_learned_[type_of(i)] > 0;
+  }
   std::size_t calibrated_edges() const noexcept { return calibrated_edges_; }
   std::int64_t counts_per_rev() const noexcept {
     return static_cast<std::int64_t>(table_counts_.size());

@@ -209,17 +209,7 @@ void EdgeTimeEstimator::apply_standstill_bound(std::int64_t sample_ticks, Estima
     status |= status::kStandstillBound;
     return;
   }
-  if (!(dt_s > 0.0)) return;
-  const double v_max = kStandstillVelocityCounts / dt_s;  // keeps the sign, as hostmot2
-  if (std::fabs(out.velocity) > v_max) {
-    out.velocity = std::copysign(v_max, out.velocity);
-    status |= status::kStandstillBound;
-  }
-  const double a_max = kStandstillAccelerationCounts / (dt_s * dt_s);
-  if (std::fabs(out.acceleration) > a_max) {
-    out.acceleration = std::copysign(a_max, out.acceleration);
-    status |= status::kStandstillBound;
-  }
+  bound_to_standstill(dt_s, 1.0, out, status);  // keeps the sign, as hostmot2
 }
 
 }  // namespace edgestamp

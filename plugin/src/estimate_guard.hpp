@@ -22,13 +22,31 @@ constexpr std::int64_t wrapping_add(std::int64_t a, std::int64_t b) noexcept {
   return static_cast<std::int64_t>(static_cast<std::uint64_t>(a) + static_cast<std::uint64_t>(b));
 }
 
-// With no edge for dt seconds the axis moved less than one count in that time: |v| <= 1 count
-// / dt (LinuxCNC's encoder and hostmot2, IHMC's fitting processor). The same argument for a
-// constant acceleration: a parabola that starts on an edge and stays within +-1 count for dt
-// seconds has |a| <= (2 + sqrt 2)^2 counts / dt^2. Without it, an order-2 fit keeps reporting
-// its last acceleration through an hour of standstill.
+// With no edge for dt seconds the axis moved less than the width w of its count interval in
+// that time: |v| <= w / dt on average (LinuxCNC's encoder and hostmot2, IHMC's fitting
+// processor; w = 1 count on an ideal encoder). The same argument for a constant acceleration:
+// a parabola that starts on an edge and stays within +-w for dt seconds has
+// |a| <= (2 + sqrt 2)^2 w / dt^2. Without it, an order-2 fit keeps reporting its last
+// acceleration through an hour of standstill.
 inline constexpr double kStandstillVelocityCounts = 1.0;
 inline constexpr double kStandstillAccelerationCounts = 11.656854249492380;  // (2 + sqrt(2))^2
+
+// Bounds out's velocity and acceleration [counts] as above, for dt_s seconds since the newest
+// edge and a count interval interval_counts wide; flags STANDSTILL_BOUND when either binds.
+inline void bound_to_standstill(double dt_s, double interval_counts, Estimate& out,
+                                std::uint32_t& status) noexcept {
+  if (!(dt_s > 0.0)) return;
+  const double v_max = kStandstillVelocityCounts * interval_counts / dt_s;
+  if (std::fabs(out.velocity) > v_max) {
+    out.velocity = std::copysign(v_max, out.velocity);
+    status |= status::kStandstillBound;
+  }
+  const double a_max = kStandstillAccelerationCounts * interval_counts / (dt_s * dt_s);
+  if (std::fabs(out.acceleration) > a_max) {
+    out.acceleration = std::copysign(a_max, out.acceleration);
+    status |= status::kStandstillBound;
+  }
+}
 
 // For a sample whose time did not advance, where nothing can be trusted: the last estimate
 // again, flagged BAD_INPUT and not VALID, with every event of the sample rejected.

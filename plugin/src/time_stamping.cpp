@@ -35,6 +35,7 @@ void TimeStampingEstimator::reset() noexcept {
   fit_ = FitCache{};
   started_ = false;
   have_event_ = false;
+  contradicted_ = false;
   last_estimate_ = Estimate{};
 }
 
@@ -75,8 +76,7 @@ Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
       estimate_from(window_, sample.sample_ticks, out, status);
     }
   }
-  apply_standstill_bound(sample.sample_ticks, out, status);
-  clamp_to_count_interval(sample.sample_count, out, status);
+  bound_to_count_interval(sample.sample_ticks, sample.sample_count, out, status);
 
   out.position *= axis_.rad_per_count;
   out.velocity *= axis_.rad_per_count;
@@ -234,36 +234,43 @@ void TimeStampingEstimator::refit(const EventSet& k_set, std::uint32_t available
   fit_.stride = stride_;
 }
 
-void TimeStampingEstimator::apply_standstill_bound(std::int64_t sample_ticks, Estimate& out,
-                                                   std::uint32_t& status) {
-  if (!have_event_) return;
-  const double dt_s =
-      static_cast<double>(wrapping_sub(sample_ticks, last_event_ticks_)) / axis_.clock_hz;
-  if (!(dt_s > 0.0)) return;
-  const double v_max = kStandstillVelocityCounts / dt_s;
-  if (std::fabs(out.velocity) > v_max) {
-    out.velocity = std::copysign(v_max, out.velocity);
-    status |= status::kStandstillBound;
-  }
-  const double a_max = kStandstillAccelerationCounts / (dt_s * dt_s);
-  if (std::fabs(out.acceleration) > a_max) {
-    out.acceleration = std::copysign(a_max, out.acceleration);
-    status |= status::kStandstillBound;
-  }
-}
-
-void TimeStampingEstimator::clamp_to_count_interval(std::int64_t sample_count, Estimate& out,
+void TimeStampingEstimator::bound_to_count_interval(std::int64_t sample_ticks,
+                                                    std::int64_t sample_count, Estimate& out,
                                                     std::uint32_t& status) {
-  // A counter reading c means the axis is in [c, c + 1) counts; an extrapolation outside
-  // it is known to be wrong, so the nearest point of the interval replaces it.
-  // With calibration the interval is between the true positions of edges c and c + 1.
+  // A counter reading c means the axis is in [c, c + 1) counts: with calibration, between
+  // the true positions of edges c and c + 1. An extrapolation outside it is known to be
+  // wrong, so the nearest point of the interval replaces it.
   const double low = static_cast<double>(sample_count) + offset_counts(sample_count);
   const double high =
       static_cast<double>(sample_count) + 1.0 + offset_counts(wrapping_add(sample_count, 1));
+  const double tolerance = interval_tolerance_counts(sample_count);
+  const bool contradicted = out.position < low - tolerance || out.position > high + tolerance;
   if (out.position < low || out.position > high) {
     out.position = std::clamp(out.position, low, high);
     status |= status::kClamped;
   }
+  // The velocity is bounded only once the fit's extrapolation has left the interval, by more
+  // than where its edges may lie, since the newest edge: until then the fit agrees with the
+  // counter, and it is the better estimate. A fit through accelerating or reversing motion
+  // rightly reports more than the interval's width over the time since the edge (that is
+  // only the mean speed since, for motion in one direction), and bounding it always cost 2
+  // to 10 times the fit's own error on smooth motion (docs/time_stamping.md, "Standstill").
+  // Once contradicted, the axis has slowed or stopped: bounded until the next edge.
+  if (!have_event_) return;
+  if (contradicted) {
+    contradicted_ = true;
+    contradicted_event_ticks_ = last_event_ticks_;
+  }
+  if (!contradicted_ || contradicted_event_ticks_ != last_event_ticks_) return;
+  const double dt_s =
+      static_cast<double>(wrapping_sub(sample_ticks, last_event_ticks_)) / axis_.clock_hz;
+  bound_to_standstill(dt_s, high - low, out, status);
+}
+
+double TimeStampingEstimator::interval_tolerance_counts(std::int64_t sample_count) const {
+  const bool learned = calibration_ != nullptr && calibration_->learned(sample_count) &&
+                       calibration_->learned(wrapping_add(sample_count, 1));
+  return learned ? kCalibratedEdgeToleranceCounts : kUncalibratedEdgeToleranceCounts;
 }
 
 }  // namespace edgestamp

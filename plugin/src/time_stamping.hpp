@@ -66,8 +66,18 @@ class TimeStampingEstimator final : public Estimator {
                      std::uint32_t& status);
   template <typename EventSet>
   void refit(const EventSet& k_set, std::uint32_t available);
-  void apply_standstill_bound(std::int64_t sample_ticks, Estimate& out, std::uint32_t& status);
-  void clamp_to_count_interval(std::int64_t sample_count, Estimate& out, std::uint32_t& status);
+  // Clamps the position to the counter's interval and, once the fit has left it since the
+  // newest edge, bounds velocity and acceleration as at a standstill (estimate_guard.hpp).
+  void bound_to_count_interval(std::int64_t sample_ticks, std::int64_t sample_count, Estimate& out,
+                               std::uint32_t& status);
+  // How far outside the interval an extrapolation may go before it contradicts the counter:
+  // as far as the interval's edges may be from where they are taken to be. Uncalibrated,
+  // half a count (an edge further off would swap with its neighbour); calibrated, the
+  // table's accuracy and the extrapolation's own error at a turnaround on an edge, where
+  // 0.05 counts still contradicted smooth sines (docs/time_stamping.md, "Standstill").
+  double interval_tolerance_counts(std::int64_t sample_count) const;
+  static constexpr double kUncalibratedEdgeToleranceCounts = 0.5;
+  static constexpr double kCalibratedEdgeToleranceCounts = 0.1;
 
   Axis axis_;
   TimeStampingConfig config_;
@@ -87,6 +97,9 @@ class TimeStampingEstimator final : public Estimator {
   std::int64_t last_count_ = 0;        // counter value after the newest accepted event
   std::int64_t last_event_ticks_ = 0;  // time of the newest accepted event
   bool have_event_ = false;
+  // The fit left the count interval after the newest edge (at contradicted_event_ticks_).
+  bool contradicted_ = false;
+  std::int64_t contradicted_event_ticks_ = 0;
   Estimate last_estimate_{};
 
   // The fit of the current K, kept until K changes.

@@ -279,15 +279,17 @@ std::uint64_t digest(Estimator& estimator, const std::vector<Sample>& samples) {
 }
 
 TEST(AutoSkip, FixedSkipIsBitIdenticalToTheEstimatorBeforeAutoSkip) {
-  // Digests of the time_stamping sources as they were before skip: auto and calibration
-  // (same stream and digest, built at -O0 and -O3 alike).
+  // Digests of the fixed-skip path, locked when skip: auto and calibration were added beside
+  // it (same stream and digest at -O0 and -O3 alike), and taken again when the standstill
+  // bound became conditional on the fit leaving the count interval (time_stamping.cpp,
+  // bound_to_count_interval): a change here must be a deliberate change of that path.
   struct Golden {
     std::uint32_t events, order, skip;
     std::uint64_t digest;
   };
-  const Golden golden[] = {{5, 2, 0, 0x116648962b552b52ull}, {5, 2, 1, 0x1ba21bbd567a3ee4ull},
-                           {5, 2, 3, 0xd0499ae027dde82eull}, {5, 2, 7, 0xcf9f7b1b12c6e3ddull},
-                           {8, 3, 3, 0x35b22c1421a17364ull}, {5, 1, 20, 0xc3a54e074479f1d2ull}};
+  const Golden golden[] = {{5, 2, 0, 0x5dee29bdb3c47793ull}, {5, 2, 1, 0xf44c43174d2f9837ull},
+                           {5, 2, 3, 0x3afe37ef4fdef1b7ull}, {5, 2, 7, 0xd2eafa435dcad2b0ull},
+                           {8, 3, 3, 0xa97b3382ee7f1da3ull}, {5, 1, 20, 0x9ec9748eed677b36ull}};
   std::vector<std::vector<Event>> store;
   const auto samples = golden_stream(store);
   for (const Golden& g : golden) {

@@ -109,6 +109,30 @@ TEST(TimeStamping, NoOneCountStepAtADirectionReversal) {
   }
 }
 
+TEST(TimeStamping, SmoothMotionIsNotBoundedBetweenEdges) {
+  // The paper's pi/2 sine on an ideal 400-count encoder: 100 counts, 1 Hz. Between edges the
+  // axis speeds up and turns around, so its velocity exceeds one count over the time since
+  // the newest edge (the mean speed since it): bounding it there gave 5.2 counts/s RMS and
+  // 68 bounded samples, against 0.72 and none now. Only a fit that has left the count
+  // interval is bounded. The turnarounds at +-100 counts sit on an edge, where the
+  // extrapolation overshoots it a little without contradicting the counter.
+  const CardTiming timing{20e6, 1e3};
+  const SineProfile profile(100.0, 1.0, 0.0);
+  const auto batches = simulate_batches(profile, 1.0, timing, 3000);
+  auto estimator = make(5, 2, 0, timing.clock_hz);
+  const auto estimates = test::run(estimator, batches);
+  double square_sum = 0.0;
+  std::size_t bounded = 0;
+  for (std::size_t k = 1000; k < estimates.size(); ++k) {
+    const double error = estimates[k].velocity - batches[k].truth.velocity_rad_s;
+    square_sum += error * error;
+    if (estimates[k].status & status::kStandstillBound) ++bounded;
+  }
+  const double rms_counts_s = std::sqrt(square_sum / 2000.0);
+  EXPECT_EQ(bounded, 0u);
+  EXPECT_LT(rms_counts_s, 1.0);  // of a peak 628 counts/s
+}
+
 TEST(TimeStamping, MeanVelocityOverWholeCyclesIsZero) {
   const CardTiming timing{20e6, 1e3};
   const SineProfile profile(25.0, 1.0, 0.5);  // peaks 0.5 count beyond an edge, both sides
