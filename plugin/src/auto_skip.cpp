@@ -96,8 +96,7 @@ void AutoSkip::estimate_derivative(const EventHistory& history, double clock_hz)
   derivative_valid_ = std::isfinite(derivative_);
 }
 
-std::uint32_t AutoSkip::update(const EventHistory& history, std::int64_t sample_ticks,
-                               double clock_hz) noexcept {
+std::uint32_t AutoSkip::update(const EventHistory& history, double clock_hz) noexcept {
   const std::size_t held = history.size();
   if (held < 2) return settle(0.0, held);
   const EdgeEvent newest = history.back(0).event;
@@ -113,17 +112,19 @@ std::uint32_t AutoSkip::update(const EventHistory& history, std::int64_t sample_
       target_span_s_ = std::pow(model_counts_ / derivative_, 1.0 / rule_order_);
     }
   }
-  const double span_s = target_span_s_;
-  // Events in the last T before the sample instant, counted in the history (binary search);
-  // when the history does not reach back T, scaled from the time it does span.
-  const double span_ticks = span_s * clock_hz;
+  // Events in the last T before the newest event, counted in the history (binary search);
+  // when the history does not reach back T, scaled from the time it does span. Back from the
+  // newest event, not from the sample instant: K ends there, and counted from the sample the
+  // stride fell while no event arrived (a turnaround), swapping K for a shorter one that
+  // was extrapolated further (the π/4 sine: 1.20 → 0.81 times the best fixed σ, docs).
+  const double span_ticks = target_span_s_ * clock_hz;
   const std::int64_t since = wrapping_sub(
-      sample_ticks, span_ticks < 0x1p62 ? static_cast<std::int64_t>(span_ticks) : INT64_C(1) << 62);
+      newest.ticks, span_ticks < 0x1p62 ? static_cast<std::int64_t>(span_ticks) : INT64_C(1) << 62);
   const std::size_t in_span = history.count_since(since);
   double events = static_cast<double>(in_span);
   if (in_span == held) {
     const double held_ticks =
-        static_cast<double>(wrapping_sub(sample_ticks, history.back(held - 1).event.ticks));
+        static_cast<double>(wrapping_sub(newest.ticks, history.back(held - 1).event.ticks));
     if (held_ticks > 0.0) events = std::min(events * span_ticks / held_ticks, 1e9);
   }
   // (n-1) strides of s events span T when (n-1) s + 1 events fall in it.

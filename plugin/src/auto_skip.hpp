@@ -21,9 +21,9 @@
 namespace edgestamp {
 
 struct AutoSkipConfig {
-  // ε: the RMS position error of one event, counts. 0.2: a HEDS-5540 at the datasheet
-  // maxima (0.19 counts RMS), so one default holds across the family (docs).
-  double edge_error_counts = 0.2;
+  // ε: the RMS position error of one event, counts. 0.15: between a HEDS-5540's typical
+  // (0.042 counts RMS) and datasheet maxima (0.19); the best single value on the suite (docs).
+  double edge_error_counts = 0.15;
   double max_window_s = 0.25;   // T_max: the longest span, for motion without jerk
   std::uint32_t max_skip = 63;  // largest σ
 };
@@ -68,10 +68,10 @@ class AutoSkip {
     cached_stride_ = 0;
   }
 
-  // σ for the sample at sample_ticks from the events held: O(n) work (one fit of order
-  // m + 1 through at most 2n - 1 events, only when a new event arrived, and a binary search).
-  std::uint32_t update(const EventHistory& history, std::int64_t sample_ticks,
-                       double clock_hz) noexcept;
+  // σ for the next sample from the events held: O(n) work (one fit of order m + 1 through
+  // at most 2n - 1 events, only when a new event arrived, and a binary search). It depends on
+  // the events only, not on the sample instant (update() in auto_skip.cpp says why).
+  std::uint32_t update(const EventHistory& history, double clock_hz) noexcept;
 
   // The stride for a wanted (n-1)-interval count per stride, with hysteresis, and capped
   // to what the history holds ((n-1) s + 1 entries). Returns σ.

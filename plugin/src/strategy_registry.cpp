@@ -24,7 +24,7 @@ constexpr std::array<edgestamp_strategy_info, 4> kStrategies{{
      "events  5  [order+1, 64]  n, events in the fit\n"
      "order   2  [1, 4]         m, polynomial order\n"
      "skip    0  [0, 1000000]   sigma, events skipped between stored events, or auto\n"
-     "edge_error_counts  0.2  [1e-4, 10]  skip auto: RMS edge error e; span T^(m+1)|x^(m+1)|=k e\n"
+     "edge_error_counts  0.15 [1e-4, 10]  skip auto: RMS edge error e; span T^(m+1)|x^(m+1)|=k e\n"
      "max_window_s  0.25  [1e-4, 100]  skip auto: longest span T (motion without jerk)\n"
      "max_skip  63  [0, 1000]  skip auto: largest sigma\n"
      "calibrate  false  bool      learn each edge's position offset online, correct events\n"

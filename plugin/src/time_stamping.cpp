@@ -70,7 +70,7 @@ Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
   } else {
     take_event_stream(sample, event_count, out, status);
     if (config_.auto_skip) {
-      out.skip = select_auto_skip(sample.sample_ticks);
+      out.skip = select_auto_skip();
       estimate_from(auto_k_, sample.sample_ticks, out, status);
     } else {
       estimate_from(window_, sample.sample_ticks, out, status);
@@ -157,8 +157,8 @@ bool TimeStampingEstimator::accept_event(const Event& event, bool after_lost_eve
   return true;
 }
 
-std::uint32_t TimeStampingEstimator::select_auto_skip(std::int64_t sample_ticks) {
-  const std::uint32_t skip = auto_skip_.update(history_, sample_ticks, axis_.clock_hz);
+std::uint32_t TimeStampingEstimator::select_auto_skip() {
+  const std::uint32_t skip = auto_skip_.update(history_, axis_.clock_hz);
   stride_ = skip + 1;
   auto_k_.select(history_, stride_, config_.events);
   return skip;

@@ -56,7 +56,7 @@ class TimeStampingEstimator final : public Estimator {
   // Turns one raw event into the edge it crossed; false if the event is unusable.
   bool accept_event(const Event& event, bool after_lost_events, std::uint32_t& status);
   // skip: auto: sigma from the motion (auto_skip.hpp), and K selected with it into auto_k_.
-  std::uint32_t select_auto_skip(std::int64_t sample_ticks);
+  std::uint32_t select_auto_skip();
   double offset_counts(std::int64_t edge) const {
     return calibration_ != nullptr ? calibration_->offset_counts(edge) : 0.0;
   }
