@@ -28,8 +28,8 @@ const std::vector<edgestamp::sim::Batch>& stream() {
 
 // Allocations of one pass over the stream, counted outside the timed loop (the benchmark
 // library itself allocates now and then while it times). Must be 0: update() is real-time.
-double allocations_per_update(Estimator& estimator) {
-  const auto& batches = stream();
+double allocations_per_update(Estimator& estimator,
+                              const std::vector<edgestamp::sim::Batch>& batches) {
   const std::uint64_t before = edgestamp::bench::allocations();
   for (const auto& batch : batches) benchmark::DoNotOptimize(estimator.update(batch.view()));
   estimator.reset();
@@ -37,9 +37,19 @@ double allocations_per_update(Estimator& estimator) {
          static_cast<double>(batches.size());
 }
 
-void run_updates(benchmark::State& state, Estimator& estimator) {
-  const auto& batches = stream();
-  state.counters["allocs_per_update"] = allocations_per_update(estimator);
+// The worst case of a 64-entry FIFO: a full one every sample (60 000 -> 63 000 counts/s at
+// 1 kHz, 60 to 63 events per update), for the work that grows with the events of a sample.
+const std::vector<edgestamp::sim::Batch>& full_fifo_stream() {
+  static const auto batches = [] {
+    const edgestamp::sim::PolynomialProfile profile({0.3, 60000.0, 3000.0});
+    return edgestamp::sim::simulate_batches(profile, 1.0, {20e6, 1e3}, 500);
+  }();
+  return batches;
+}
+
+void run_updates(benchmark::State& state, Estimator& estimator,
+                 const std::vector<edgestamp::sim::Batch>& batches = stream()) {
+  state.counters["allocs_per_update"] = allocations_per_update(estimator, batches);
   std::size_t k = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(estimator.update(batches[k].view()));
@@ -113,6 +123,29 @@ void BM_StrategyDirect(benchmark::State& state) {
   run_updates(state, *estimator);
 }
 
+// Time stamping's modes on a full FIFO every sample: auto-skip refits its derivative once
+// per update, calibration learns at most 4 times per update (kLearnsPerUpdate).
+const std::vector<Variant>& full_fifo_variants() {
+  static const std::vector<Variant> all{
+      {"ts_skip3", "time_stamping", {{"skip", "3"}}},
+      {"ts_skip_auto", "time_stamping", {{"skip", "auto"}}},
+      {"ts_calibrate", "time_stamping", {{"calibrate", "true"}, {"counts_per_rev", "400"}}},
+      {"ts_auto_calibrate",
+       "time_stamping",
+       {{"skip", "auto"}, {"calibrate", "true"}, {"counts_per_rev", "400"}}},
+      {"ts_n64_m3", "time_stamping", {{"events", "64"}, {"order", "3"}}},
+  };
+  return all;
+}
+
+void BM_FullFifo(benchmark::State& state) {
+  const Variant& v = full_fifo_variants()[static_cast<std::size_t>(state.range(0))];
+  state.SetLabel(v.label);
+  auto estimator =
+      edgestamp::create_strategy(v.strategy, Axis{20e6, 1.0}, v.params.data(), v.params.size());
+  run_updates(state, *estimator, full_fifo_stream());
+}
+
 void fit_sizes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"n", "m", "skip"});
   for (int skip : {0, 3}) {
@@ -131,5 +164,6 @@ BENCHMARK(BM_NaivePlugin);
 BENCHMARK(BM_TimeStampingDirect)->Apply(fit_sizes);
 BENCHMARK(BM_TimeStampingPlugin)->Args({5, 2, 0})->Args({5, 2, 3})->ArgNames({"n", "m", "skip"});
 BENCHMARK(BM_StrategyDirect)->DenseRange(0, 4)->ArgName("variant");
+BENCHMARK(BM_FullFifo)->DenseRange(0, 4)->ArgName("variant");
 
 BENCHMARK_MAIN();
