@@ -24,6 +24,8 @@ struct AutoSkipConfig {
   // ε: the RMS position error of one event, counts. 0.15: between a HEDS-5540's typical
   // (0.042 counts RMS) and datasheet maxima (0.19); the best single value on the suite (docs).
   double edge_error_counts = 0.15;
+  // The default with calibrate: true, where the table's error is what is left (docs).
+  static constexpr double kCalibratedEdgeErrorCounts = 0.005;
   double max_window_s = 0.25;   // T_max: the longest span, for motion without jerk
   std::uint32_t max_skip = 63;  // largest σ
 };
@@ -78,7 +80,7 @@ class AutoSkip {
   std::uint32_t settle(double wanted, std::size_t available) noexcept {
     const std::uint32_t up = quantize(wanted / (1.0 + kHysteresis));
     const std::uint32_t down = quantize(wanted * (1.0 + kHysteresis));
-    if (up > stride_) stride_ = up;
+    if (up > stride_) stride_ = std::min(up, quantize(2.0 * stride_));
     if (down < stride_) stride_ = down;
     const std::size_t fits = available > 1 ? (available - 1) / intervals_ : 1;
     if (stride_ > fits) stride_ = quantize(static_cast<double>(fits));

@@ -24,7 +24,8 @@ constexpr std::array<edgestamp_strategy_info, 4> kStrategies{{
      "events  5  [order+1, 64]  n, events in the fit\n"
      "order   2  [1, 4]         m, polynomial order\n"
      "skip    0  [0, 1000000]   sigma, events skipped between stored events, or auto\n"
-     "edge_error_counts  0.15 [1e-4, 10]  skip auto: RMS edge error e; span T^(m+1)|x^(m+1)|=k e\n"
+     "edge_error_counts  0.15 [1e-4, 10]  skip auto: RMS edge error e (0.01 with calibrate); span "
+     "T^(m+1)|x^(m+1)|=k e\n"
      "max_window_s  0.25  [1e-4, 100]  skip auto: longest span T (motion without jerk)\n"
      "max_skip  63  [0, 1000]  skip auto: largest sigma\n"
      "calibrate  false  bool      learn each edge's position offset online, correct events\n"
@@ -74,6 +75,12 @@ std::unique_ptr<Estimator> make_time_stamping(const Axis& axis, Parameters& para
   if (max_skip >= 0) config.auto_skip_config.max_skip = static_cast<std::uint32_t>(max_skip);
 
   config.calibrate = params.boolean("calibrate", false);
+  if (config.calibrate && std::isnan(edge_error)) {
+    // What calibration leaves of the edge errors: the table's own error, about the
+    // line-spacing error's RMS C / sqrt 12 (0.010 counts at a HEDS-5540's typical C = 3 °e).
+    // With the uncalibrated 0.15, auto chose windows 5-9 times too long (docs).
+    config.auto_skip_config.edge_error_counts = AutoSkipConfig::kCalibratedEdgeErrorCounts;
+  }
   EdgeCalibrationConfig& calibration = config.calibration;
   const std::int64_t counts = params.integer("counts_per_rev", -1, 4, 16'777'216);
   calibration.file = params.text("calibration_file", "");

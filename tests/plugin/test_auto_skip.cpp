@@ -76,6 +76,18 @@ TEST(AutoSkipRule, HysteresisKeepsSigmaWhenTheMotionSitsOnABoundary) {
   EXPECT_EQ(rule.settle(1e9, 9), 1u);  // capped to what the history holds: 2 * 4 + 1 events
 }
 
+TEST(AutoSkipRule, TheStrideAtMostDoublesPerUpdateAndFallsAtOnce) {
+  // The derivative is measured at the current stride, so a noisy estimate at one stride
+  // could ask for a much longer one, which measures differently again: a calibrated axis
+  // went 3 -> 11 -> 3 -> 19 -> 3 in five samples (0.39 rad/s error at one). Growing at most
+  // twofold per update takes that out; falling stays immediate, the safe direction.
+  AutoSkip rule(5, 2, with_max_skip(63));
+  std::vector<std::uint32_t> strides;
+  for (int i = 0; i < 6; ++i) strides.push_back(rule.settle(1e9, 1000) + 1);
+  EXPECT_EQ(strides, (std::vector<std::uint32_t>{2, 4, 8, 16, 32, 64}));
+  EXPECT_EQ(rule.settle(1.0, 1000), 0u);  // wanted 1: straight back to sigma 0
+}
+
 TEST(AutoSkipRule, KIsTheNewestThenEveryStrideBackAndLostEventsKeepThePhase) {
   EventHistory history;
   history.configure(32);
@@ -95,6 +107,30 @@ TEST(AutoSkipRule, KIsTheNewestThenEveryStrideBackAndLostEventsKeepThePhase) {
   EXPECT_EQ(history.count_since(1000), 5u);
   EXPECT_EQ(history.count_since(1001), 2u);
   EXPECT_EQ(history.count_since(0), history.size());
+}
+
+TEST(AutoSkip, WithCalibrationTheDefaultEdgeErrorIsTheTablesAndTheWindowsShorter) {
+  // A calibrated encoder's edges are off by what the table missed (~0.005 counts), not by the
+  // raw 0.15: with the raw value auto chose windows 5-9 times too long for corrected events
+  // (paper's pi/2 sine, calibrated: 0.114 rad/s against 0.013 at sigma 0).
+  const sim::SineProfile profile(100.0, 1.0, 0.0);
+  const auto batches = sim::simulate_batches(profile, 1.0, kTiming, 2000);
+  const auto mean_skip = [&](std::vector<edgestamp_param> params) {
+    params.push_back({"skip", "auto"});
+    params.push_back({"calibrate", "true"});
+    params.push_back({"counts_per_rev", "400"});
+    auto estimator =
+        create_strategy("time_stamping", Axis{kClockHz, 1.0}, params.data(), params.size());
+    const auto estimates = test::run(*estimator, batches);
+    double sum = 0.0;
+    for (std::size_t k = 1000; k < estimates.size(); ++k) sum += estimates[k].skip;
+    return sum / 1000.0;
+  };
+  const double calibrated_default = mean_skip({});
+  const double raw_default = mean_skip({{"edge_error_counts", "0.15"}});
+  const double explicit_small = mean_skip({{"edge_error_counts", "0.005"}});
+  EXPECT_DOUBLE_EQ(calibrated_default, explicit_small);
+  EXPECT_LT(2.0 * calibrated_default, raw_default);
 }
 
 TEST(AutoSkip, PicksLargerSigmaAtHigherEventRates) {
