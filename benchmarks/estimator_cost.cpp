@@ -115,13 +115,17 @@ const std::vector<Variant>& variants() {
   return all;
 }
 
-void BM_StrategyDirect(benchmark::State& state) {
-  const Variant& v = variants()[static_cast<std::size_t>(state.range(0))];
+// Variant state.range(0) of `all`, created directly, on `batches`.
+void run_variant(benchmark::State& state, const std::vector<Variant>& all,
+                 const std::vector<edgestamp::sim::Batch>& batches) {
+  const Variant& v = all[static_cast<std::size_t>(state.range(0))];
   state.SetLabel(v.label);
   auto estimator =
       edgestamp::create_strategy(v.strategy, Axis{20e6, 1.0}, v.params.data(), v.params.size());
-  run_updates(state, *estimator);
+  run_updates(state, *estimator, batches);
 }
+
+void BM_StrategyDirect(benchmark::State& state) { run_variant(state, variants(), stream()); }
 
 // Time stamping's modes on a full FIFO every sample: auto-skip refits its derivative once
 // per update, calibration learns at most 4 times per update (kLearnsPerUpdate).
@@ -139,11 +143,7 @@ const std::vector<Variant>& full_fifo_variants() {
 }
 
 void BM_FullFifo(benchmark::State& state) {
-  const Variant& v = full_fifo_variants()[static_cast<std::size_t>(state.range(0))];
-  state.SetLabel(v.label);
-  auto estimator =
-      edgestamp::create_strategy(v.strategy, Axis{20e6, 1.0}, v.params.data(), v.params.size());
-  run_updates(state, *estimator, full_fifo_stream());
+  run_variant(state, full_fifo_variants(), full_fifo_stream());
 }
 
 void fit_sizes(benchmark::internal::Benchmark* b) {

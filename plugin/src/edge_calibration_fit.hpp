@@ -40,15 +40,10 @@ inline bool fit_two(const double* tau_s, const double* a, const double* b, const
   using Vector = Eigen::Matrix<double, kTerms, 1>;
   using Matrix = Eigen::Matrix<double, kTerms, kTerms>;
   constexpr int kPowers = 2 * kPolynomialTerms - 1;
-  double tau_min = tau_s[0];
-  double tau_max = tau_s[0];
-  for (std::uint32_t i = 1; i < n; ++i) {
-    tau_min = std::fmin(tau_min, tau_s[i]);
-    tau_max = std::fmax(tau_max, tau_s[i]);
-  }
-  const double centre_s = 0.5 * (tau_min + tau_max);
-  const double half_span_s = 0.5 * (tau_max - tau_min);
-  if (!(half_span_s > 0.0)) return false;
+  detail::TimeScale scale{};
+  if (!detail::scale_times(tau_s, n, scale)) return false;
+  const double centre_s = scale.centre_s;
+  const double half_span_s = scale.half_span_s;
   // Sums instead of outer products of the 8-term rows: the polynomial block is a Hankel
   // matrix of the power sums of u; a type column (the indicator of type c minus that of
   // type 0, a zero-sum gauge, so that the polynomial keeps the mean of the types) needs the

@@ -48,23 +48,35 @@ namespace detail {
 // Smallest pivot of the normal equations, relative to the largest, that we still trust.
 inline constexpr double kRankTolerance = 1e-12;
 
-template <int Order>
-bool fit_fixed_order(const double* tau_s, const double* x, std::uint32_t n, FittedPolynomial& out) {
-  using Vector = Eigen::Matrix<double, Order + 1, 1>;
-  using Matrix = Eigen::Matrix<double, Order + 1, Order + 1>;
-
-  // The paper moves t = 0 to the sample instant; we also centre and scale the window onto
-  // u in [-1, 1], which keeps the normal equations well conditioned for every order <= 4
-  // (monomials on [-1, 1] are far less collinear than on [0, span]).
+// The centre and half-span of n times: u = (tau - centre_s) / half_span_s maps them onto
+// [-1, 1], where monomials are far less collinear than on [0, span]. False when all times
+// are equal (nothing to fit through).
+struct TimeScale {
+  double centre_s;
+  double half_span_s;
+};
+inline bool scale_times(const double* tau_s, std::uint32_t n, TimeScale& out) {
   double tau_min = tau_s[0];
   double tau_max = tau_s[0];
   for (std::uint32_t i = 1; i < n; ++i) {
     tau_min = std::fmin(tau_min, tau_s[i]);
     tau_max = std::fmax(tau_max, tau_s[i]);
   }
-  const double centre_s = 0.5 * (tau_min + tau_max);
-  const double half_span_s = 0.5 * (tau_max - tau_min);
-  if (!(half_span_s > 0.0)) return false;
+  out = {0.5 * (tau_min + tau_max), 0.5 * (tau_max - tau_min)};
+  return out.half_span_s > 0.0;
+}
+
+template <int Order>
+bool fit_fixed_order(const double* tau_s, const double* x, std::uint32_t n, FittedPolynomial& out) {
+  using Vector = Eigen::Matrix<double, Order + 1, 1>;
+  using Matrix = Eigen::Matrix<double, Order + 1, Order + 1>;
+
+  // The paper moves t = 0 to the sample instant; we also centre and scale the window onto
+  // u in [-1, 1], which keeps the normal equations well conditioned for every order <= 4.
+  TimeScale scale{};
+  if (!scale_times(tau_s, n, scale)) return false;
+  const double centre_s = scale.centre_s;
+  const double half_span_s = scale.half_span_s;
 
   Matrix gram = Matrix::Zero();
   Vector rhs = Vector::Zero();
