@@ -32,7 +32,6 @@ python3-matplotlib and python3-numpy.
 """
 
 import argparse
-import csv
 import math
 import os
 import sys
@@ -111,14 +110,8 @@ def split_names(text):
 
 def read_rows(path, columns, alternative=None):
     """Rows of a CSV with exactly `columns` (or `alternative`) as its header, as (line number,
-    fields)."""
-    if not os.path.isfile(path):
-        raise InputError(f"{path}: missing")
-    try:
-        with open(path, newline="", encoding="utf-8") as f:
-            lines = list(csv.reader(f))
-    except (OSError, UnicodeDecodeError, csv.Error) as e:
-        raise InputError(f"{path}: cannot read: {e}") from None
+    fields). Missing or unreadable: plot_suite.InputError, which main() reports alike."""
+    lines = plot_suite.read_csv(path)
     if not lines:
         raise InputError(f"{path}: empty file")
     header = [h.strip() for h in lines[0]]

@@ -56,15 +56,21 @@ def note(message):
     print(f"{PROG}: {message}", file=sys.stderr)
 
 
-def read_table(path, columns):
-    """Rows of a CSV with exactly `columns` as its header, as (line number, {column: text})."""
+def read_csv(path):
+    """The lines of a CSV file as lists of fields; InputError when it is missing or unreadable.
+    plot_compare.py reads its CSVs with it too."""
     if not os.path.isfile(path):
         raise InputError(f"{path}: missing")
     try:
         with open(path, newline="", encoding="utf-8") as f:
-            lines = list(csv.reader(f))
+            return list(csv.reader(f))
     except (OSError, UnicodeDecodeError, csv.Error) as e:
         raise InputError(f"{path}: cannot read: {e}") from None
+
+
+def read_table(path, columns):
+    """Rows of a CSV with exactly `columns` as its header, as (line number, {column: text})."""
+    lines = read_csv(path)
     if not lines or [h.strip() for h in lines[0]] != columns:
         found = ",".join(lines[0]) if lines else "nothing"
         raise InputError(f"{path}: header is '{found}', expected '{','.join(columns)}'")

@@ -12,8 +12,8 @@
 #include "compare_report.hpp"
 #include "compare_runner.hpp"
 #include "edgestamp/runtime/card_config.hpp"
-#include "edgestamp/runtime/error.hpp"
 #include "edgestamp/runtime/event_log.hpp"
+#include "expect_error.hpp"
 #include "temp_dir.hpp"
 
 namespace edgestamp {
@@ -229,12 +229,7 @@ namespace {
 
 // Every configuration mistake is one line naming the file, the line and the key.
 std::string config_error(const std::string& yaml) {
-  try {
-    run_all(yaml);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_message([&] { run_all(yaml); });
 }
 
 TEST(CompareConfig, MistakesNameTheFileLineAndKey) {

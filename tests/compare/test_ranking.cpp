@@ -14,8 +14,8 @@
 #include "compare_config.hpp"
 #include "compare_report.hpp"
 #include "compare_runner.hpp"
-#include "edgestamp/runtime/error.hpp"
 #include "edgestamp/sim/encoder_model.hpp"
+#include "expect_error.hpp"
 #include "ranking.hpp"
 #include "run_cli.hpp"
 #include "temp_dir.hpp"
@@ -156,12 +156,7 @@ TEST(Ranking, OverallIsTheGeometricMeanOfRatiosToEachScenariosBest) {
 }
 
 std::string config_error(const std::string& yaml) {
-  try {
-    run_all(yaml);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_message([&] { run_all(yaml); });
 }
 
 TEST(TuneConfig, BadKeysNameTheFileLineAndKey) {

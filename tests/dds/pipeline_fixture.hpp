@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "card_node.hpp"
@@ -15,22 +17,28 @@
 
 namespace edgestamp::test {
 
-inline constexpr const char* kPipelineConfig = R"(
+// The axis as YAML, `duration_s` seconds long (the fixture's: 3).
+inline std::string pipeline_config(double duration_s = 3.0) {
+  std::ostringstream text;
+  text << R"(
 card:
   lines: 100
-  duration_s: 3
+  duration_s: )"
+       << duration_s << R"(
   errors: {seed: 3}
   profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}
 estimators:
   - {name: naive, type: naive_difference}
   - {name: ts3, type: time_stamping, events: 5, order: 2, skip: 3}
 )";
+  return text.str();
+}
 
 class PipelineFixture : public ::testing::Test {
  protected:
   void SetUp() override {
     plugin_ = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
-    config_ = load_runtime_config(ConfigNode::from_string(kPipelineConfig, "test.yaml"));
+    config_ = load_runtime_config(ConfigNode::from_string(pipeline_config(), "test.yaml"));
     auto card = make_card(config_.axes[0].card);
     RawBatch raw;
     while (card->next(raw)) {

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "card_node.hpp"
@@ -16,7 +17,7 @@
 namespace edgestamp {
 namespace {
 
-const char* const kConfig = test::kPipelineConfig;
+const std::string kConfig = test::pipeline_config();
 
 class AxisPipelineTest : public test::PipelineFixture {
  protected:

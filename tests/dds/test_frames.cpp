@@ -11,21 +11,14 @@
 #include "edgestamp/runtime/host_status.hpp"
 #include "estimator_host.hpp"
 #include "frames.hpp"
+#include "pipeline_fixture.hpp"
 #include "runtime_config.hpp"
 
 namespace edgestamp {
 namespace {
 
-const char* kConfig = R"(
-card:
-  lines: 100
-  duration_s: 1
-  errors: {seed: 3}
-  profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}
-estimators:
-  - {name: naive, type: naive_difference}
-  - {name: ts3, type: time_stamping, events: 5, order: 2, skip: 3}
-)";
+// The fixture's axis, 1 s long.
+const std::string kConfig = test::pipeline_config(1.0);
 
 bool same_batch(const msg::EncoderEventBatch& a, const msg::EncoderEventBatch& b) {
   bool same = a.axis() == b.axis() && a.sequence_number() == b.sequence_number() &&

@@ -88,45 +88,57 @@ double rms_velocity_error(const std::vector<Estimate>& estimates,
   return std::sqrt(sum / static_cast<double>(batches.size() - from));
 }
 
-TEST(Calibration, RecoversTheSimulatorsEdgeErrors) {
-  // Datasheet-typical errors: cycle 3 °e, pulse width 7 °e, phase 2 °e (0.04 counts RMS).
-  const sim::EncoderModel model(kLines, sim::EncoderErrors{});
-  const auto batches = turning(model, 6.0);
-  auto estimator = make({});
-  test::run(*estimator, batches);
-  const EdgeCalibration& table = *estimator->calibration();
-  EXPECT_EQ(table.calibrated_edges(), static_cast<std::size_t>(kCounts));
-  const TableError r = compare(table, model.edge_offsets_counts());
-  ASSERT_GT(r.rms_true, 0.03);
-  // Duty-cycle and phase errors, which differ among the four edges of a line, to 5 %
-  // (measured: 0.0011 counts RMS of 0.040).
-  EXPECT_LT(r.rms_within_line, 0.05 * r.rms_true) << r.rms_within_line;
-  EXPECT_LT(r.max_type_error, 0.001);
-  // The line-spacing error only in part: its components that are smooth over the 33 events
-  // of a learning fit look like motion to any method without a reference (measured: 0.0066
-  // counts RMS, 0.016 max).
-  EXPECT_LT(r.rms_error, 0.2 * r.rms_true) << r.rms_error;
-  EXPECT_LT(r.max_error, 0.02);
-}
+// What a learned table must meet: the true table's RMS above `rms_true`, the errors below
+// the others (those marked as fractions of the true table's RMS).
+struct TableBounds {
+  double rms_true;
+  double rms_within_line;  // fraction of rms_true
+  double max_type_error;
+  double rms_error;  // fraction of rms_true
+  double max_error;
+};
 
-TEST(Calibration, RecoversTheDatasheetMaximumErrors) {
-  // Cycle 5.5, pulse width 30, phase 15 degrees e: 0.2 counts RMS, up to 0.33 per edge. The
-  // fit's residual is far above a smooth-motion gate of a few hundredths without the
-  // per-type constants, which take up the duty-cycle and phase part.
-  const sim::EncoderModel model(kLines, sim::EncoderErrors{5.5, 30.0, 15.0, 0.0, 1});
+// Learns the table with the default settings from 6 s of turning on `model`, by when every
+// edge has been calibrated, and checks it against the simulator's.
+void expect_learned(const sim::EncoderModel& model, const TableBounds& bounds) {
   auto estimator = make({});
   test::run(*estimator, turning(model, 6.0));
   const EdgeCalibration& table = *estimator->calibration();
   EXPECT_EQ(table.calibrated_edges(), static_cast<std::size_t>(kCounts));
   const TableError r = compare(table, model.edge_offsets_counts());
-  ASSERT_GT(r.rms_true, 0.15);
-  // Duty-cycle and phase to 2 % (measured: 0.0018 counts RMS of 0.19, type means 0.0007).
-  EXPECT_LT(r.rms_within_line, 0.02 * r.rms_true) << r.rms_within_line;
-  EXPECT_LT(r.max_type_error, 0.002);
-  // What is left is the smooth part of the line-spacing error, +-0.031 counts at C = 5.5
-  // (measured: 0.012 counts RMS, 0.030 max).
-  EXPECT_LT(r.rms_error, 0.1 * r.rms_true) << r.rms_error;
-  EXPECT_LT(r.max_error, 0.04);
+  ASSERT_GT(r.rms_true, bounds.rms_true);
+  EXPECT_LT(r.rms_within_line, bounds.rms_within_line * r.rms_true) << r.rms_within_line;
+  EXPECT_LT(r.max_type_error, bounds.max_type_error);
+  EXPECT_LT(r.rms_error, bounds.rms_error * r.rms_true) << r.rms_error;
+  EXPECT_LT(r.max_error, bounds.max_error);
+}
+
+TEST(Calibration, RecoversTheSimulatorsEdgeErrors) {
+  // Datasheet-typical errors: cycle 3 °e, pulse width 7 °e, phase 2 °e (0.04 counts RMS).
+  // Duty-cycle and phase errors, which differ among the four edges of a line, to 5 %
+  // (measured: 0.0011 counts RMS of 0.040). The line-spacing error only in part: its
+  // components that are smooth over the 33 events of a learning fit look like motion to any
+  // method without a reference (measured: 0.0066 counts RMS, 0.016 max).
+  expect_learned(sim::EncoderModel(kLines, sim::EncoderErrors{}), {.rms_true = 0.03,
+                                                                   .rms_within_line = 0.05,
+                                                                   .max_type_error = 0.001,
+                                                                   .rms_error = 0.2,
+                                                                   .max_error = 0.02});
+}
+
+TEST(Calibration, RecoversTheDatasheetMaximumErrors) {
+  // Cycle 5.5, pulse width 30, phase 15 degrees e: 0.2 counts RMS, up to 0.33 per edge. The
+  // fit's residual is far above a smooth-motion gate of a few hundredths without the
+  // per-type constants, which take up the duty-cycle and phase part. Duty-cycle and phase
+  // to 2 % (measured: 0.0018 counts RMS of 0.19, type means 0.0007). What is left is the
+  // smooth part of the line-spacing error, +-0.031 counts at C = 5.5 (measured: 0.012 counts
+  // RMS, 0.030 max).
+  expect_learned(sim::EncoderModel(kLines, sim::EncoderErrors{5.5, 30.0, 15.0, 0.0, 1}),
+                 {.rms_true = 0.15,
+                  .rms_within_line = 0.02,
+                  .max_type_error = 0.002,
+                  .rms_error = 0.1,
+                  .max_error = 0.04});
 }
 
 TEST(Calibration, AnEdgeNotYetLearnedGetsItsTypesMean) {

@@ -1,4 +1,5 @@
-// Asserts that `make` throws edgestamp::Error with a one-line message containing each part.
+// Asserts that `make` throws edgestamp::Error with a one-line message containing each part;
+// error_message() returns that message for a test to check itself.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -22,6 +23,16 @@ inline void expect_error(const std::function<void()>& make, const std::vector<st
       EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
     }
   }
+}
+
+// The message of the edgestamp::Error `make` throws; "" when it throws none.
+inline std::string error_message(const std::function<void()>& make) {
+  try {
+    make();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace edgestamp::test
