@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "expect_throw.hpp"
 #include "finite_estimate.hpp"
 #include "parameters.hpp"
 #include "pll_test_axis.hpp"
@@ -28,16 +29,7 @@ using test::sample_at;
 // Creation must throw a one-line ParameterError containing every part.
 void expect_refused(const std::vector<edgestamp_param>& params,
                     const std::vector<std::string>& parts) {
-  try {
-    create(params);
-    ADD_FAILURE() << "accepted";
-  } catch (const ParameterError& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-    for (const std::string& part : parts) {
-      EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
-    }
-  }
+  test::expect_throw<ParameterError>([&] { create(params); }, parts);
 }
 
 TEST(Pll, RefusesABandwidthThatIsNotCriticallyDampedAtTheRate) {

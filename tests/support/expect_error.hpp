@@ -2,27 +2,17 @@
 // error_message() returns that message for a test to check itself.
 #pragma once
 
-#include <gtest/gtest.h>
-
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "edgestamp/runtime/error.hpp"
+#include "expect_throw.hpp"
 
 namespace edgestamp::test {
 
 inline void expect_error(const std::function<void()>& make, const std::vector<std::string>& parts) {
-  try {
-    make();
-    ADD_FAILURE() << "no edgestamp::Error thrown";
-  } catch (const Error& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-    for (const std::string& part : parts) {
-      EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
-    }
-  }
+  expect_throw<Error>(make, parts);
 }
 
 // The message of the edgestamp::Error `make` throws; "" when it throws none.
