@@ -138,6 +138,9 @@ const std::vector<Variant>& full_fifo_variants() {
        "time_stamping",
        {{"skip", "auto"}, {"calibrate", "true"}, {"counts_per_rev", "400"}}},
       {"ts_n64_m3", "time_stamping", {{"events", "64"}, {"order", "3"}}},
+      {"ts_calibrate_learn1",
+       "time_stamping",
+       {{"calibrate", "true"}, {"counts_per_rev", "400"}, {"calibration_learns_per_update", "1"}}},
   };
   return all;
 }
@@ -164,6 +167,6 @@ BENCHMARK(BM_NaivePlugin);
 BENCHMARK(BM_TimeStampingDirect)->Apply(fit_sizes);
 BENCHMARK(BM_TimeStampingPlugin)->Args({5, 2, 0})->Args({5, 2, 3})->ArgNames({"n", "m", "skip"});
 BENCHMARK(BM_StrategyDirect)->DenseRange(0, 4)->ArgName("variant");
-BENCHMARK(BM_FullFifo)->DenseRange(0, 4)->ArgName("variant");
+BENCHMARK(BM_FullFifo)->DenseRange(0, 5)->ArgName("variant");
 
 BENCHMARK_MAIN();

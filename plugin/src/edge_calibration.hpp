@@ -28,7 +28,11 @@ struct EdgeCalibrationConfig {
   std::int64_t counts_per_rev = 0;   // table size: edges per revolution (4 x lines)
   std::uint32_t window_events = 33;  // consecutive events in each learning fit (odd)
   std::uint32_t memory = 64;         // updates per edge after which old ones are forgotten
-  std::string file{};                // load at creation if present, save at destruction
+  // Events learned from per update at most. Each learning costs 0.85 us (a 33-event fit, and
+  // a 17-event one when that is no smooth motion): 4 bound a full FIFO's update to 3.7 us,
+  // and fast motion, where the cap bites, crosses every edge often enough (docs).
+  std::uint32_t learns_per_update = 4;
+  std::string file{};  // load at creation if present, save at destruction
 };
 
 class EdgeCalibration {

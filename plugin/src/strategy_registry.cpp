@@ -32,7 +32,8 @@ constexpr std::array<edgestamp_strategy_info, 4> kStrategies{{
      "counts_per_rev  2pi/rad_per_count  [4, 16777216]  calibrate: edges per revolution\n"
      "calibration_file  none  path  calibrate: load at create if present, save at destroy\n"
      "calibration_events  33  odd [13, 129]  calibrate: consecutive events per learning fit\n"
-     "calibration_memory  64  [8, 1000000]  calibrate: updates per edge averaged\n"},
+     "calibration_memory  64  [8, 1000000]  calibrate: updates per edge averaged\n"
+     "calibration_learns_per_update  4  [1, 64]  calibrate: events learned from per update\n"},
     {"pll", "tracking loop on the counter (ODrive, moteus); order 2 reports acceleration 0",
      "bandwidth_hz  20    (0, rate_hz/(2*pi*order))  critically damped loop bandwidth\n"
      "order         2     [2, 3]                     3 adds an acceleration state\n"
@@ -86,12 +87,14 @@ std::unique_ptr<Estimator> make_time_stamping(const Axis& axis, Parameters& para
   calibration.file = params.text("calibration_file", "");
   const std::int64_t window_events = params.integer("calibration_events", -1, 13, 129, "odd");
   const std::int64_t memory = params.integer("calibration_memory", -1, 8, 1'000'000);
+  const std::int64_t learns = params.integer("calibration_learns_per_update", -1, 1, 64);
   params.reject_unknown();
   if (!config.calibrate) {
-    if (counts >= 0 || !calibration.file.empty() || window_events >= 0 || memory >= 0) {
+    if (counts >= 0 || !calibration.file.empty() || window_events >= 0 || memory >= 0 ||
+        learns >= 0) {
       throw ParameterError(
-          "keys 'counts_per_rev', 'calibration_file', 'calibration_events' and "
-          "'calibration_memory' need 'calibrate' = true");
+          "keys 'counts_per_rev', 'calibration_file', 'calibration_events', "
+          "'calibration_memory' and 'calibration_learns_per_update' need 'calibrate' = true");
     }
     return std::make_unique<TimeStampingEstimator>(axis, config);
   }
@@ -110,6 +113,7 @@ std::unique_ptr<Estimator> make_time_stamping(const Axis& axis, Parameters& para
                          " must be odd: the learned event is the middle one");
   }
   if (memory >= 0) calibration.memory = static_cast<std::uint32_t>(memory);
+  if (learns >= 0) calibration.learns_per_update = static_cast<std::uint32_t>(learns);
   return std::make_unique<TimeStampingEstimator>(axis, config);
 }
 

@@ -43,7 +43,7 @@ Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
   std::uint32_t status = 0;
   Estimate out{};
   out.skip = config_.skip;
-  learns_left_ = kLearnsPerUpdate;
+  learns_left_ = config_.calibration.learns_per_update;
 
   const std::uint32_t event_count = sample.events != nullptr ? sample.event_count : 0;
   if (started_ && sample.sample_ticks <= last_sample_ticks_) {

@@ -87,10 +87,8 @@ class TimeStampingEstimator final : public Estimator {
   StrideSelection auto_k_;
   std::uint32_t stride_ = 1;  // sigma + 1 of the K in use
   std::unique_ptr<EdgeCalibration> calibration_;
-  // Learning fits left in this update: each costs ~0.5 us, and a full FIFO (64 events) would
-  // otherwise spend 32 us of a control period on calibration alone. Fast motion, where the
-  // cap bites, crosses every edge often enough to learn from a few events per sample.
-  static constexpr std::uint32_t kLearnsPerUpdate = 4;
+  // Learnings left in this update (config.calibration.learns_per_update at its start): a
+  // full FIFO would otherwise spend 55 us of a control period on calibration alone.
   std::uint32_t learns_left_ = 0;
   bool started_ = false;
   std::int64_t last_sample_ticks_ = 0;

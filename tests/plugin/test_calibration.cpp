@@ -295,6 +295,24 @@ TEST(Calibration, ABadOrMismatchedFileIsRefusedNamingIt) {
   }
 }
 
+TEST(Calibration, LearnsFromAtMostTheConfiguredEventsPerUpdate) {
+  // A full FIFO every sample (60 events per update): the cap, not the events, sets how fast
+  // the table fills. An edge counts as calibrated after kMinUpdates learnings, so after U
+  // updates at most U * cap / kMinUpdates edges can be.
+  const sim::ConstantVelocityProfile profile(60000.0 * 2.0 * M_PI / kCounts, 0.001);
+  const auto batches =
+      sim::simulate_batches(profile, sim::EncoderModel(kLines, sim::EncoderErrors{}), kTiming, 200);
+  const auto calibrated_after = [&](const char* learns) {
+    auto estimator = make({{"calibration_learns_per_update", learns}});
+    test::run(*estimator, batches);
+    return estimator->calibration()->calibrated_edges();
+  };
+  const std::size_t one = calibrated_after("1");
+  const std::size_t sixteen = calibrated_after("16");
+  EXPECT_LE(one, 200u / EdgeCalibration::kMinUpdates);
+  EXPECT_GT(sixteen, 8 * one);  // 16 times the learnings: the cap, not the motion, limits
+}
+
 TEST(Calibration, ParametersAreCheckedAtCreation) {
   // 2 pi / rad_per_count = 6.28...: no whole number of counts per revolution to derive.
   EXPECT_NE(creation_error({{"calibrate", "true"}}, Axis{20e6, 1.0}).find("'counts_per_rev'"),
@@ -310,6 +328,13 @@ TEST(Calibration, ParametersAreCheckedAtCreation) {
   EXPECT_NE(too_few.find("calibration_events"), std::string::npos) << too_few;
   EXPECT_EQ(creation_error({{"calibrate", "true"}, {"calibration_events", "13"}}), "");
   EXPECT_NE(creation_error({{"calibrate", "yes"}}).find("not a boolean"), std::string::npos);
+  for (const char* learns : {"0", "65"}) {
+    const std::string message =
+        creation_error({{"calibrate", "true"}, {"calibration_learns_per_update", learns}});
+    EXPECT_NE(message.find("calibration_learns_per_update"), std::string::npos) << message;
+  }
+  EXPECT_NE(creation_error({{"calibration_learns_per_update", "2"}}).find("need 'calibrate'"),
+            std::string::npos);
   auto derived = make({});
   EXPECT_EQ(derived->calibration()->counts_per_rev(), kCounts);
 }
