@@ -1,9 +1,27 @@
-# Estimator cost per update (Google Benchmark). Measures and reports; never part of ctest.
-add_executable(edgestamp-bench estimator_cost.cpp wire_cost.cpp allocation_counter.cpp)
-target_link_libraries(edgestamp-bench PRIVATE edgestamp_strategies edgestamp_runtime
-                      edgestamp_sim edgestamp_idl benchmark::benchmark)
-target_include_directories(edgestamp-bench PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
-target_compile_definitions(edgestamp-bench PRIVATE
-  EDGESTAMP_PLUGIN_PATH="$<TARGET_FILE:edgestamp_estimators>")
-add_dependencies(edgestamp-bench edgestamp_estimators)
-edgestamp_set_warnings(edgestamp-bench)
+# Measurements, never part of ctest's pass/fail.
+#
+# dds/: `edgestamp latency` (end-to-end DDS latency, pipeline against a raw relay in the same
+# run) and `edgestamp scale` (the largest axis count one host carries). Built always: they
+# are subcommands of the CLI.
+add_library(edgestamp_dds_benchmarks STATIC dds/latency_bench.cpp dds/scale_bench.cpp)
+add_library(edgestamp::dds_benchmarks ALIAS edgestamp_dds_benchmarks)
+target_include_directories(edgestamp_dds_benchmarks
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/dds)
+target_link_libraries(edgestamp_dds_benchmarks PUBLIC edgestamp::dds)
+edgestamp_set_warnings(edgestamp_dds_benchmarks)
+
+# cost/: estimator cost per update (Google Benchmark).
+if(EDGESTAMP_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(edgestamp-bench cost/estimator_cost.cpp cost/wire_cost.cpp
+                                 cost/allocation_counter.cpp)
+  target_link_libraries(edgestamp-bench PRIVATE edgestamp_strategies edgestamp::sim
+                        edgestamp::idl benchmark::benchmark)
+  target_include_directories(edgestamp-bench PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src
+                             ${PROJECT_SOURCE_DIR}/plugin/internal)
+  target_compile_definitions(edgestamp-bench PRIVATE
+    EDGESTAMP_PLUGIN_PATH="$<TARGET_FILE:edgestamp_estimators>")
+  add_dependencies(edgestamp-bench edgestamp_estimators)
+  edgestamp_set_warnings(edgestamp-bench)
+endif()

@@ -24,25 +24,31 @@ install(PROGRAMS ${PROJECT_BINARY_DIR}/share/edgestamp/plot_compare.py
                  ${PROJECT_BINARY_DIR}/share/edgestamp/plot_suite.py
         DESTINATION ${edgestamp_install_datadir})
 
-# The libraries a host application embeds. edgestamp_strategies stays internal: hosts reach
-# the strategies through the plugin only, which is what keeps the ABI boundary real.
+# The libraries a host application embeds: the lower layers (docs/architecture.md).
+# edgestamp_strategies stays internal: hosts reach the strategies through the plugin only,
+# which is what keeps the ABI boundary real. compare, dds and the benchmarks are the
+# application's, not an API. edgestamp::runtime, the name before the layers, stays as all of
+# core, sim and config.
+add_library(edgestamp_runtime INTERFACE)
+target_link_libraries(edgestamp_runtime INTERFACE edgestamp_core edgestamp_sim edgestamp_config)
 set_target_properties(edgestamp_interface PROPERTIES EXPORT_NAME interface)
-set_target_properties(edgestamp_sim PROPERTIES EXPORT_NAME sim)
-set_target_properties(edgestamp_runtime PROPERTIES EXPORT_NAME runtime)
-set_target_properties(edgestamp_idl PROPERTIES EXPORT_NAME idl)
-install(TARGETS edgestamp_interface edgestamp_sim edgestamp_runtime edgestamp_idl
+foreach(layer core sim config runtime idl)
+  set_target_properties(edgestamp_${layer} PROPERTIES EXPORT_NAME ${layer})
+endforeach()
+install(TARGETS edgestamp_interface edgestamp_core edgestamp_sim edgestamp_config
+                edgestamp_runtime edgestamp_idl
         EXPORT edgestampTargets
         ARCHIVE DESTINATION ${edgestamp_install_libdir})
 
 install(FILES
           ${PROJECT_SOURCE_DIR}/plugin/include/edgestamp/plugin_abi.h
           ${PROJECT_SOURCE_DIR}/plugin/include/edgestamp/estimator.hpp
-          ${PROJECT_SOURCE_DIR}/plugin/include/edgestamp/skip_event_window.hpp
         DESTINATION ${edgestamp_install_includedir}/edgestamp)
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/runtime/include/edgestamp/runtime
-                  ${PROJECT_SOURCE_DIR}/runtime/sim/include/edgestamp/sim
-        DESTINATION ${edgestamp_install_includedir}/edgestamp
-        FILES_MATCHING PATTERN "*.hpp")
+foreach(layer core sim config)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/runtime/${layer}/include/edgestamp/${layer}
+          DESTINATION ${edgestamp_install_includedir}/edgestamp
+          FILES_MATCHING PATTERN "*.hpp")
+endforeach()
 # Generated at build time, so taken from the target rather than a fixed list: another .idl
 # added to edgestamp_idl is installed without touching this file.
 get_target_property(edgestamp_idl_sources edgestamp_idl SOURCES)

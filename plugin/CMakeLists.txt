@@ -17,10 +17,17 @@ target_include_directories(edgestamp_strategies
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE src)
-target_link_libraries(edgestamp_strategies PRIVATE Eigen3::Eigen)
+target_link_libraries(edgestamp_strategies PRIVATE edgestamp_skip_window Eigen3::Eigen)
 set_target_properties(edgestamp_strategies PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 edgestamp_set_warnings(edgestamp_strategies)
+
+# Internal headers shared with the simulated card (the paper's eq. (5) register file), never
+# installed: linked privately, inside the build only.
+add_library(edgestamp_skip_window INTERFACE)
+target_include_directories(edgestamp_skip_window INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/internal>)
+target_link_libraries(edgestamp_skip_window INTERFACE edgestamp_interface)
 
 # Header-only public interface (C ABI + C++ view of it), for hosts and third-party plugins.
 add_library(edgestamp_interface INTERFACE)

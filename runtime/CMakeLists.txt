@@ -1,74 +1,87 @@
-# The host side: register decoding, plugin loading, the encoder simulator and the CLI.
+# The layers above the estimator plugin, each a library of its own with one-way dependencies
+# (docs/architecture.md; tests/architecture checks the graph):
+#
+#   core    errors, the card interface, register decoding, plugin loading, the per-axis chain
+#   sim     simulated and replayed counter cards (and the encoder model behind them)
+#   config  YAML -> typed settings: cards, estimators, axes, DDS
+#   compare `edgestamp compare`: scenarios, sweeps, references, metrics, reports
+#   dds     the DDS nodes: card, estimator host, monitor, on Fast DDS
+#   cli     the `edgestamp` executable
+#
+# Each layer's public headers are in <layer>/include/edgestamp/<layer>/; headers in
+# <layer>/src/ are internal and never installed.
 
-add_library(edgestamp_runtime STATIC
-  src/card_config.cpp
-  src/config_node.cpp
-  src/csv_reader.cpp
-  src/estimator_spec.cpp
-  src/event_log.cpp
-  src/host_status.cpp
-  src/plugin_loader.cpp
-  src/register_decoder.cpp
-  src/replay_card.cpp
-  src/simulated_card.cpp
-)
-add_library(edgestamp::runtime ALIAS edgestamp_runtime)
-target_include_directories(edgestamp_runtime PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(edgestamp_runtime
-  PUBLIC edgestamp::interface edgestamp_sim yaml-cpp
-  PRIVATE ${CMAKE_DL_LIBS})
-edgestamp_set_warnings(edgestamp_runtime)
+# edgestamp_add_layer(NAME SOURCES... PUBLIC_LINK libs... PRIVATE_LINK libs...)
+function(edgestamp_add_layer name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES;PUBLIC_LINK;PRIVATE_LINK")
+  add_library(edgestamp_${name} STATIC ${arg_SOURCES})
+  add_library(edgestamp::${name} ALIAS edgestamp_${name})
+  target_include_directories(edgestamp_${name}
+    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${name}/include>
+           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/${name}/src)
+  target_link_libraries(edgestamp_${name} PUBLIC ${arg_PUBLIC_LINK} PRIVATE ${arg_PRIVATE_LINK})
+  edgestamp_set_warnings(edgestamp_${name})
+endfunction()
 
-# Motion profiles and an encoder that turns them into exactly timed events.
-add_library(edgestamp_sim STATIC
-  sim/encoder_model.cpp
-  sim/encoder_simulator.cpp
-  sim/motion_profile.cpp
-  sim/trapezoidal_move_profile.cpp
-)
-add_library(edgestamp::sim ALIAS edgestamp_sim)
-target_include_directories(edgestamp_sim PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/sim/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# edgestamp::Error (header-only) for configuration errors, which callers catch.
-target_include_directories(edgestamp_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(edgestamp_sim PUBLIC edgestamp::interface)
-edgestamp_set_warnings(edgestamp_sim)
+edgestamp_add_layer(core
+  SOURCES
+    core/src/axis_chain.cpp
+    core/src/csv_reader.cpp
+    core/src/estimator_spec.cpp
+    core/src/host_status.cpp
+    core/src/plugin_loader.cpp
+    core/src/register_decoder.cpp
+  PUBLIC_LINK edgestamp::interface
+  PRIVATE_LINK ${CMAKE_DL_LIBS})
 
-# `edgestamp compare`: scenarios, sweeps, references, metrics and reports.
-add_library(edgestamp_compare STATIC
-  compare/compare_config.cpp
-  compare/compare_report.cpp
-  compare/compare_runner.cpp
-  compare/paper_reference.cpp
-  compare/ranking.cpp
-  compare/report_io.cpp
-  compare/tuning.cpp
-)
-target_include_directories(edgestamp_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/compare)
-target_link_libraries(edgestamp_compare PUBLIC edgestamp_runtime)
-edgestamp_set_warnings(edgestamp_compare)
+edgestamp_add_layer(sim
+  SOURCES
+    sim/src/encoder_model.cpp
+    sim/src/encoder_simulator.cpp
+    sim/src/event_log.cpp
+    sim/src/motion_profile.cpp
+    sim/src/replay_card.cpp
+    sim/src/simulated_card.cpp
+    sim/src/trapezoidal_move_profile.cpp
+  PUBLIC_LINK edgestamp::core)
+# The card's register file selects events by the paper's eq. (5), as the plugin's event
+# window does: the one implementation is a plugin-internal header, never installed.
+target_link_libraries(edgestamp_sim PRIVATE $<BUILD_INTERFACE:edgestamp_skip_window>)
 
-# The DDS nodes: card, estimator host, monitor, on Fast DDS with the generated wire types.
-add_library(edgestamp_dds STATIC
-  dds/axis_pipeline.cpp
-  dds/card_node.cpp
-  dds/dds_context.cpp
-  dds/dds_settings.cpp
-  dds/frames.cpp
-  dds/estimate_monitor.cpp
-  dds/shm_zombies.cpp
-  dds/estimator_host.cpp
-  dds/latency_bench.cpp
-  dds/runtime_config.cpp
-  dds/scale_bench.cpp
-)
-target_include_directories(edgestamp_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dds)
-target_link_libraries(edgestamp_dds PUBLIC edgestamp_compare edgestamp_runtime edgestamp_idl)
-edgestamp_set_warnings(edgestamp_dds)
+edgestamp_add_layer(config
+  SOURCES
+    config/src/card_config.cpp
+    config/src/config_node.cpp
+    config/src/dds_settings.cpp
+    config/src/estimator_config.cpp
+    config/src/runtime_config.cpp
+  PUBLIC_LINK edgestamp::sim yaml-cpp)
 
+edgestamp_add_layer(compare
+  SOURCES
+    compare/src/compare_config.cpp
+    compare/src/compare_report.cpp
+    compare/src/compare_runner.cpp
+    compare/src/paper_reference.cpp
+    compare/src/ranking.cpp
+    compare/src/report_io.cpp
+    compare/src/tuning.cpp
+  PUBLIC_LINK edgestamp::config)
+
+edgestamp_add_layer(dds
+  SOURCES
+    dds/src/axis_pipeline.cpp
+    dds/src/wire_batch.cpp
+    dds/src/card_node.cpp
+    dds/src/dds_context.cpp
+    dds/src/estimate_monitor.cpp
+    dds/src/estimator_host.cpp
+    dds/src/frames.cpp
+    dds/src/shm_zombies.cpp
+  PUBLIC_LINK edgestamp::config edgestamp::idl)
+
+# The cli layer: the executable, after the benchmarks' DDS tools it runs as subcommands.
 add_executable(edgestamp
   cli/main.cpp
   cli/compare_command.cpp
@@ -80,8 +93,8 @@ add_executable(edgestamp
   cli/scale_command.cpp
   cli/stop_signal.cpp
 )
-target_link_libraries(edgestamp PRIVATE edgestamp_dds edgestamp_compare edgestamp_runtime
-                      edgestamp_sim CLI11::CLI11)
+target_link_libraries(edgestamp PRIVATE edgestamp::compare edgestamp::dds
+                      edgestamp::dds_benchmarks CLI11::CLI11)
 edgestamp_set_warnings(edgestamp)
 # The CLI finds the plugin next to itself (../lib), in the build tree and when installed.
 add_dependencies(edgestamp edgestamp_estimators)

@@ -16,18 +16,27 @@ target_include_directories(edgestamp_test_support PUBLIC support)
 target_link_libraries(edgestamp_test_support PUBLIC edgestamp::interface edgestamp::sim)
 edgestamp_set_warnings(edgestamp_test_support)
 
-# edgestamp_add_test(name [SERIAL] sources...): SERIAL tests run alone (RUN_SERIAL).
+# edgestamp_add_test(name [SERIAL] sources... [LIBS layers...]): SERIAL tests run alone
+# (RUN_SERIAL). Every test sees the strategies and the plugin's internal headers (tests may
+# compare against them) and the internal headers of the layers it links.
 function(edgestamp_add_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "SERIAL" "" "")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "SERIAL" "" "LIBS")
   add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE edgestamp_strategies edgestamp_runtime
+  target_link_libraries(${name} PRIVATE edgestamp_strategies edgestamp::core ${arg_LIBS}
                         edgestamp_test_support Eigen3::Eigen GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src
+                             ${PROJECT_SOURCE_DIR}/plugin/internal)
+  foreach(lib IN LISTS arg_LIBS)
+    get_target_property(internal ${lib} INCLUDE_DIRECTORIES)
+    list(FILTER internal INCLUDE REGEX "/src$")
+    target_include_directories(${name} PRIVATE ${internal})
+  endforeach()
   target_compile_definitions(${name} PRIVATE
     EDGESTAMP_PLUGIN_PATH="$<TARGET_FILE:edgestamp_estimators>"
     EDGESTAMP_TEST_NOT_A_PLUGIN="$<TARGET_FILE:edgestamp_test_not_a_plugin>"
     EDGESTAMP_TEST_WRONG_ABI="$<TARGET_FILE:edgestamp_test_wrong_abi>"
-    EDGESTAMP_CLI_PATH="$<TARGET_FILE:edgestamp>")
+    EDGESTAMP_CLI_PATH="$<TARGET_FILE:edgestamp>"
+    EDGESTAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} edgestamp_estimators edgestamp_test_not_a_plugin
                    edgestamp_test_wrong_abi edgestamp)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
@@ -40,6 +49,7 @@ function(edgestamp_add_test name)
   endif()
 endfunction()
 
+# tests/<layer>/ mirrors the layers; one binary per layer.
 edgestamp_add_test(test_plugin
   plugin/test_auto_skip.cpp
   plugin/test_calibration.cpp
@@ -52,44 +62,44 @@ edgestamp_add_test(test_plugin
   plugin/test_polynomial_fit.cpp
   plugin/test_time_stamping.cpp
 )
-edgestamp_add_test(test_runtime
-  runtime/test_plugin_loader.cpp
-  runtime/test_register_decoder.cpp
-  runtime/test_replay_card.cpp
-  runtime/test_cli.cpp
-  runtime/test_estimator_spec.cpp
-  runtime/test_bad_input_config.cpp
-  runtime/test_bad_input_events.cpp
+# Allocation counting replaces malloc for the whole process: its own binary.
+edgestamp_add_test(test_realtime plugin/test_no_allocation.cpp LIBS edgestamp::sim)
+edgestamp_add_test(test_core
+  core/test_estimator_spec.cpp
+  core/test_plugin_loader.cpp
+  core/test_register_decoder.cpp
 )
+edgestamp_add_test(test_sim
+  sim/test_encoder_errors.cpp
+  sim/test_encoder_simulator.cpp
+  sim/test_motion_profiles.cpp
+  sim/test_replay_card.cpp
+  LIBS edgestamp::sim)
+edgestamp_add_test(test_config config/test_bad_input_events.cpp LIBS edgestamp::config)
 edgestamp_add_test(test_compare
   compare/test_compare.cpp
   compare/test_paper_experiment.cpp
   compare/test_paper_reference.cpp
   compare/test_ranking.cpp
   compare/test_suite.cpp
-)
-target_link_libraries(test_compare PRIVATE edgestamp_compare)
-target_compile_definitions(test_compare PRIVATE EDGESTAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-
+  LIBS edgestamp::compare)
 edgestamp_add_test(test_dds
   dds/test_axis_pipeline.cpp
+  dds/test_bad_input_batches.cpp
   dds/test_dds_nodes.cpp
   dds/test_frames.cpp
-  dds/test_stale.cpp
-  dds/test_latency_bench.cpp
   dds/test_latency_window.cpp
   dds/test_shm_zombies.cpp
-  dds/test_bad_input_batches.cpp
-)
-target_link_libraries(test_dds PRIVATE edgestamp_dds)
+  dds/test_stale.cpp
+  LIBS edgestamp::dds edgestamp::compare)
 # Real-time runs that want the machine to themselves.
-edgestamp_add_test(test_node_processes SERIAL dds/test_node_processes.cpp dds/test_scale_bench.cpp
-  dds/test_faults.cpp)
-target_link_libraries(test_node_processes PRIVATE edgestamp_dds)
-
-# Allocation counting replaces malloc for the whole process: its own binary.
-edgestamp_add_test(test_realtime plugin/test_no_allocation.cpp)
-edgestamp_add_test(test_sim sim/test_encoder_errors.cpp sim/test_motion_profiles.cpp sim/test_encoder_simulator.cpp)
+edgestamp_add_test(test_node_processes SERIAL dds/test_node_processes.cpp dds/test_faults.cpp
+  LIBS edgestamp::dds)
+edgestamp_add_test(test_benchmarks benchmarks/test_latency_bench.cpp
+  LIBS edgestamp::dds_benchmarks)
+edgestamp_add_test(test_benchmarks_scale SERIAL benchmarks/test_scale_bench.cpp
+  LIBS edgestamp::dds_benchmarks)
+edgestamp_add_test(test_cli cli/test_cli.cpp cli/test_bad_input_config.cpp)
 
 # The plugin's dynamic symbol table holds the entry point and nothing else of ours.
 add_test(NAME PluginExportsOnlyTheEntryPoint
@@ -125,3 +135,13 @@ add_test(NAME MultiHostThroughDiscoveryServer
                  $<TARGET_FILE:edgestamp> $<TARGET_FILE:edgestamp_estimators> server 3)
 set_tests_properties(MultiHostThroughDiscoveryServer PROPERTIES
                      RUN_SERIAL TRUE SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS netns)
+
+# The layers of docs/architecture.md against the real target graph and includes.
+find_program(EDGESTAMP_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+add_test(NAME Architecture.LayersHaveOneWayDependencies
+         COMMAND ${EDGESTAMP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
+                 ${PROJECT_SOURCE_DIR}/docs/architecture.md
+                 ${PROJECT_BINARY_DIR}/architecture/targets.txt ${PROJECT_SOURCE_DIR})
+add_test(NAME Architecture.CheckFindsViolations
+         COMMAND ${EDGESTAMP_PYTHON} -m unittest -v test_check_layers
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/architecture)

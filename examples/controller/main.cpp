@@ -27,9 +27,9 @@
 #include <string>
 #include <thread>
 
+#include "edgestamp/core/host_status.hpp"  // bits 16..: the estimator host's (constants only)
 #include "edgestamp/msg/edgestamp_typesPubSubTypes.h"
-#include "edgestamp/plugin_abi.h"             // EDGESTAMP_STATUS_*: bits 0..15, the estimator's
-#include "edgestamp/runtime/host_status.hpp"  // bits 16..: the estimator host's (constants only)
+#include "edgestamp/plugin_abi.h"  // EDGESTAMP_STATUS_*: bits 0..15, the estimator's
 #include "options.hpp"
 #include "position_loop.hpp"
 

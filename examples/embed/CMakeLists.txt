@@ -10,7 +10,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 find_package(edgestamp REQUIRED)
 
 add_executable(embed_example main.cpp)
-# edgestamp::runtime brings the plugin loader; the estimators themselves come from the plugin.
-target_link_libraries(embed_example PRIVATE edgestamp::runtime)
+# edgestamp::core brings the plugin loader; the estimators themselves come from the plugin.
+target_link_libraries(embed_example PRIVATE edgestamp::core)
 # Default plugin when none is given on the command line: the one installed with the package.
 target_compile_definitions(embed_example PRIVATE EDGESTAMP_PLUGIN_PATH="${edgestamp_PLUGIN}")

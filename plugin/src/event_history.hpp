@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "edgestamp/skip_event_window.hpp"
+#include "edgestamp/internal/skip_event_window.hpp"
 #include "estimate_guard.hpp"
 
 namespace edgestamp {

@@ -9,7 +9,7 @@
 #include "auto_skip.hpp"
 #include "edge_calibration.hpp"
 #include "edgestamp/estimator.hpp"
-#include "edgestamp/skip_event_window.hpp"
+#include "edgestamp/internal/skip_event_window.hpp"
 #include "event_history.hpp"
 #include "polynomial_fit.hpp"
 

@@ -11,11 +11,11 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "compare_config.hpp"
-#include "compare_report.hpp"
-#include "compare_runner.hpp"
-#include "edgestamp/runtime/error.hpp"
-#include "edgestamp/runtime/plugin_loader.hpp"
+#include "edgestamp/compare/compare_config.hpp"
+#include "edgestamp/compare/compare_report.hpp"
+#include "edgestamp/compare/compare_runner.hpp"
+#include "edgestamp/core/error.hpp"
+#include "edgestamp/core/plugin_loader.hpp"
 
 namespace edgestamp {
 namespace {

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "edgestamp/runtime/estimator_spec.hpp"
-#include "edgestamp/runtime/plugin_loader.hpp"
+#include "edgestamp/core/estimator_spec.hpp"
+#include "edgestamp/core/plugin_loader.hpp"
 #include "edgestamp/sim/encoder_simulator.hpp"
 
 namespace edgestamp {

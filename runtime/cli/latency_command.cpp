@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "edgestamp/runtime/error.hpp"
-#include "latency_bench.hpp"
+#include "edgestamp/benchmarks/latency_bench.hpp"
+#include "edgestamp/core/error.hpp"
 #include "real_time.hpp"
 #include "stop_signal.hpp"
 

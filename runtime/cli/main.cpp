@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "edgestamp/runtime/error.hpp"
+#include "edgestamp/core/error.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Encoder velocity and acceleration by time stamping", "edgestamp"};

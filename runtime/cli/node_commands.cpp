@@ -7,13 +7,13 @@
 #include <string>
 #include <thread>
 
-#include "card_node.hpp"
 #include "commands.hpp"
-#include "dds_context.hpp"
-#include "edgestamp/runtime/host_status.hpp"
-#include "estimate_monitor.hpp"
-#include "estimator_host.hpp"
-#include "runtime_config.hpp"
+#include "edgestamp/config/runtime_config.hpp"
+#include "edgestamp/core/host_status.hpp"
+#include "edgestamp/dds/card_node.hpp"
+#include "edgestamp/dds/dds_context.hpp"
+#include "edgestamp/dds/estimate_monitor.hpp"
+#include "edgestamp/dds/estimator_host.hpp"
 #include "stop_signal.hpp"
 
 namespace edgestamp {

@@ -5,7 +5,7 @@
 #include <string_view>
 
 #include "commands.hpp"
-#include "edgestamp/runtime/plugin_loader.hpp"
+#include "edgestamp/core/plugin_loader.hpp"
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "edgestamp/runtime/error.hpp"
+#include "edgestamp/core/error.hpp"
 
 namespace edgestamp {
 namespace {

@@ -1,5 +1,6 @@
 // `edgestamp scale [CONFIG]`: how many axes one host process carries at each rate, with the
-// per-batch time distribution and where the CPU time goes (see runtime/dds/scale_bench.hpp).
+// per-batch time distribution and where the CPU time goes (see
+// benchmarks/include/edgestamp/benchmarks/scale_bench.hpp).
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -13,9 +14,9 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "edgestamp/runtime/error.hpp"
+#include "edgestamp/benchmarks/scale_bench.hpp"
+#include "edgestamp/core/error.hpp"
 #include "real_time.hpp"
-#include "scale_bench.hpp"
 #include "stop_signal.hpp"
 
 namespace edgestamp {

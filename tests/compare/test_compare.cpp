@@ -8,11 +8,11 @@
 #include <sstream>
 #include <string>
 
-#include "compare_config.hpp"
-#include "compare_report.hpp"
-#include "compare_runner.hpp"
-#include "edgestamp/runtime/card_config.hpp"
-#include "edgestamp/runtime/event_log.hpp"
+#include "edgestamp/compare/compare_config.hpp"
+#include "edgestamp/compare/compare_report.hpp"
+#include "edgestamp/compare/compare_runner.hpp"
+#include "edgestamp/config/card_config.hpp"
+#include "edgestamp/sim/event_log.hpp"
 #include "expect_error.hpp"
 #include "temp_dir.hpp"
 

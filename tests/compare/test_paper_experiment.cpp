@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "compare_config.hpp"
-#include "compare_runner.hpp"
+#include "edgestamp/compare/compare_config.hpp"
+#include "edgestamp/compare/compare_runner.hpp"
 
 namespace edgestamp {
 namespace {

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "paper_reference.hpp"
+#include "edgestamp/compare/paper_reference.hpp"
 
 namespace edgestamp {
 namespace {

@@ -11,15 +11,15 @@
 #include <string>
 #include <vector>
 
-#include "compare_config.hpp"
-#include "compare_report.hpp"
-#include "compare_runner.hpp"
+#include "edgestamp/compare/compare_config.hpp"
+#include "edgestamp/compare/compare_report.hpp"
+#include "edgestamp/compare/compare_runner.hpp"
+#include "edgestamp/compare/ranking.hpp"
+#include "edgestamp/compare/tuning.hpp"
 #include "edgestamp/sim/encoder_model.hpp"
 #include "expect_error.hpp"
-#include "ranking.hpp"
 #include "run_cli.hpp"
 #include "temp_dir.hpp"
-#include "tuning.hpp"
 
 namespace edgestamp {
 namespace {

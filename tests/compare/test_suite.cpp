@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "compare_config.hpp"
+#include "edgestamp/compare/compare_config.hpp"
 #include "run_cli.hpp"
 #include "temp_dir.hpp"
 

@@ -6,11 +6,11 @@
 #include <memory>
 #include <utility>
 
-#include "card_node.hpp"
-#include "dds_context.hpp"
-#include "estimate_monitor.hpp"
-#include "estimator_host.hpp"
-#include "runtime_config.hpp"
+#include "edgestamp/config/runtime_config.hpp"
+#include "edgestamp/dds/card_node.hpp"
+#include "edgestamp/dds/dds_context.hpp"
+#include "edgestamp/dds/estimate_monitor.hpp"
+#include "edgestamp/dds/estimator_host.hpp"
 
 namespace edgestamp::test {
 

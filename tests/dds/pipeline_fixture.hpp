@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "card_node.hpp"
-#include "edgestamp/runtime/card_config.hpp"
-#include "estimator_host.hpp"
-#include "runtime_config.hpp"
+#include "edgestamp/config/card_config.hpp"
+#include "edgestamp/config/runtime_config.hpp"
+#include "edgestamp/dds/card_node.hpp"
+#include "edgestamp/dds/estimator_host.hpp"
 
 namespace edgestamp::test {
 

@@ -9,13 +9,13 @@
 #include <memory>
 #include <vector>
 
-#include "card_node.hpp"
-#include "edgestamp/runtime/card_config.hpp"
-#include "edgestamp/runtime/host_status.hpp"
-#include "estimator_host.hpp"
+#include "edgestamp/config/card_config.hpp"
+#include "edgestamp/config/runtime_config.hpp"
+#include "edgestamp/core/host_status.hpp"
+#include "edgestamp/dds/card_node.hpp"
+#include "edgestamp/dds/estimator_host.hpp"
 #include "finite_estimate.hpp"
 #include "pipeline_fixture.hpp"
-#include "runtime_config.hpp"
 
 namespace edgestamp {
 namespace {

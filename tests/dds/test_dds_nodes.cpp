@@ -11,14 +11,14 @@
 #include <mutex>
 #include <thread>
 
-#include "card_node.hpp"
-#include "compare_runner.hpp"
-#include "edgestamp/runtime/card_config.hpp"
-#include "edgestamp/runtime/host_status.hpp"
-#include "estimate_monitor.hpp"
-#include "estimator_host.hpp"
+#include "edgestamp/compare/compare_runner.hpp"
+#include "edgestamp/config/card_config.hpp"
+#include "edgestamp/config/runtime_config.hpp"
+#include "edgestamp/core/host_status.hpp"
+#include "edgestamp/dds/card_node.hpp"
+#include "edgestamp/dds/estimate_monitor.hpp"
+#include "edgestamp/dds/estimator_host.hpp"
 #include "in_process_nodes.hpp"
-#include "runtime_config.hpp"
 
 namespace edgestamp {
 namespace {

@@ -25,10 +25,10 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "edgestamp/config/runtime_config.hpp"
+#include "edgestamp/core/host_status.hpp"
+#include "edgestamp/dds/estimate_monitor.hpp"
 #include "edgestamp/estimator.hpp"
-#include "edgestamp/runtime/host_status.hpp"
-#include "estimate_monitor.hpp"
-#include "runtime_config.hpp"
 #include "temp_dir.hpp"
 
 namespace edgestamp {

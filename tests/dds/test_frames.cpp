@@ -6,36 +6,20 @@
 #include <string>
 #include <vector>
 
-#include "card_node.hpp"
-#include "edgestamp/runtime/card_config.hpp"
-#include "edgestamp/runtime/host_status.hpp"
-#include "estimator_host.hpp"
-#include "frames.hpp"
+#include "edgestamp/config/card_config.hpp"
+#include "edgestamp/config/runtime_config.hpp"
+#include "edgestamp/core/host_status.hpp"
+#include "edgestamp/dds/card_node.hpp"
+#include "edgestamp/dds/estimator_host.hpp"
+#include "edgestamp/dds/frames.hpp"
+#include "edgestamp/dds/wire_batch.hpp"
 #include "pipeline_fixture.hpp"
-#include "runtime_config.hpp"
 
 namespace edgestamp {
 namespace {
 
 // The fixture's axis, 1 s long.
 const std::string kConfig = test::pipeline_config(1.0);
-
-bool same_batch(const msg::EncoderEventBatch& a, const msg::EncoderEventBatch& b) {
-  bool same = a.axis() == b.axis() && a.sequence_number() == b.sequence_number() &&
-              a.sample_ticks() == b.sample_ticks() && a.sample_count() == b.sample_count() &&
-              a.clock_hz() == b.clock_hz() && a.rate_hz() == b.rate_hz() &&
-              a.counts_per_rev() == b.counts_per_rev() &&
-              a.initial_position_rad() == b.initial_position_rad() &&
-              a.counter_bits() == b.counter_bits() && a.timestamp_bits() == b.timestamp_bits() &&
-              a.flags() == b.flags() && a.card_skip() == b.card_skip() &&
-              a.overflow_count() == b.overflow_count() && a.event_count() == b.event_count() &&
-              a.publish_time_ns() == b.publish_time_ns();
-  for (std::uint32_t i = 0; same && i < a.event_count(); ++i) {
-    same = a.events()[i].ticks() == b.events()[i].ticks() &&
-           a.events()[i].count() == b.events()[i].count();
-  }
-  return same;
-}
 
 TEST(Frames, AnAxisThroughAFrameIsTheBatchTheCardSendsPerAxis) {
   const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(kConfig, "t.yaml"));
@@ -46,14 +30,14 @@ TEST(Frames, AnAxisThroughAFrameIsTheBatchTheCardSendsPerAxis) {
   frame.axes().resize(1);
   std::size_t batches = 0, with_events = 0;
   while (card->next(raw)) {
-    msg::EncoderEventBatch direct, unpacked;
+    msg::EncoderEventBatch direct;
     to_message(7, raw, card->properties(), direct);
     direct.publish_time_ns(1234);
     to_axis_events(7, raw, card->properties(), frame.axes()[0]);
     frame.sequence_number(raw.sequence);
     frame.publish_time_ns(1234);
-    to_batch(frame, frame.axes()[0], unpacked);
-    ASSERT_TRUE(same_batch(direct, unpacked)) << "sample " << raw.sequence;
+    ASSERT_TRUE(wire_batch(direct) == wire_batch(frame, frame.axes()[0]))
+        << "sample " << raw.sequence;
     ++batches;
     if (direct.event_count() > 0) ++with_events;
   }
@@ -83,9 +67,8 @@ TEST(Frames, AForeignFrameWithTooManyEventsIsRefusedAndFlagged) {
   frame.axes().resize(1);
   to_axis_events(0, raw, card->properties(), frame.axes()[0]);
   frame.axes()[0].events().resize(65);  // another writer ignoring MAX_BATCH_EVENTS
-  msg::EncoderEventBatch batch;
-  to_batch(frame, frame.axes()[0], batch);
-  EXPECT_EQ(batch.event_count(), 65u);  // kept, so that the host's checks see it
+  const WireBatch batch = wire_batch(frame, frame.axes()[0]);
+  EXPECT_EQ(batch.event_count, 65u);  // kept, so that the host's checks see it
 
   AxisPipeline pipeline(0, config.estimators, *plugin);
   HostStats stats;

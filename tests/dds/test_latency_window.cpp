@@ -1,7 +1,7 @@
 // The monitor's latency samples stay bounded however long nobody reads them.
 #include <gtest/gtest.h>
 
-#include "latency_window.hpp"
+#include "edgestamp/dds/latency_window.hpp"
 
 namespace edgestamp {
 namespace {

@@ -11,11 +11,11 @@
 #include <thread>
 #include <vector>
 
-#include "card_node.hpp"
+#include "edgestamp/config/runtime_config.hpp"
+#include "edgestamp/core/host_status.hpp"
+#include "edgestamp/dds/card_node.hpp"
 #include "edgestamp/estimator.hpp"
-#include "edgestamp/runtime/host_status.hpp"
 #include "in_process_nodes.hpp"
-#include "runtime_config.hpp"
 
 namespace edgestamp {
 namespace {

@@ -18,17 +18,20 @@ add_custom_target(fuzz)
 # The strategies are linked directly (as tests/plugin does): their code is then in the fuzz
 # binary, with its coverage, and a finding's stack needs no plugin symbols.
 fuzz_add_target(fuzz_decoder_estimators fuzz_decoder_estimators.cpp
-                LIBS edgestamp_strategies edgestamp_runtime)
-target_include_directories(fuzz_decoder_estimators PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
+                LIBS edgestamp_strategies edgestamp_config)
+target_include_directories(fuzz_decoder_estimators PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src
+                           ${PROJECT_SOURCE_DIR}/plugin/internal)
 
 fuzz_add_target(fuzz_yaml_config fuzz_yaml_config.cpp LIBS edgestamp_dds edgestamp_compare)
 
 fuzz_add_target(fuzz_replay_csv fuzz_replay_csv.cpp
-                LIBS edgestamp_strategies edgestamp_runtime)
-target_include_directories(fuzz_replay_csv PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
+                LIBS edgestamp_strategies edgestamp_config)
+target_include_directories(fuzz_replay_csv PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src
+                           ${PROJECT_SOURCE_DIR}/plugin/internal)
 
 # The estimator host loads the real plugin, as `edgestamp host` does.
 fuzz_add_target(fuzz_event_batch_cdr fuzz_event_batch_cdr.cpp LIBS edgestamp_dds)
+target_include_directories(fuzz_event_batch_cdr PRIVATE ${PROJECT_SOURCE_DIR}/runtime/dds/src)
 target_compile_definitions(fuzz_event_batch_cdr PRIVATE
   EDGESTAMP_PLUGIN_PATH="$<TARGET_FILE:edgestamp_estimators>")
 add_dependencies(fuzz_event_batch_cdr edgestamp_estimators)

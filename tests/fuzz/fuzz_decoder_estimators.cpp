@@ -14,8 +14,8 @@
 
 #include "byte_stream.hpp"
 #include "decoder_input.hpp"
-#include "edgestamp/runtime/error.hpp"
-#include "edgestamp/runtime/register_decoder.hpp"
+#include "edgestamp/core/error.hpp"
+#include "edgestamp/core/register_decoder.hpp"
 #include "strategy_registry.hpp"
 
 namespace {

@@ -18,12 +18,12 @@
 #include <memory>
 #include <vector>
 
+#include "edgestamp/config/config_node.hpp"
+#include "edgestamp/config/runtime_config.hpp"
+#include "edgestamp/core/plugin_loader.hpp"
+#include "edgestamp/dds/estimator_host.hpp"
 #include "edgestamp/msg/edgestamp_typesPubSubTypes.h"
-#include "edgestamp/runtime/config_node.hpp"
-#include "edgestamp/runtime/plugin_loader.hpp"
-#include "estimator_host.hpp"
 #include "guarded_type.hpp"
-#include "runtime_config.hpp"
 
 namespace {
 
@@ -65,7 +65,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::memcpy(payload.data, data + offset, length);
     payload.length = static_cast<std::uint32_t>(length);
     edgestamp::msg::EncoderEventBatch batch;
-    // The nodes' type (runtime/dds/guarded_type.hpp): a payload that does not deserialize
+    // The nodes' type (runtime/dds/src/guarded_type.hpp): a payload that does not deserialize
     // is refused, never thrown.
     if (!h.type.deserialize(&payload, &batch)) continue;
 

@@ -18,9 +18,9 @@
 #include <string_view>
 #include <vector>
 
-#include "edgestamp/runtime/error.hpp"
-#include "edgestamp/runtime/register_decoder.hpp"
-#include "edgestamp/runtime/replay_card.hpp"
+#include "edgestamp/core/error.hpp"
+#include "edgestamp/core/register_decoder.hpp"
+#include "edgestamp/sim/replay_card.hpp"
 #include "strategy_registry.hpp"
 
 namespace {

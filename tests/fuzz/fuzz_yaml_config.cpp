@@ -6,11 +6,11 @@
 #include <cstdint>
 #include <string>
 
-#include "compare_config.hpp"
-#include "edgestamp/runtime/card_config.hpp"
-#include "edgestamp/runtime/config_node.hpp"
-#include "edgestamp/runtime/error.hpp"
-#include "runtime_config.hpp"
+#include "edgestamp/compare/compare_config.hpp"
+#include "edgestamp/config/card_config.hpp"
+#include "edgestamp/config/config_node.hpp"
+#include "edgestamp/config/runtime_config.hpp"
+#include "edgestamp/core/error.hpp"
 
 namespace {
 

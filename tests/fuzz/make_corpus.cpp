@@ -13,12 +13,12 @@
 #include <vector>
 
 #include "byte_stream.hpp"
-#include "card_node.hpp"
 #include "decoder_input.hpp"
+#include "edgestamp/config/card_config.hpp"
+#include "edgestamp/config/config_node.hpp"
+#include "edgestamp/core/error.hpp"
+#include "edgestamp/dds/card_node.hpp"
 #include "edgestamp/msg/edgestamp_typesPubSubTypes.h"
-#include "edgestamp/runtime/card_config.hpp"
-#include "edgestamp/runtime/config_node.hpp"
-#include "edgestamp/runtime/error.hpp"
 
 namespace {
 

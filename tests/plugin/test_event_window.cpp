@@ -3,7 +3,7 @@
 
 #include <vector>
 
-#include "edgestamp/skip_event_window.hpp"
+#include "edgestamp/internal/skip_event_window.hpp"
 
 namespace edgestamp {
 namespace {

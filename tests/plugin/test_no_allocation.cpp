@@ -7,7 +7,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "edgestamp/runtime/plugin_loader.hpp"
+#include "edgestamp/core/plugin_loader.hpp"
 #include "edgestamp/sim/encoder_simulator.hpp"
 #include "strategy_registry.hpp"
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "edgestamp/runtime/error.hpp"
+#include "edgestamp/core/error.hpp"
 #include "edgestamp/sim/encoder_model.hpp"
 #include "expect_error.hpp"
 

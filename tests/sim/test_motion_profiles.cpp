@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "edgestamp/runtime/error.hpp"
+#include "edgestamp/core/error.hpp"
 #include "edgestamp/sim/motion_profile.hpp"
 #include "expect_error.hpp"
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "edgestamp/runtime/error.hpp"
+#include "edgestamp/core/error.hpp"
 #include "expect_throw.hpp"
 
 namespace edgestamp::test {

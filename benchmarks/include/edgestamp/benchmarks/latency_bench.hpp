@@ -1,0 +1,173 @@
+// `edgestamp latency`: end-to-end latency of the DDS pipeline (card publishes a batch, the
+// host decodes and estimates and publishes the estimates, a subscriber receives them) next
+// to a raw Fast DDS relay with the same payloads, QoS and transport, measured in the same run;
+// optionally also the pipeline with data-sharing and loaned samples (dds.zero_copy).
+// All roles are participants of this one process, so one steady clock times both ends.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstddef>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "edgestamp/config/dds_settings.hpp"
+
+namespace edgestamp {
+
+struct LatencyOptions {
+  std::string config;  // YAML with card and estimators; empty: the embedded demo config
+  std::string plugin;  // empty: the config's, else next to the binary
+  std::vector<Transport> transports{Transport::kIntraprocess, Transport::kSharedMemory,
+                                    Transport::kUdp};
+  double rate_hz = 1000.0;      // batches per second; 0: ping-pong (next batch on arrival)
+  std::size_t warmup = 500;     // per path and transport, discarded
+  std::size_t samples = 10000;  // measured per path and transport
+  std::size_t block = 1000;     // samples per block; the paths alternate block by block
+  double timeout_s = 0.5;       // per sample: later (or never) is lost
+  int domain_id = -1;           // < 0: default_latency_domain()
+  // Also run "pipeline-zero-copy": the pipeline with dds.zero_copy (data-sharing, loans),
+  // against the same raw relay with the default QoS. raw and pipeline never use it.
+  bool zero_copy = false;
+  const std::atomic<bool>* stop = nullptr;  // set: abandon the run (throws Error)
+};
+
+// One row of the table: latency of one path over one transport, in microseconds.
+struct LatencyStats {
+  std::string path;         // "raw", "pipeline" or "pipeline-zero-copy"
+  std::string transport;    // "intraprocess", "shm", "udp"
+  std::size_t samples = 0;  // received within the timeout
+  std::size_t lost = 0;     // not received within the timeout (samples + lost = requested)
+  double stdev_us = 0, mean_us = 0, min_us = 0, p50_us = 0, p90_us = 0, p99_us = 0, p9999_us = 0,
+         max_us = 0;       // NaN when no sample arrived
+  double host_p50_us = 0;  // median host_processing_ns of the measured estimate
+  // p99 of each measured block, in run order (NaN for a block that received nothing). The
+  // paths alternate block by block, so block b of two paths saw the same stretch of machine.
+  std::vector<double> block_p99_us;
+};
+
+struct LatencyReport {
+  std::vector<LatencyStats> rows;       // per transport: raw, pipeline[, pipeline-zero-copy]
+  std::size_t estimates_per_batch = 0;  // the pipeline's estimators = the relay's replies
+  int domain_id = 0;
+  double rate_hz = 0.0;
+  std::size_t warmup = 0, samples = 0, block = 0;
+  double timeout_s = 0.0;
+  double seconds = 0.0;   // wall time of the whole run
+  std::string order;      // how the paths alternated
+  int fifo_priority = 0;  // SCHED_FIFO priority the caller ran it at; 0: default scheduler
+};
+
+// Runs every transport of `options` in turn, raw and pipeline alternating in blocks.
+// Throws Error for a bad configuration, a match that never happens or a stop request.
+LatencyReport run_latency(const LatencyOptions& options);
+
+// Statistics of one path; `latency_us` holds the received samples only.
+LatencyStats latency_stats(std::string path, std::string transport, std::vector<double> latency_us,
+                           std::size_t lost, std::vector<double> host_us);
+
+// path / raw per transport, the figure that matters (NaN where a path got nothing).
+struct LatencyRatio {
+  std::string path;  // "pipeline" or "pipeline-zero-copy"
+  std::string transport;
+  double p50 = 0.0;
+  double p99 = 0.0;
+  // Median over block pairs of path p99 / raw p99 of the same block: on a machine whose
+  // stalls come and go (a VM), one stall lands in one path's pooled p99; this ratio is
+  // robust to it. NaN when no pair has both.
+  double p99_block_median = 0.0;
+};
+
+// A domain id of this process's own in 1..232 (Fast DDS keeps every derived port valid).
+int default_latency_domain();
+
+// Reading and writing a report needs no DDS: the helpers below are header-only.
+
+inline std::vector<LatencyRatio> latency_ratios(const LatencyReport& report) {
+  std::vector<LatencyRatio> ratios;
+  for (const LatencyStats& raw : report.rows) {
+    if (raw.path != "raw") continue;
+    for (const LatencyStats& s : report.rows) {
+      if (s.path == "raw" || s.transport != raw.transport) continue;
+      std::vector<double> pairs;
+      for (std::size_t b = 0; b < std::min(s.block_p99_us.size(), raw.block_p99_us.size()); ++b) {
+        const double ratio = s.block_p99_us[b] / raw.block_p99_us[b];
+        if (std::isfinite(ratio)) pairs.push_back(ratio);
+      }
+      double median = std::numeric_limits<double>::quiet_NaN();
+      if (!pairs.empty()) {
+        std::sort(pairs.begin(), pairs.end());
+        const std::size_t h = pairs.size() / 2;
+        median = pairs.size() % 2 == 1 ? pairs[h] : 0.5 * (pairs[h - 1] + pairs[h]);
+      }
+      ratios.push_back(
+          {s.path, raw.transport, s.p50_us / raw.p50_us, s.p99_us / raw.p99_us, median});
+    }
+  }
+  return ratios;
+}
+
+namespace latency_json_detail {
+
+// JSON has no NaN: the statistics of a path that received nothing are null.
+inline void number(std::string& out, const char* key, double value, const char* after = ", ") {
+  char text[96];
+  if (std::isfinite(value)) {
+    std::snprintf(text, sizeof text, "\"%s\": %.3f%s", key, value, after);
+  } else {
+    std::snprintf(text, sizeof text, "\"%s\": null%s", key, after);
+  }
+  out += text;
+}
+
+inline std::string count(const char* key, std::size_t value) {
+  return "\"" + std::string(key) + "\": " + std::to_string(value) + ", ";
+}
+
+}  // namespace latency_json_detail
+
+// The report as JSON: the run's settings, one object per row, the ratios per path and transport.
+inline std::string latency_json(const LatencyReport& r) {
+  using latency_json_detail::count;
+  using latency_json_detail::number;
+  std::string out =
+      "{\n  \"benchmark\": \"edgestamp latency\",\n  \"measure\": \"batch publish "
+      "to receipt of the batch's last estimate, one steady clock, microseconds\",\n  ";
+  out += "\"mode\": \"" + std::string(r.rate_hz > 0.0 ? "paced" : "ping-pong") + "\", ";
+  number(out, "rate_hz", r.rate_hz);
+  out += count("warmup", r.warmup) + count("samples", r.samples) + count("block", r.block);
+  number(out, "timeout_s", r.timeout_s);
+  out += count("estimates_per_batch", r.estimates_per_batch) +
+         count("domain_id", static_cast<std::size_t>(r.domain_id)) +
+         count("fifo_priority", static_cast<std::size_t>(r.fifo_priority)) + "\n  \"order\": \"" +
+         r.order + "\",\n  ";
+  number(out, "seconds", r.seconds, ",\n  \"results\": [");
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
+    const LatencyStats& s = r.rows[i];
+    out += std::string(i == 0 ? "" : ",") + "\n    {\"path\": \"" + s.path +
+           "\", \"transport\": \"" + s.transport + "\", " + count("samples", s.samples) +
+           count("lost", s.lost);
+    const std::pair<const char*, double> fields[] = {
+        {"min_us", s.min_us},     {"mean_us", s.mean_us}, {"stdev_us", s.stdev_us},
+        {"p50_us", s.p50_us},     {"p90_us", s.p90_us},   {"p99_us", s.p99_us},
+        {"p9999_us", s.p9999_us}, {"max_us", s.max_us}};
+    for (const auto& [key, value] : fields) number(out, key, value);
+    number(out, "host_p50_us", s.host_p50_us, "}");
+  }
+  out += "\n  ],\n  \"ratios\": [";
+  const std::vector<LatencyRatio> ratios = latency_ratios(r);
+  for (std::size_t i = 0; i < ratios.size(); ++i) {
+    out += std::string(i == 0 ? "" : ",") + "\n    {\"path\": \"" + ratios[i].path +
+           "\", \"transport\": \"" + ratios[i].transport + "\", ";
+    number(out, "p50", ratios[i].p50);
+    number(out, "p99", ratios[i].p99);
+    number(out, "p99_block_median", ratios[i].p99_block_median, "}");
+  }
+  return out + "\n  ]\n}\n";
+}
+
+}  // namespace edgestamp

@@ -1,0 +1,35 @@
+# Writes the project's target graph to ${PROJECT_BINARY_DIR}/architecture/targets.txt for
+# tests/architecture/check_layers.py: one line per target, "NAME|TYPE|SOURCE_DIR|LINKS", LINKS
+# being what it links directly (LINK_LIBRARIES, or INTERFACE_LINK_LIBRARIES of an interface
+# library), ';'-separated, exactly as written in target_link_libraries.
+
+function(edgestamp_collect_targets dir out)
+  get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+  foreach(sub IN LISTS subdirs)
+    edgestamp_collect_targets(${sub} sub_targets)
+    list(APPEND targets ${sub_targets})
+  endforeach()
+  set(${out} ${targets} PARENT_SCOPE)
+endfunction()
+
+edgestamp_collect_targets(${PROJECT_SOURCE_DIR} edgestamp_all_targets)
+set(edgestamp_graph "")
+foreach(target IN LISTS edgestamp_all_targets)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "UTILITY")
+    continue()
+  endif()
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    get_target_property(links ${target} INTERFACE_LINK_LIBRARIES)
+  else()
+    get_target_property(links ${target} LINK_LIBRARIES)
+  endif()
+  if(NOT links)
+    set(links "")
+  endif()
+  get_target_property(dir ${target} SOURCE_DIR)
+  file(RELATIVE_PATH dir ${PROJECT_SOURCE_DIR} ${dir})
+  string(APPEND edgestamp_graph "${target}|${type}|${dir}|${links}\n")
+endforeach()
+file(WRITE ${PROJECT_BINARY_DIR}/architecture/targets.txt "${edgestamp_graph}")

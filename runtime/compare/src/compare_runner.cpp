@@ -1,0 +1,127 @@
+#include "edgestamp/compare/compare_runner.hpp"
+
+#include <cmath>
+#include <memory>
+
+#include "edgestamp/compare/paper_reference.hpp"
+#include "edgestamp/config/card_config.hpp"
+#include "edgestamp/core/axis_chain.hpp"
+#include "edgestamp/core/error.hpp"
+#include "edgestamp/sim/simulated_card.hpp"
+
+namespace edgestamp {
+
+namespace {
+
+// The plugin names the key it refuses ("key 'skip' = ..."); a value that came from a sweep or
+// tune list is the list's mistake, so the message points there instead of at the entry.
+std::string where_written(const EstimatorEntry& entry, const std::string& message) {
+  for (const auto& [key, where] : entry.key_locations) {
+    if (message.find("key '" + key + "'") != std::string::npos) return where;
+  }
+  return entry.location;
+}
+
+std::vector<std::unique_ptr<Estimator>> create_estimators(const CompareConfig& config,
+                                                          const PluginLibrary& plugin,
+                                                          const Axis& axis) {
+  std::vector<std::unique_ptr<Estimator>> estimators;
+  for (const EstimatorEntry& entry : config.estimators) {
+    try {
+      estimators.push_back(
+          plugin.create(entry.spec.name, entry.spec.strategy, axis, entry.spec.parameters));
+    } catch (const Error& e) {
+      throw Error(where_written(entry, e.what()) + e.what());
+    }
+  }
+  return estimators;
+}
+
+std::vector<TruthSample> paper_reference_of(const std::vector<TruthSample>& truth, double rate_hz) {
+  std::vector<double> positions;
+  positions.reserve(truth.size());
+  for (const TruthSample& t : truth) positions.push_back(t.position_rad);
+  const ReferenceSignals reference = paper_reference(positions, rate_hz);
+  std::vector<TruthSample> out(truth.size());
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    out[k] = {reference.position_rad[k], reference.velocity_rad_s[k],
+              reference.acceleration_rad_s2[k]};
+  }
+  return out;
+}
+
+ErrorMetrics error_metrics(const std::vector<Estimate>& estimates,
+                           const std::vector<TruthSample>& reference,
+                           const std::vector<double>& t_s, double warmup_s) {
+  ErrorMetrics m;
+  std::array<double, 3> sum_squares{};
+  for (std::size_t k = 0; k < estimates.size(); ++k) {
+    if (t_s[k] < warmup_s) continue;
+    const std::array<double, 3> error{estimates[k].position - reference[k].position_rad,
+                                      estimates[k].velocity - reference[k].velocity_rad_s,
+                                      estimates[k].acceleration - reference[k].acceleration_rad_s2};
+    for (std::size_t i = 0; i < 3; ++i) {
+      sum_squares[i] += error[i] * error[i];
+      m.max[i] = std::fmax(m.max[i], std::fabs(error[i]));
+    }
+    ++m.samples;
+  }
+  for (std::size_t i = 0; i < 3 && m.samples > 0; ++i) {
+    m.rms[i] = std::sqrt(sum_squares[i] / static_cast<double>(m.samples));
+  }
+  return m;
+}
+
+}  // namespace
+
+ScenarioRun run_scenario(const ScenarioEntry& scenario, const CompareConfig& config,
+                         const PluginLibrary& plugin) {
+  const std::unique_ptr<CounterCard> card = make_card(scenario.card);
+  const CardProperties& properties = card->properties();
+  AxisChain chain(properties, create_estimators(config, plugin, estimator_axis(properties)));
+
+  ScenarioRun run;
+  run.name = scenario.name;
+  if (const auto* simulated = dynamic_cast<const SimulatedCard*>(card.get())) {
+    run.edge_offsets_counts = simulated->encoder().edge_offsets_counts();
+  }
+  for (const EstimatorEntry& entry : config.estimators) {
+    run.estimators.emplace_back().name = entry.spec.name;
+  }
+
+  std::vector<Estimate> estimates(chain.size());
+  RawBatch batch;
+  bool have_truth = true;
+  while (card->next(batch)) {
+    // A replay card may deliver every event of a sample (fifo_depth 0): none is dropped here.
+    chain.reserve_events(batch.events.size());
+    const Sample& sample = chain.update(raw_sample(batch), estimates);
+    run.events += sample.event_count;
+    run.events_lost += sample.overflow_count;
+    run.t_s.push_back(batch.t_s);
+    for (std::size_t i = 0; i < estimates.size(); ++i) {
+      const Estimate& e = estimates[i];
+      EstimatorRun& out = run.estimators[i];
+      if ((e.status & status::kValid) == 0) ++out.not_valid;
+      out.events_rejected += e.events_rejected;
+      out.estimates.push_back(e);
+    }
+    have_truth = have_truth && batch.truth.has_value();
+    if (have_truth) run.reference.push_back(*batch.truth);
+  }
+
+  run.has_reference = have_truth && !run.t_s.empty();
+  if (!run.has_reference) {
+    run.reference.clear();
+    return run;
+  }
+  if (config.reference == Reference::kPaper) {
+    run.reference = paper_reference_of(run.reference, properties.rate_hz);
+  }
+  for (EstimatorRun& e : run.estimators) {
+    e.metrics = error_metrics(e.estimates, run.reference, run.t_s, config.warmup_s);
+  }
+  return run;
+}
+
+}  // namespace edgestamp

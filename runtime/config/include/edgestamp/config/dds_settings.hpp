@@ -1,0 +1,58 @@
+// The `dds` section of a runtime configuration: domain, transport and QoS of the topics.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "edgestamp/config/config_node.hpp"
+
+namespace edgestamp {
+
+enum class Transport { kSharedMemory, kUdp, kIntraprocess, kXml };
+
+// What one DDS sample carries. Fast DDS's cost is per sample (a write, a heartbeat, a take, a
+// wake-up: 5-20 us each), so a host with many axes wants few samples per period.
+enum class SampleLayout {
+  kPerAxis,    // one event batch per axis, one estimate per axis and estimator (keyed by them)
+  kPerPeriod,  // one event frame per card node, one estimate frame per event frame
+};
+
+struct TopicQos {
+  bool reliable = true;  // retransmit a lost sample while it is still in the history
+  int depth = 16;        // keep-last history: bounded memory, a writer never blocks
+  // DDS deadline QoS (0: none). Off by default: Fast DDS 2.9 re-arms a timer per sample,
+  // which cost ~40 % of a core at 4 kHz; the host's own watchdog (stale_after_periods) flags
+  // silent cards instead. A controller that wants Fast DDS to tell it of a silent host sets
+  // it on `estimates` (writer and reader must agree: offered <= requested).
+  double deadline_periods = 0;
+  double lease_s = 0.5;  // liveliness: a node silent this long is gone
+};
+
+struct DdsSettings {
+  int domain_id = 0;
+  Transport transport = Transport::kSharedMemory;
+  std::vector<std::string> interfaces{"127.0.0.1"};  // UDP: interface whitelist
+  std::vector<std::string> peers{"127.0.0.1"};       // UDP: unicast initial peers (no multicast)
+  std::string topic_prefix = "edgestamp/";
+  std::string profiles_file;  // Fast DDS XML; with transport `xml` it defines the transports
+  TopicQos events;
+  TopicQos estimates;
+  // Fast DDS data-sharing with loaned samples: on one host, samples are built in place in the
+  // writer's shared-memory pool and read from there, without a copy or CDR serialization.
+  // Fast DDS 2.9 shares only keyless types, so the topics are then registered without their
+  // key: every node of a domain must agree on it (a keyless endpoint never matches a keyed
+  // one), and depth and deadline count for the whole topic rather than per axis.
+  bool zero_copy = false;
+  SampleLayout samples = SampleLayout::kPerAxis;
+  // The host republishes an axis's last estimates flagged STALE when its card has been
+  // silent this many controller periods (0: never).
+  double stale_after_periods = 2;
+  bool per_period() const { return samples == SampleLayout::kPerPeriod; }
+};
+
+// Reads the `dds` map (absent: the defaults). Unknown keys are errors.
+DdsSettings read_dds_settings(const std::optional<ConfigNode>& dds);
+
+const char* transport_name(Transport transport);
+
+}  // namespace edgestamp

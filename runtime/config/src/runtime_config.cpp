@@ -1,0 +1,72 @@
+#include "edgestamp/config/runtime_config.hpp"
+
+#include <set>
+
+namespace edgestamp {
+
+namespace {
+
+// `axes: N`: N copies of the card, each encoder with its own error seed (seed + id), as N
+// real encoders each have their own imperfections.
+std::vector<AxisEntry> numbered_axes(const ConfigNode& card, std::int64_t count,
+                                     const std::string& file) {
+  std::vector<AxisEntry> axes;
+  std::uint64_t base_seed = 1;
+  if (card.has("errors") && card.child("errors").has("seed")) {
+    base_seed = card.child("errors").unsigned_integer("seed", 1);
+  }
+  for (std::int64_t id = 0; id < count; ++id) {
+    YAML::Node seed(std::to_string(base_seed + static_cast<std::uint64_t>(id)));
+    const YAML::Node node = with_yaml_value(card.yaml(), {"errors", "seed"}, seed);
+    axes.push_back({static_cast<std::uint32_t>(id),
+                    ConfigNode(node, std::make_shared<const std::string>(file), "card")});
+  }
+  return axes;
+}
+
+}  // namespace
+
+RuntimeConfig load_runtime_config(const ConfigNode& root) {
+  if (!root.is_map()) root.fail("the configuration must be a map of keys");
+  RuntimeConfig config;
+  config.file = root.file();
+  config.plugin = root.text("plugin", "");
+  const ConfigNode card = root.child("card");
+  if (!card.is_map()) card.fail("expected a map of keys");
+  config.rate_hz = card.positive_number("rate_hz", 1e3);
+
+  if (const auto axes = root.optional_child("axes")) {
+    if (axes->yaml().IsScalar()) {
+      const std::int64_t count = root.integer("axes", 1, 1, 4096);
+      config.axes = numbered_axes(card, count, root.file());
+    } else {
+      std::set<std::uint32_t> ids;
+      for (const ConfigNode& entry : axes->elements()) {
+        const auto id = static_cast<std::uint32_t>(entry.integer("id", 0, 0, 0xFFFFFFFFLL));
+        if (!ids.insert(id).second) entry.fail_at("id", "axis " + std::to_string(id) + " twice");
+        ConfigNode axis_card = card;
+        if (const auto overrides = entry.optional_child("card")) {
+          axis_card = ConfigNode(merged_yaml(card.yaml(), overrides->yaml()),
+                                 std::make_shared<const std::string>(root.file()), "card");
+        }
+        entry.reject_unknown();
+        config.axes.push_back({id, axis_card});
+      }
+    }
+  } else {
+    config.axes.push_back({0, card});
+  }
+  if (config.axes.empty()) root.fail_at("axes", "list at least one axis");
+
+  if (root.has("estimators")) config.estimators = read_estimator_configs(root.child("estimators"));
+  root.mark_used("estimators");
+  config.dds = read_dds_settings(root.optional_child("dds"));
+  // Keys of `compare`, which shares this file.
+  for (const char* key : {"reference", "warmup_s", "baseline", "scenarios", "sweep"}) {
+    root.mark_used(key);
+  }
+  root.reject_unknown();
+  return config;
+}
+
+}  // namespace edgestamp

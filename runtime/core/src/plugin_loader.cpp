@@ -1,0 +1,232 @@
+#include "edgestamp/core/plugin_loader.hpp"
+
+#include <dlfcn.h>
+#include <sys/stat.h>
+
+#include <array>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <system_error>
+
+#include "edgestamp/core/error.hpp"
+
+namespace edgestamp {
+namespace {
+
+std::string quoted(const std::string& text) { return "'" + text + "'"; }
+
+// Messages end up on one line of stderr or in a log; a multi-line dlerror or plugin message
+// would break that promise.
+std::string one_line(std::string text) {
+  for (char& c : text) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text;
+}
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+  throw Error("plugin " + quoted(path) + ": " + what);
+}
+
+// stat first: dlopen's message for a missing file is a generic "cannot open shared object
+// file", and for a directory it is misleading.
+void check_file(const std::string& path) {
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0) {
+    const int error = errno;
+    if (error == ENOENT || error == ENOTDIR) fail(path, "no such file");
+    fail(path, "cannot access: " + std::generic_category().message(error));
+  }
+  if (S_ISDIR(info.st_mode)) fail(path, "is a directory, not a shared library");
+}
+
+std::string last_dl_error(const std::string& path) {
+  const char* raw = ::dlerror();
+  std::string text = raw != nullptr ? raw : "unknown dlopen error";
+  // dlerror usually repeats the path as "PATH: ..."; it is already at the front of the message.
+  const std::string prefix = path + ": ";
+  if (text.starts_with(prefix)) text.erase(0, prefix.size());
+  return one_line(text);
+}
+
+struct DlCloser {
+  void operator()(void* handle) const { ::dlclose(handle); }
+};
+using DlHandle = std::unique_ptr<void, DlCloser>;
+
+DlHandle load(const std::string& path) {
+  // Without a slash dlopen searches LD_LIBRARY_PATH and the system directories instead of
+  // opening the file that stat just found.
+  const std::string dl_path = path.find('/') == std::string::npos ? "./" + path : path;
+  DlHandle handle{::dlopen(dl_path.c_str(), RTLD_NOW | RTLD_LOCAL)};
+  if (!handle) fail(path, "not a loadable shared library: " + last_dl_error(dl_path));
+  return handle;
+}
+
+const edgestamp_plugin_descriptor* call_entry_point(const std::string& path, void* handle) {
+  ::dlerror();
+  void* symbol = ::dlsym(handle, EDGESTAMP_PLUGIN_ENTRY_POINT);
+  if (symbol == nullptr) {
+    fail(path, "no symbol " + quoted(EDGESTAMP_PLUGIN_ENTRY_POINT) + ": not an edgestamp plugin");
+  }
+  // POSIX guarantees that a dlsym result converts to the function pointer it names.
+  const auto entry = reinterpret_cast<edgestamp_plugin_entry_fn>(symbol);
+  const edgestamp_plugin_descriptor* descriptor = entry();
+  if (descriptor == nullptr) {
+    fail(path, quoted(EDGESTAMP_PLUGIN_ENTRY_POINT) + " returned no descriptor");
+  }
+  return descriptor;
+}
+
+void check_size(const std::string& path, const char* name, std::uint32_t plugin_size,
+                std::size_t host_size) {
+  if (plugin_size == host_size) return;
+  fail(path, std::string("struct ") + name + " is " + std::to_string(plugin_size) +
+                 " bytes in the plugin but " + std::to_string(host_size) +
+                 " bytes in this host (built against another plugin_abi.h)");
+}
+
+void require(const std::string& path, bool present, const std::string& field) {
+  if (!present) fail(path, "descriptor has no " + field);
+}
+
+// Nothing but abi_version may be read before it matches: a plugin of another ABI may have a
+// shorter descriptor. descriptor_size comes next, because it guards every later field.
+void validate(const std::string& path, const edgestamp_plugin_descriptor& d) {
+  if (d.abi_version != EDGESTAMP_ABI_VERSION) {
+    throw Error("plugin " + quoted(path) + " was built for edgestamp ABI " +
+                std::to_string(d.abi_version) + ", this host speaks ABI " +
+                std::to_string(EDGESTAMP_ABI_VERSION));
+  }
+  check_size(path, "edgestamp_plugin_descriptor", d.descriptor_size,
+             sizeof(edgestamp_plugin_descriptor));
+  check_size(path, "edgestamp_event", d.event_size, sizeof(edgestamp_event));
+  check_size(path, "edgestamp_sample", d.sample_size, sizeof(edgestamp_sample));
+  check_size(path, "edgestamp_estimate", d.estimate_size, sizeof(edgestamp_estimate));
+  check_size(path, "edgestamp_axis", d.axis_size, sizeof(edgestamp_axis));
+  check_size(path, "edgestamp_param", d.param_size, sizeof(edgestamp_param));
+
+  require(path, d.plugin_name != nullptr, "plugin_name");
+  require(path, d.plugin_version != nullptr, "plugin_version");
+  require(path, d.create != nullptr, "create function");
+  require(path, d.destroy != nullptr, "destroy function");
+  require(path, d.reset != nullptr, "reset function");
+  require(path, d.update != nullptr, "update function");
+  require(path, d.strategy_count == 0 || d.strategies != nullptr, "strategies array");
+  for (std::uint32_t i = 0; i < d.strategy_count; ++i) {
+    const edgestamp_strategy_info& s = d.strategies[i];
+    const std::string which = "strategy " + std::to_string(i);
+    require(path, s.name != nullptr, which + " name");
+    require(path, s.summary != nullptr, which + " summary");
+    require(path, s.parameters != nullptr, which + " parameters text");
+  }
+}
+
+}  // namespace
+
+PluginEstimator::PluginEstimator(std::shared_ptr<const PluginLibrary> library,
+                                 edgestamp_estimator* handle)
+    : library_(std::move(library)), descriptor_(nullptr), handle_(handle) {
+  if (!library_ || handle_ == nullptr) throw Error("PluginEstimator needs a library and handle");
+  descriptor_ = &library_->descriptor();
+}
+
+// The instance is destroyed before library_ is released, so the code that frees it is still
+// mapped.
+PluginEstimator::~PluginEstimator() { descriptor_->destroy(handle_); }
+
+void PluginEstimator::reset() noexcept { descriptor_->reset(handle_); }
+
+Estimate PluginEstimator::update(const Sample& sample) noexcept {
+  Estimate estimate{};
+  descriptor_->update(handle_, &sample, &estimate);
+  return estimate;
+}
+
+std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
+  check_file(path);
+  DlHandle handle = load(path);
+  const edgestamp_plugin_descriptor* descriptor = call_entry_point(path, handle.get());
+  validate(path, *descriptor);
+  // The constructor is private, which rules out make_shared.
+  std::shared_ptr<PluginLibrary> library{new PluginLibrary(path, handle.get(), descriptor)};
+  handle.release();
+  return library;
+}
+
+PluginLibrary::PluginLibrary(std::string path, void* handle,
+                             const edgestamp_plugin_descriptor* descriptor)
+    : path_(std::move(path)), handle_(handle), descriptor_(descriptor) {}
+
+PluginLibrary::~PluginLibrary() { ::dlclose(handle_); }
+
+std::vector<std::string> PluginLibrary::strategy_names() const {
+  std::vector<std::string> names;
+  names.reserve(descriptor_->strategy_count);
+  for (std::uint32_t i = 0; i < descriptor_->strategy_count; ++i) {
+    names.emplace_back(descriptor_->strategies[i].name);
+  }
+  return names;
+}
+
+bool PluginLibrary::has_strategy(const std::string& name) const {
+  for (std::uint32_t i = 0; i < descriptor_->strategy_count; ++i) {
+    if (name == descriptor_->strategies[i].name) return true;
+  }
+  return false;
+}
+
+std::unique_ptr<Estimator> PluginLibrary::create(const std::string& estimator_name,
+                                                 const std::string& strategy, const Axis& axis,
+                                                 const std::vector<Parameter>& parameters) const {
+  if (!has_strategy(strategy)) {
+    std::string offers;
+    for (const std::string& name : strategy_names()) {
+      offers += (offers.empty() ? "" : ", ") + name;
+    }
+    throw Error("estimator " + quoted(estimator_name) + ": unknown strategy " + quoted(strategy) +
+                " (plugin " + quoted(path_) + " offers: " + (offers.empty() ? "none" : offers) +
+                ")");
+  }
+
+  std::vector<edgestamp_param> params;
+  params.reserve(parameters.size());
+  for (const Parameter& p : parameters) params.push_back({p.key.c_str(), p.value.c_str()});
+
+  std::array<char, 512> error{};
+  edgestamp_estimator* handle = descriptor_->create(strategy.c_str(), &axis, params.data(),
+                                                    params.size(), error.data(), error.size());
+  if (handle == nullptr) {
+    error.back() = '\0';  // in case the plugin filled the buffer without terminating it
+    std::string message = one_line(error.data());
+    if (message.empty()) message = "the plugin refused to create it and gave no reason";
+    throw Error("estimator " + quoted(estimator_name) + " (" + strategy + "): " + message);
+  }
+  try {
+    return std::make_unique<PluginEstimator>(shared_from_this(), handle);
+  } catch (...) {
+    descriptor_->destroy(handle);
+    throw;
+  }
+}
+
+std::string default_plugin_path() {
+  const char* from_env = std::getenv("EDGESTAMP_PLUGIN");
+  if (from_env != nullptr && *from_env != '\0') return from_env;
+
+  std::error_code error;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (error) {
+    throw Error("cannot locate the edgestamp executable (/proc/self/exe: " + error.message() +
+                "); set EDGESTAMP_PLUGIN to the plugin file");
+  }
+  const std::filesystem::path plugin = exe.parent_path() / "../lib/libedgestamp_estimators.so";
+  std::filesystem::path normal = std::filesystem::weakly_canonical(plugin, error);
+  if (error) normal = plugin.lexically_normal();
+  return normal.string();
+}
+
+}  // namespace edgestamp

@@ -1,0 +1,345 @@
+#include "edgestamp/dds/estimator_host.hpp"
+
+#include <fastdds/dds/core/LoanableSequence.hpp>
+#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <numbers>
+#include <thread>
+
+#include "edgestamp/core/error.hpp"
+#include "edgestamp/core/host_status.hpp"
+#include "edgestamp/dds/frames.hpp"
+
+namespace edgestamp {
+
+namespace dds = eprosima::fastdds::dds;
+
+namespace {
+
+bool positive(double value) { return std::isfinite(value) && value > 0.0; }
+
+}  // namespace
+
+EstimatorHost::EstimatorHost(const RuntimeConfig& config,
+                             std::shared_ptr<const PluginLibrary> plugin, DdsContext& dds)
+    : estimators_(config.estimators), plugin_(std::move(plugin)) {
+  if (estimators_.empty()) throw Error(config.file + ": estimators: list at least one estimator");
+  for (const EstimatorConfig& e : estimators_) {
+    if (e.spec.name.size() > 31) {
+      throw Error(e.location + "estimator name '" + e.spec.name +
+                  "' is longer than the 31 characters the wire type holds");
+    }
+  }
+  // Check every estimator's parameters now, against the first axis's card.
+  for (const AxisEntry& axis : config.axes) {
+    const double cpr = 4.0 * static_cast<double>(axis.card.integer("lines", 100, 1, 10'000'000));
+    const Axis probe{axis.card.positive_number("clock_hz", 20e6), 2.0 * std::numbers::pi / cpr};
+    for (const EstimatorConfig& e : estimators_) {
+      try {
+        plugin_->create(e.spec.name, e.spec.strategy, probe, e.spec.parameters);
+      } catch (const Error& error) {
+        throw Error(e.location + error.what());
+      }
+    }
+    axes_.emplace(axis.id, std::make_unique<AxisPipeline>(axis.id, estimators_, *plugin_));
+  }
+  loans_ = dds.loans();
+  per_period_ = config.dds.per_period();
+  if (per_period_) {
+    if (estimators_.size() > msg::MAX_FRAME_ESTIMATORS) {
+      throw Error(config.file + ": estimators: an estimate frame holds at most " +
+                  std::to_string(msg::MAX_FRAME_ESTIMATORS) + " (dds.samples: per_period)");
+    }
+    std::vector<std::string> names;
+    for (const EstimatorConfig& e : estimators_) names.push_back(e.spec.name);
+    set_estimator_names(names, estimate_frame_);
+  }
+  writer_ = dds.create_writer(per_period_ ? TopicKind::kEstimateFrames : TopicKind::kEstimates);
+  reader_ = dds.create_reader(per_period_ ? TopicKind::kEventFrames : TopicKind::kEvents, this);
+  const auto ns = [](double seconds) {
+    return static_cast<long long>(std::llround(seconds * 1e9));
+  };
+  const long long stale_after_ns = ns(config.dds.stale_after_periods / config.rate_hz);
+  const bool manual_liveliness =
+      config.dds.transport != Transport::kIntraprocess && config.dds.estimates.lease_s > 0.0;
+  const long long assert_every_ns = manual_liveliness ? ns(config.dds.estimates.lease_s / 3.0) : 0;
+  if (stale_after_ns > 0 || assert_every_ns > 0) {
+    watchdog_ = std::thread(
+        [this, stale_after_ns, assert_every_ns] { watch(stale_after_ns, assert_every_ns); });
+  }
+}
+
+EstimatorHost::~EstimatorHost() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  if (watchdog_.joinable()) watchdog_.join();
+  // The listener must not run while this object goes away.
+  if (reader_ != nullptr) reader_->set_listener(nullptr);
+  std::lock_guard<std::mutex> lock(mutex_);
+}
+
+AxisPipeline& EstimatorHost::pipeline(std::uint32_t axis) {
+  auto it = axes_.find(axis);
+  if (it == axes_.end()) {
+    it = axes_.emplace(axis, std::make_unique<AxisPipeline>(axis, estimators_, *plugin_)).first;
+  }
+  return *it->second;
+}
+
+void EstimatorHost::set_probe(HostProbe* probe) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  probe_ = probe;
+}
+
+void EstimatorHost::on_data_available(dds::DataReader* reader) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (per_period_) {
+    take_frames(reader);
+  } else if (loans_) {
+    take_loans(reader);
+  } else {
+    take_copies(reader);
+  }
+}
+
+void EstimatorHost::take_copies(dds::DataReader* reader) {
+  msg::EncoderEventBatch batch;
+  dds::SampleInfo info;
+  for (;;) {
+    const long long start = probe_stamp();
+    if (reader->take_next_sample(&batch, &info) != ReturnCode_t::RETCODE_OK) break;
+    if (!info.valid_data) continue;
+    const long long taken = steady_now_ns();
+    learn_instance(info.instance_handle, batch.axis(), taken);
+    handle(wire_batch(batch), start, taken);
+  }
+}
+
+void EstimatorHost::take_frames(dds::DataReader* reader) {
+  dds::SampleInfo info;
+  for (;;) {
+    const long long start = probe_stamp();
+    if (reader->take_next_sample(&frame_, &info) != ReturnCode_t::RETCODE_OK) break;
+    if (!info.valid_data) continue;
+    const long long taken = steady_now_ns();
+    learn_frame_instance(info.instance_handle, frame_, taken);
+    handle_frame(frame_, start, taken);
+  }
+}
+
+void EstimatorHost::take_loans(dds::DataReader* reader) {
+  FASTDDS_SEQUENCE(BatchSeq, msg::EncoderEventBatch);
+  BatchSeq batches;
+  dds::SampleInfoSeq infos;
+  while (reader->take(batches, infos) == ReturnCode_t::RETCODE_OK) {
+    for (dds::LoanableCollection::size_type i = 0; i < batches.length(); ++i) {
+      if (!infos[i].valid_data) continue;
+      // A data-sharing writer keeps `depth` samples in its pool and then reuses the oldest:
+      // a reader that far behind may have read one half overwritten. So the header and the
+      // used events are taken out of the loan first and checked after, and the pipeline
+      // sees exactly what was sent; a dropped batch shows as a sequence gap.
+      WireBatch batch = wire_batch(batches[i]);
+      const std::size_t used = std::min(batch.event_count, batch.event_capacity);
+      std::copy_n(batch.events, used, loaned_events_.begin());
+      batch.events = loaned_events_.data();
+      if (!reader->is_sample_valid(&batches[i], &infos[i])) continue;
+      const long long now = steady_now_ns();
+      learn_instance(infos[i].instance_handle, batch.axis, now);
+      handle(batch, now, now);  // as with copies: reading the sample is not counted
+    }
+    reader->return_loan(batches, infos);
+  }
+}
+
+void EstimatorHost::learn_instance(const dds::InstanceHandle_t& handle, std::uint32_t axis,
+                                   long long taken_ns) {
+  Instance& instance = instances_[handle];
+  // One axis per instance, but a keyless topic (zero_copy) has a single instance for all.
+  if (std::find(instance.axes.begin(), instance.axes.end(), axis) == instance.axes.end()) {
+    instance.axes.push_back(axis);
+  }
+  instance.last_ns = taken_ns;
+  instance.stale = false;
+}
+
+void EstimatorHost::learn_frame_instance(const dds::InstanceHandle_t& handle,
+                                         const msg::EncoderEventFrame& frame, long long taken_ns) {
+  Instance& instance = instances_[handle];
+  instance.last_ns = taken_ns;
+  instance.stale = false;
+  std::vector<std::uint32_t>& axes = instance.axes;
+  // The card's first axis leads the list (the frame key); refreshed when its axes change.
+  if (axes.size() == frame.axes().size() && !axes.empty() && axes[0] == frame.card()) return;
+  axes.clear();
+  axes.push_back(frame.card());
+  for (const msg::AxisEvents& axis : frame.axes()) {
+    if (axis.axis() != frame.card()) axes.push_back(axis.axis());
+  }
+}
+
+void EstimatorHost::watch(long long stale_after_ns, long long assert_every_ns) {
+  // Checks twice per stale_after: an axis is flagged within 1.5 x stale_after of its last
+  // batch. Fast DDS's deadline QoS would do the same per instance, but re-arms a timer on
+  // every sample: at 4 kHz that cost a core (docs/benchmarks.md).
+  long long interval_ns = std::numeric_limits<long long>::max();
+  if (stale_after_ns > 0) interval_ns = std::max(stale_after_ns / 2, 100'000LL);
+  if (assert_every_ns > 0) interval_ns = std::min(interval_ns, assert_every_ns);
+  const auto interval = std::chrono::nanoseconds(interval_ns);
+  std::uint64_t written_before = 0;
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stopping_) {
+    wake_.wait_for(lock, interval);
+    if (stopping_) break;
+    const long long now = steady_now_ns();
+    for (auto& [handle, instance] : instances_) {
+      if (stale_after_ns <= 0 || instance.stale || instance.last_ns == 0 ||
+          now - instance.last_ns <= stale_after_ns) {
+        continue;
+      }
+      instance.stale = true;
+      flag_stale(instance.axes);
+    }
+    // A write asserts liveliness; an idle host (no card, or a silent one) says it lives on.
+    const std::uint64_t written = stats_.estimates + stats_.stale_estimates;
+    if (assert_every_ns > 0 && written == written_before) writer_->assert_liveliness();
+    written_before = written;
+  }
+}
+
+void EstimatorHost::on_requested_deadline_missed(dds::DataReader* reader,
+                                                 const dds::RequestedDeadlineMissedStatus& s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++stats_.deadline_misses;
+  // The axes of the instance that missed (an axis, or a card's frame).
+  (void)reader;
+  const auto known = instances_.find(s.last_instance_handle);
+  if (known != instances_.end()) {
+    known->second.stale = true;
+    flag_stale(known->second.axes);
+  }
+}
+
+void EstimatorHost::flag_stale(const std::vector<std::uint32_t>& axes) {
+  std::uint32_t card = axes.empty() ? 0 : axes.front();
+  msg::EstimateFrame& frame = estimate_frame_;
+  frame.estimates().clear();
+  for (std::uint32_t axis : axes) {
+    const auto it = axes_.find(axis);
+    const std::size_t n = it == axes_.end() ? 0 : it->second->stale(out_);
+    if (n == 0) continue;
+    ++stats_.stale_axes;
+    if (!per_period_) {
+      write_estimates(n, stats_.stale_estimates);
+      continue;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      append_estimate(out_[i], static_cast<std::uint16_t>(i), frame);
+    }
+    frame.source_sequence_number(out_[0].source_sequence_number());
+    frame.sample_time_s(out_[0].sample_time_s());
+    frame.source_publish_time_ns(out_[0].source_publish_time_ns());
+  }
+  if (per_period_ && !frame.estimates().empty()) {
+    frame.card(card);
+    frame.host_processing_ns(0);
+    if (writer_->write(&frame)) {
+      stats_.stale_estimates += frame.estimates().size();
+    } else {
+      ++stats_.write_failures;
+    }
+  }
+}
+
+void EstimatorHost::on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (s.not_alive_count_change > 0) {
+    stats_.writers_lost += static_cast<std::uint64_t>(s.not_alive_count_change);
+  }
+}
+
+void EstimatorHost::write_estimates(std::size_t n, std::uint64_t& written) {
+  for (std::size_t i = 0; i < n; ++i) {
+    // With a loan the estimate (112 B) goes straight into the shared sample: the pipeline
+    // fills out_ for all estimators at once, so it is not built there in the first place.
+    if (write_sample(writer_, loans_, out_[i], [&](msg::Estimate& e) { e = out_[i]; })) {
+      ++written;
+    } else {
+      ++stats_.write_failures;
+    }
+  }
+}
+
+void EstimatorHost::handle(const WireBatch& batch, long long take_start_ns, long long taken_ns) {
+  const std::size_t n = pipeline(batch.axis).process(batch, stats_, out_);
+  // Checks, decoding and every estimator of the batch; the writes are not included.
+  const long long processed_ns = steady_now_ns();
+  const long long processing_ns = processed_ns - taken_ns;
+  for (std::size_t i = 0; i < n; ++i) out_[i].host_processing_ns(processing_ns);
+  write_estimates(n, stats_.estimates);
+  if (probe_ != nullptr) {
+    probe_->on_sample({batch.sequence_number, batch.publish_time_ns, take_start_ns, taken_ns,
+                       processed_ns, steady_now_ns(), 1, n});
+  }
+}
+
+void EstimatorHost::handle_frame(const msg::EncoderEventFrame& frame, long long take_start_ns,
+                                 long long taken_ns) {
+  msg::EstimateFrame& out = estimate_frame_;
+  out.estimates().clear();  // keeps its capacity
+  for (const msg::AxisEvents& axis : frame.axes()) {
+    const std::size_t n = pipeline(axis.axis()).process(wire_batch(frame, axis), stats_, out_);
+    for (std::size_t i = 0; i < n; ++i)
+      append_estimate(out_[i], static_cast<std::uint16_t>(i), out);
+  }
+  const long long processed_ns = steady_now_ns();
+  const std::size_t n = out.estimates().size();
+  if (n > 0) {  // nothing when every axis was a repeat
+    out.card(frame.card());
+    out.source_sequence_number(frame.sequence_number());
+    out.sample_time_s(positive(frame.rate_hz())
+                          ? static_cast<double>(frame.sequence_number()) / frame.rate_hz()
+                          : 0.0);
+    out.source_publish_time_ns(frame.publish_time_ns());
+    out.host_processing_ns(processed_ns - taken_ns);
+    if (writer_->write(&out)) {
+      stats_.estimates += n;
+    } else {
+      ++stats_.write_failures;
+    }
+  }
+  if (probe_ != nullptr) {
+    probe_->on_sample({frame.sequence_number(), frame.publish_time_ns(), take_start_ns, taken_ns,
+                       processed_ns, steady_now_ns(), frame.axes().size(), n});
+  }
+}
+
+HostStats EstimatorHost::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
+}
+
+bool EstimatorHost::wait_for_estimate_readers(int count, double timeout_s) const {
+  return wait_for_matches(writer_, count, timeout_s);
+}
+
+void EstimatorHost::flush(double timeout_s) const {
+  const double whole = std::floor(timeout_s);
+  writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+      static_cast<int32_t>(whole), static_cast<uint32_t>((timeout_s - whole) * 1e9)));
+}
+
+bool EstimatorHost::wait_for_writers(int count, double timeout_s) const {
+  return wait_for_matches(reader_, count, timeout_s);
+}
+
+}  // namespace edgestamp

@@ -1,0 +1,236 @@
+// `edgestamp latency` as a library. Benchmarks never gate on a time: these tests check that
+// every sample arrives and that the statistics and the JSON are consistent, never how fast.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "edgestamp/benchmarks/latency_bench.hpp"
+#include "edgestamp/config/config_node.hpp"
+#include "edgestamp/core/error.hpp"
+#include "edgestamp/dds/dds_context.hpp"
+
+namespace edgestamp {
+namespace {
+
+// Above the ids the other DDS tests derive (10..222), so parallel tests never share one.
+int unique_domain() { return 223 + static_cast<int>(::getpid() % 10); }
+
+const LatencyStats* row(const LatencyReport& report, const std::string& path,
+                        const std::string& transport) {
+  for (const LatencyStats& s : report.rows) {
+    if (s.path == path && s.transport == transport) return &s;
+  }
+  return nullptr;
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+// Enough of a parse for hand-written JSON: brackets balance outside strings, no NaN/inf.
+bool balanced(const std::string& json) {
+  std::string open;
+  bool in_string = false;
+  for (char c : json) {
+    if (c == '"') in_string = !in_string;
+    if (in_string) continue;
+    if (c == '{' || c == '[') open += c;
+    if (c == '}' || c == ']') {
+      if (open.empty() || open.back() != (c == '}' ? '{' : '[')) return false;
+      open.pop_back();
+    }
+  }
+  return open.empty() && !in_string && !contains(json, "nan") && !contains(json, "inf");
+}
+
+void expect_keys(const std::string& json) {
+  EXPECT_TRUE(balanced(json)) << json;
+  for (const char* key : {"\"results\"", "\"ratios\"", "\"path\"", "\"transport\"", "\"samples\"",
+                          "\"lost\"", "\"min_us\"", "\"mean_us\"", "\"stdev_us\"", "\"p50_us\"",
+                          "\"p90_us\"", "\"p99_us\"", "\"p9999_us\"", "\"max_us\"", "\"p50\"",
+                          "\"p99\"", "\"p99_block_median\"", "\"rate_hz\"", "\"order\""}) {
+    EXPECT_TRUE(contains(json, key)) << key << " missing in\n" << json;
+  }
+}
+
+TEST(LatencyBench, ShortPingPongRunMeasuresBothPathsOverShmAndIntraprocessLosingNothing) {
+  LatencyOptions options;
+  options.plugin = EDGESTAMP_PLUGIN_PATH;
+  options.transports = {Transport::kSharedMemory, Transport::kIntraprocess};
+  options.rate_hz = 0.0;
+  options.warmup = 50;
+  options.samples = 300;
+  options.block = 100;
+  options.timeout_s = 5.0;  // a loaded CI machine must not turn a slow sample into a loss
+  options.domain_id = unique_domain();
+  const LatencyReport report = run_latency(options);
+
+  EXPECT_EQ(report.estimates_per_batch, 3u);  // the embedded demo config's estimators
+  ASSERT_EQ(report.rows.size(), 4u);
+  for (const char* transport : {"shm", "intraprocess"}) {
+    for (const char* path : {"raw", "pipeline"}) {
+      const LatencyStats* s = row(report, path, transport);
+      ASSERT_NE(s, nullptr) << path << " " << transport;
+      SCOPED_TRACE(std::string(path) + " " + transport);
+      EXPECT_EQ(s->samples, 300u);
+      EXPECT_EQ(s->lost, 0u);
+      ASSERT_EQ(s->block_p99_us.size(), 3u);  // 300 samples in blocks of 100
+      for (double v : s->block_p99_us) EXPECT_LE(v, s->max_us);
+      for (double v : {s->min_us, s->mean_us, s->stdev_us, s->p50_us, s->p90_us, s->p99_us,
+                       s->p9999_us, s->max_us, s->host_p50_us}) {
+        EXPECT_TRUE(std::isfinite(v));
+      }
+      EXPECT_GT(s->min_us, 0.0);
+      EXPECT_LE(s->min_us, s->p50_us);
+      EXPECT_LE(s->p50_us, s->p90_us);
+      EXPECT_LE(s->p90_us, s->p99_us);
+      EXPECT_LE(s->p99_us, s->p9999_us);
+      EXPECT_LE(s->p9999_us, s->max_us);
+      EXPECT_LE(s->min_us, s->mean_us);
+      EXPECT_LE(s->mean_us, s->max_us);
+    }
+  }
+  // The host reports its processing time in every estimate; the relay does none.
+  EXPECT_GT(row(report, "pipeline", "shm")->host_p50_us, 0.0);
+  EXPECT_EQ(row(report, "raw", "shm")->host_p50_us, 0.0);
+  EXPECT_EQ(latency_ratios(report).size(), 2u);
+  expect_keys(latency_json(report));
+}
+
+// Fast DDS names a data-sharing segment fast_datasharing_<GUID prefix>_<entity>, the prefix as
+// "01.0f.hh.hh.pp.pp...": bytes 4 and 5 are the low 16 bits of the process id.
+std::vector<std::string> own_datasharing_segments() {
+  char mine[32];
+  const unsigned pid = static_cast<unsigned>(::getpid());
+  std::snprintf(mine, sizeof mine, ".%02x.%02x.", pid & 0xffu, (pid >> 8) & 0xffu);
+  std::vector<std::string> found;
+  for (const auto& entry : std::filesystem::directory_iterator("/dev/shm")) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("fast_datasharing_", 0) == 0 && name.find(mine) == 28) found.push_back(name);
+  }
+  return found;
+}
+
+TEST(LatencyBench, ZeroCopyAddsAPipelineOnDataSharingThatLosesNothingAndLeavesNoSegment) {
+  LatencyOptions options;
+  options.plugin = EDGESTAMP_PLUGIN_PATH;
+  options.transports = {Transport::kSharedMemory};
+  options.rate_hz = 0.0;
+  options.warmup = 50;
+  options.samples = 300;
+  options.block = 100;
+  options.timeout_s = 5.0;
+  options.domain_id = unique_domain();
+  options.zero_copy = true;
+  const LatencyReport report = run_latency(options);
+
+  ASSERT_EQ(report.rows.size(), 3u);
+  for (const char* path : {"raw", "pipeline", "pipeline-zero-copy"}) {
+    const LatencyStats* s = row(report, path, "shm");
+    ASSERT_NE(s, nullptr) << path;
+    SCOPED_TRACE(path);
+    EXPECT_EQ(s->samples, 300u);
+    EXPECT_EQ(s->lost, 0u);
+    for (double v : {s->min_us, s->mean_us, s->stdev_us, s->p50_us, s->p90_us, s->p99_us,
+                     s->p9999_us, s->max_us, s->host_p50_us}) {
+      EXPECT_TRUE(std::isfinite(v));
+    }
+    EXPECT_GT(s->min_us, 0.0);
+    EXPECT_LE(s->p50_us, s->p99_us);
+    EXPECT_LE(s->p99_us, s->max_us);
+  }
+  // The host computed the estimates it wrote into loaned samples.
+  EXPECT_GT(row(report, "pipeline-zero-copy", "shm")->host_p50_us, 0.0);
+  const std::vector<LatencyRatio> ratios = latency_ratios(report);
+  ASSERT_EQ(ratios.size(), 2u);
+  EXPECT_EQ(ratios[0].path, "pipeline");
+  EXPECT_EQ(ratios[1].path, "pipeline-zero-copy");
+  const std::string json = latency_json(report);
+  expect_keys(json);
+  EXPECT_TRUE(contains(json, "\"path\": \"pipeline-zero-copy\", \"transport\": \"shm\"")) << json;
+  // Every entity is deleted with its path: the writers' pools are gone from /dev/shm.
+  EXPECT_TRUE(own_datasharing_segments().empty()) << own_datasharing_segments().front();
+
+  // The check above can see a pool: a zero-copy writer has one while it lives, a default
+  // one never (keyed types, data-sharing off).
+  for (bool zero_copy : {false, true}) {
+    DdsSettings s;
+    s.domain_id = unique_domain();
+    s.topic_prefix = "edgestamp/test/zero_copy_probe/";
+    s.zero_copy = zero_copy;
+    DdsContext dds(s, "edgestamp_zero_copy_probe", 1000.0);
+    dds.create_writer(TopicKind::kEvents);
+    EXPECT_EQ(own_datasharing_segments().empty(), !zero_copy) << zero_copy;
+  }
+  EXPECT_TRUE(own_datasharing_segments().empty());
+}
+
+TEST(LatencyBench, ZeroCopyIsADdsSettingOffUnlessSetToABoolean) {
+  const auto dds = [](const std::string& text) {
+    return read_dds_settings(ConfigNode::from_string(text, "test.yaml"));
+  };
+  EXPECT_FALSE(read_dds_settings(std::nullopt).zero_copy);
+  EXPECT_FALSE(dds("domain_id: 3").zero_copy);
+  EXPECT_TRUE(dds("zero_copy: true").zero_copy);
+  EXPECT_FALSE(dds("zero_copy: false").zero_copy);
+  EXPECT_THROW(dds("zero_copy: sometimes"), Error);
+}
+
+TEST(LatencyBench, StatisticsAreNearestRankPercentiles) {
+  std::vector<double> values;
+  for (int i = 100; i >= 1; --i) values.push_back(i);  // unsorted on purpose
+  const LatencyStats s = latency_stats("raw", "shm", values, 2, std::vector<double>(100, 0.5));
+  EXPECT_EQ(s.samples, 100u);
+  EXPECT_EQ(s.lost, 2u);
+  EXPECT_EQ(s.min_us, 1.0);
+  EXPECT_EQ(s.p50_us, 50.0);
+  EXPECT_EQ(s.p90_us, 90.0);
+  EXPECT_EQ(s.p99_us, 99.0);
+  EXPECT_EQ(s.p9999_us, 100.0);
+  EXPECT_EQ(s.max_us, 100.0);
+  EXPECT_DOUBLE_EQ(s.mean_us, 50.5);
+  EXPECT_NEAR(s.stdev_us, 29.011, 1e-3);
+  EXPECT_EQ(s.host_p50_us, 0.5);
+}
+
+TEST(LatencyBench, JsonHoldsEveryRowAndRatioAndNullWhereNothingArrived) {
+  LatencyReport report;
+  report.rate_hz = 1000.0;
+  report.order = "blocks";
+  report.rows.push_back(latency_stats("raw", "udp", {10.0, 20.0}, 0, {0.0, 0.0}));
+  report.rows.push_back(latency_stats("pipeline", "udp", {30.0, 40.0}, 0, {1.0, 2.0}));
+  report.rows.push_back(latency_stats("raw", "shm", {}, 5, {}));
+  report.rows.push_back(latency_stats("pipeline", "shm", {}, 5, {}));
+  const std::string json = latency_json(report);
+  expect_keys(json);
+  EXPECT_TRUE(contains(json, "\"p50\": 3.000")) << json;  // 30 / 10
+  EXPECT_TRUE(contains(json, "\"p99\": 2.000")) << json;  // 40 / 20
+  EXPECT_TRUE(contains(json, "\"p50_us\": null")) << json;
+  EXPECT_EQ(std::count(json.begin(), json.end(), '{'), 1 + 4 + 2);  // top, rows, ratios
+}
+
+TEST(LatencyBench, BlockPairRatioIsTheMedianOfPerBlockRatiosAndIgnoresOneStalledBlock) {
+  LatencyReport report;
+  report.rows.push_back(latency_stats("raw", "shm", {10.0, 20.0}, 0, {0.0, 0.0}));
+  report.rows.push_back(latency_stats("pipeline", "shm", {10.0, 20.0}, 0, {0.0, 0.0}));
+  report.rows[0].block_p99_us = {100.0, 100.0, 100.0, 100.0};
+  // One block of the pipeline hit a 5 ms stall; another received nothing.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  report.rows[1].block_p99_us = {110.0, 5000.0, 90.0, nan};
+  const std::vector<LatencyRatio> ratios = latency_ratios(report);
+  ASSERT_EQ(ratios.size(), 1u);
+  EXPECT_DOUBLE_EQ(ratios[0].p99_block_median, 1.1);  // median of 0.9, 1.1, 50
+  EXPECT_TRUE(contains(latency_json(report), "\"p99_block_median\": 1.100"));
+  report.rows[1].block_p99_us.clear();
+  EXPECT_TRUE(std::isnan(latency_ratios(report)[0].p99_block_median));
+}
+
+}  // namespace
+}  // namespace edgestamp

@@ -1,0 +1,171 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "edgestamp/core/error.hpp"
+#include "edgestamp/core/plugin_loader.hpp"
+#include "temp_dir.hpp"
+
+namespace edgestamp {
+namespace {
+
+::testing::AssertionResult Contains(const std::string& text, const std::string& part) {
+  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
+}
+
+::testing::AssertionResult OneLine(const std::string& text) {
+  if (!text.empty() && text.find('\n') == std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "not one line: '" << text << "'";
+}
+
+// The message of the Error that `action` throws, so each test can say what it must contain.
+std::string error_of(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected edgestamp::Error";
+  return {};
+}
+
+std::string open_error(const std::string& path) {
+  return error_of([&] { PluginLibrary::open(path); });
+}
+
+const Axis kAxis{1.0e6, 1.0};
+
+using test::TempDir;
+
+TEST(PluginLoader, MissingFileNamesThePath) {
+  const std::string path = "/nonexistent/libedgestamp_missing.so";
+  const std::string message = open_error(path);
+  EXPECT_TRUE(Contains(message, path));
+  EXPECT_TRUE(Contains(message, "no such file"));
+  EXPECT_TRUE(OneLine(message));
+}
+
+TEST(PluginLoader, DirectoryIsRefused) {
+  TempDir dir;
+  const std::string message = open_error(dir.path().string());
+  EXPECT_TRUE(Contains(message, dir.path().string()));
+  EXPECT_TRUE(Contains(message, "directory"));
+}
+
+TEST(PluginLoader, LibraryWithoutEntryPointIsNotAPlugin) {
+  const std::string message = open_error(EDGESTAMP_TEST_NOT_A_PLUGIN);
+  EXPECT_TRUE(Contains(message, EDGESTAMP_TEST_NOT_A_PLUGIN));
+  EXPECT_TRUE(Contains(message, "edgestamp_plugin_v1"));
+  EXPECT_TRUE(OneLine(message));
+}
+
+TEST(PluginLoader, TextFileIsNotASharedLibrary) {
+  TempDir dir;
+  const std::filesystem::path fake = dir.path() / "x.so";
+  std::ofstream(fake) << "this is a text file, not an ELF shared object\n";
+  const std::string message = open_error(fake.string());
+  EXPECT_TRUE(Contains(message, fake.string()));
+  EXPECT_TRUE(Contains(message, "shared library"));
+  EXPECT_TRUE(OneLine(message));
+}
+
+TEST(PluginLoader, WrongAbiVersionNamesBothVersions) {
+  const std::string message = open_error(EDGESTAMP_TEST_WRONG_ABI);
+  EXPECT_TRUE(Contains(message, EDGESTAMP_TEST_WRONG_ABI));
+  EXPECT_TRUE(Contains(message, "ABI 999"));
+  EXPECT_TRUE(Contains(message, "ABI " + std::to_string(EDGESTAMP_ABI_VERSION)));
+}
+
+TEST(PluginLoader, LoadsTheRealPlugin) {
+  const auto library = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  EXPECT_EQ(library->path(), EDGESTAMP_PLUGIN_PATH);
+  EXPECT_EQ(library->descriptor().abi_version, EDGESTAMP_ABI_VERSION);
+  const std::vector<std::string> names = library->strategy_names();
+  EXPECT_NE(std::find(names.begin(), names.end(), "naive_difference"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "time_stamping"), names.end());
+  EXPECT_TRUE(library->has_strategy("time_stamping"));
+  EXPECT_FALSE(library->has_strategy("time_stamp"));
+}
+
+TEST(PluginLoader, UnknownStrategyListsTheKnownOnes) {
+  const auto library = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  const std::string message = error_of([&] { library->create("axis0", "kalman", kAxis, {}); });
+  EXPECT_TRUE(Contains(message, "axis0"));
+  EXPECT_TRUE(Contains(message, "kalman"));
+  EXPECT_TRUE(Contains(message, "naive_difference"));
+  EXPECT_TRUE(Contains(message, "time_stamping"));
+}
+
+TEST(PluginLoader, InvalidParameterNamesEstimatorAndKey) {
+  const auto library = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  const std::string message = error_of([&] {
+    library->create("spindle", "time_stamping", kAxis, {{"events", "1"}, {"order", "2"}});
+  });
+  EXPECT_TRUE(Contains(message, "spindle"));
+  EXPECT_TRUE(Contains(message, "events"));
+  EXPECT_TRUE(OneLine(message));
+}
+
+// Constant velocity: one count every 100 ticks, ten events per 1000-tick controller sample.
+Estimate run_constant_velocity(Estimator& estimator, int samples) {
+  constexpr std::int64_t kTicksPerEvent = 100;
+  constexpr std::int64_t kTicksPerSample = 1000;
+  std::vector<Event> events;
+  std::int64_t count = 0;
+  Estimate estimate{};
+  for (int s = 1; s <= samples; ++s) {
+    const std::int64_t sample_ticks = s * kTicksPerSample;
+    events.clear();
+    for (std::int64_t t = sample_ticks - kTicksPerSample + kTicksPerEvent / 2; t < sample_ticks;
+         t += kTicksPerEvent) {
+      events.push_back({t, ++count});
+    }
+    const Sample sample{
+        sample_ticks, count, events.data(), static_cast<std::uint32_t>(events.size()), 0, 0, 0};
+    estimate = estimator.update(sample);
+  }
+  return estimate;
+}
+
+TEST(PluginLoader, EstimatorKeepsTheLibraryLoaded) {
+  auto library = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  std::unique_ptr<Estimator> estimator = library->create("axis0", "time_stamping", kAxis, {});
+  std::weak_ptr<PluginLibrary> observer = library;
+  library.reset();
+  EXPECT_FALSE(observer.expired());  // the estimator's reference is what keeps the code mapped
+
+  const Estimate estimate = run_constant_velocity(*estimator, 50);
+  EXPECT_NE(estimate.status & EDGESTAMP_STATUS_VALID, 0u);
+  estimator->reset();
+  run_constant_velocity(*estimator, 5);
+
+  estimator.reset();
+  EXPECT_TRUE(observer.expired());
+}
+
+TEST(DefaultPluginPath, EnvironmentOverrides) {
+  ASSERT_EQ(::setenv("EDGESTAMP_PLUGIN", "/opt/custom/plugin.so", 1), 0);
+  EXPECT_EQ(default_plugin_path(), "/opt/custom/plugin.so");
+  ::unsetenv("EDGESTAMP_PLUGIN");
+}
+
+TEST(DefaultPluginPath, NextToTheExecutable) {
+  ::unsetenv("EDGESTAMP_PLUGIN");
+  const std::filesystem::path path = default_plugin_path();
+  EXPECT_EQ(path.filename(), "libedgestamp_estimators.so");
+  EXPECT_EQ(path.parent_path().filename(), "lib");
+  EXPECT_FALSE(Contains(path.string(), ".."));
+}
+
+}  // namespace
+}  // namespace edgestamp
