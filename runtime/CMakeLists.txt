@@ -27,9 +27,11 @@ endfunction()
 edgestamp_add_layer(core
   SOURCES
     core/src/axis_chain.cpp
+    core/src/learned_state.cpp
     core/src/csv_reader.cpp
     core/src/estimator_spec.cpp
     core/src/host_status.cpp
+    core/src/percentile.cpp
     core/src/plugin_loader.cpp
     core/src/register_decoder.cpp
   PUBLIC_LINK edgestamp::interface
@@ -74,6 +76,7 @@ edgestamp_add_layer(dds
     dds/src/axis_pipeline.cpp
     dds/src/wire_batch.cpp
     dds/src/card_node.cpp
+    dds/src/chain_builder.cpp
     dds/src/dds_context.cpp
     dds/src/estimate_monitor.cpp
     dds/src/estimator_host.cpp

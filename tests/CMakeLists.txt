@@ -4,8 +4,9 @@ include(GoogleTest)
 # reports another ABI version. Built as their own libraries, as ros2_control does.
 add_library(edgestamp_test_not_a_plugin MODULE fixtures/not_a_plugin.cpp)
 add_library(edgestamp_test_wrong_abi MODULE fixtures/wrong_abi_plugin.cpp)
+add_library(edgestamp_test_abi1 MODULE fixtures/abi1_plugin.cpp)
 target_link_libraries(edgestamp_test_wrong_abi PRIVATE edgestamp::interface)
-foreach(fixture edgestamp_test_not_a_plugin edgestamp_test_wrong_abi)
+foreach(fixture edgestamp_test_not_a_plugin edgestamp_test_wrong_abi edgestamp_test_abi1)
   set_target_properties(${fixture} PROPERTIES
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
 endforeach()
@@ -35,10 +36,11 @@ function(edgestamp_add_test name)
     EDGESTAMP_PLUGIN_PATH="$<TARGET_FILE:edgestamp_estimators>"
     EDGESTAMP_TEST_NOT_A_PLUGIN="$<TARGET_FILE:edgestamp_test_not_a_plugin>"
     EDGESTAMP_TEST_WRONG_ABI="$<TARGET_FILE:edgestamp_test_wrong_abi>"
+    EDGESTAMP_TEST_ABI1="$<TARGET_FILE:edgestamp_test_abi1>"
     EDGESTAMP_CLI_PATH="$<TARGET_FILE:edgestamp>"
     EDGESTAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} edgestamp_estimators edgestamp_test_not_a_plugin
-                   edgestamp_test_wrong_abi edgestamp)
+                   edgestamp_test_wrong_abi edgestamp_test_abi1 edgestamp)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   edgestamp_set_warnings(${name})
   # A hang (a Fast DDS deadlock) fails its test in 5 min instead of ctest's default 25.
@@ -63,9 +65,12 @@ edgestamp_add_test(test_plugin
   plugin/test_time_stamping.cpp
 )
 # Allocation counting replaces malloc for the whole process: its own binary.
-edgestamp_add_test(test_realtime plugin/test_no_allocation.cpp LIBS edgestamp::sim)
+edgestamp_add_test(test_realtime plugin/test_no_allocation.cpp
+  LIBS edgestamp::sim edgestamp_allocation_counter)
 edgestamp_add_test(test_core
   core/test_estimator_spec.cpp
+  core/test_learned_state.cpp
+  core/test_percentile.cpp
   core/test_plugin_loader.cpp
   core/test_register_decoder.cpp
 )
@@ -75,9 +80,11 @@ edgestamp_add_test(test_sim
   sim/test_motion_profiles.cpp
   sim/test_replay_card.cpp
   LIBS edgestamp::sim)
-edgestamp_add_test(test_config config/test_bad_input_events.cpp LIBS edgestamp::config)
+edgestamp_add_test(test_config config/test_axis_estimators.cpp config/test_bad_input_events.cpp
+  LIBS edgestamp::compare)
 edgestamp_add_test(test_compare
   compare/test_compare.cpp
+  compare/test_golden.cpp
   compare/test_paper_experiment.cpp
   compare/test_paper_reference.cpp
   compare/test_ranking.cpp
@@ -89,6 +96,7 @@ edgestamp_add_test(test_dds
   dds/test_dds_nodes.cpp
   dds/test_frames.cpp
   dds/test_latency_window.cpp
+  dds/test_per_axis.cpp
   dds/test_shm_zombies.cpp
   dds/test_stale.cpp
   LIBS edgestamp::dds edgestamp::compare)

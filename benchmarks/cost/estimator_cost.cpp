@@ -30,10 +30,10 @@ const std::vector<edgestamp::sim::Batch>& stream() {
 // library itself allocates now and then while it times). Must be 0: update() is real-time.
 double allocations_per_update(Estimator& estimator,
                               const std::vector<edgestamp::sim::Batch>& batches) {
-  const std::uint64_t before = edgestamp::bench::allocations();
+  const std::uint64_t before = edgestamp::allocations();
   for (const auto& batch : batches) benchmark::DoNotOptimize(estimator.update(batch.view()));
   estimator.reset();
-  return static_cast<double>(edgestamp::bench::allocations() - before) /
+  return static_cast<double>(edgestamp::allocations() - before) /
          static_cast<double>(batches.size());
 }
 

@@ -17,9 +17,11 @@
 #include <mutex>
 #include <thread>
 
+#include "edgestamp/benchmarks/demo_config.hpp"
 #include "edgestamp/config/card_config.hpp"
 #include "edgestamp/config/runtime_config.hpp"
 #include "edgestamp/core/error.hpp"
+#include "edgestamp/core/percentile.hpp"
 #include "edgestamp/dds/card_node.hpp"
 #include "edgestamp/dds/dds_context.hpp"
 #include "edgestamp/dds/estimator_host.hpp"
@@ -31,22 +33,6 @@ namespace dds = eprosima::fastdds::dds;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// examples/demo.yaml without its dds section: the benchmark sets domain and transport.
-constexpr const char* kDemoConfig = R"(
-card:
-  type: simulated
-  lines: 100
-  clock_hz: 20e6
-  rate_hz: 1000
-  duration_s: 3600
-  errors: {cycle_deg: 3, pulse_width_deg: 7, phase_deg: 2, seed: 1}
-  profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}
-estimators:
-  - {name: naive, type: naive_difference}
-  - {name: ts_skip0, type: time_stamping, events: 5, order: 2, skip: 0}
-  - {name: ts_skip3, type: time_stamping, events: 5, order: 2, skip: 3}
-)";
 
 // Losses in a row after which a path counts as broken: its remaining samples are lost
 // without waiting, so a dead link costs seconds rather than samples x timeout.
@@ -293,13 +279,6 @@ void run_block(Path& p, std::size_t count, const LatencyOptions& o) {
   for (std::size_t k = first; k < p.next; ++k) note(p.receiver->wait(k, last_write + timeout));
 }
 
-// Nearest rank: the smallest sample with at least p of all samples at or below it.
-double rank(const std::vector<double>& sorted, double p) {
-  const double n = static_cast<double>(sorted.size());
-  const auto k = static_cast<std::size_t>(std::max(1.0, std::ceil(p * n)));
-  return sorted[std::min(k, sorted.size()) - 1];
-}
-
 LatencyStats collect(const Path& p, Transport transport, const LatencyOptions& o) {
   const auto timeout_ns = static_cast<long long>(o.timeout_s * 1e9);
   std::vector<double> latency_us;
@@ -318,9 +297,7 @@ LatencyStats collect(const Path& p, Transport transport, const LatencyOptions& o
       block_us.push_back(latency_us.back());
     }
     if ((k - o.warmup + 1) % block == 0 || k + 1 == p.next) {
-      std::sort(block_us.begin(), block_us.end());
-      block_p99_us.push_back(block_us.empty() ? std::numeric_limits<double>::quiet_NaN()
-                                              : rank(block_us, 0.99));
+      block_p99_us.push_back(percentile(block_us, 0.99));  // NaN for a block without samples
       block_us.clear();
     }
   }
@@ -357,12 +334,11 @@ LatencyStats latency_stats(std::string path, std::string transport, std::vector<
   s.stdev_us = latency_us.size() > 1 ? std::sqrt(squares / (n - 1.0)) : 0.0;
   s.min_us = latency_us.front();
   s.max_us = latency_us.back();
-  s.p50_us = rank(latency_us, 0.50);
-  s.p90_us = rank(latency_us, 0.90);
-  s.p99_us = rank(latency_us, 0.99);
-  s.p9999_us = rank(latency_us, 0.9999);
-  std::sort(host_us.begin(), host_us.end());
-  s.host_p50_us = host_us.empty() ? 0.0 : rank(host_us, 0.50);
+  s.p50_us = percentile_of_sorted(latency_us, 0.50);
+  s.p90_us = percentile_of_sorted(latency_us, 0.90);
+  s.p99_us = percentile_of_sorted(latency_us, 0.99);
+  s.p9999_us = percentile_of_sorted(latency_us, 0.9999);
+  s.host_p50_us = host_us.empty() ? 0.0 : percentile(host_us, 0.50);
   return s;
 }
 
@@ -370,14 +346,10 @@ LatencyReport run_latency(const LatencyOptions& o) {
   if (o.samples == 0 || o.block == 0) throw Error("latency: samples and block must be >= 1");
   if (!(o.rate_hz >= 0.0) || !std::isfinite(o.rate_hz)) throw Error("latency: rate must be >= 0");
   if (!(o.timeout_s > 0.0)) throw Error("latency: the timeout must be > 0");
-  RuntimeConfig config = load_runtime_config(
-      o.config.empty() ? ConfigNode::from_string(kDemoConfig, "<embedded demo config>")
-                       : ConfigNode::load_file(o.config));
+  RuntimeConfig config = load_runtime_config(benchmark_config(o.config));
   if (config.estimators.empty()) throw Error(config.file + ": estimators: list at least one");
   config.axes.erase(config.axes.begin() + 1, config.axes.end());  // one batch per period
-  const auto plugin = PluginLibrary::open(!o.plugin.empty()        ? o.plugin
-                                          : !config.plugin.empty() ? config.plugin
-                                                                   : default_plugin_path());
+  const auto plugin = PluginLibrary::open(resolve_plugin_path(o.plugin, config.plugin));
   LatencyReport report;
   report.estimates_per_batch = config.estimators.size();
   report.domain_id = o.domain_id >= 0 ? o.domain_id : default_latency_domain();

@@ -14,6 +14,7 @@
 #include <mutex>
 #include <thread>
 
+#include "edgestamp/benchmarks/demo_config.hpp"
 #include "edgestamp/benchmarks/latency_bench.hpp"
 #include "edgestamp/config/runtime_config.hpp"
 #include "edgestamp/core/error.hpp"
@@ -36,17 +37,6 @@ using scale_meters::cpu_ns;
 using scale_meters::HostMeter;
 using scale_meters::HostResult;
 using scale_meters::Window;
-
-// The latency benchmark's embedded config (examples/demo.yaml without dds); rate_hz and
-// axes are set per run.
-constexpr const char* kDemoConfig =
-    "card: {type: simulated, lines: 100, clock_hz: 20e6, rate_hz: 1000, duration_s: 3600,\n"
-    "  errors: {cycle_deg: 3, pulse_width_deg: 7, phase_deg: 2, seed: 1},\n"
-    "  profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}}\n"
-    "estimators:\n"
-    "  - {name: naive, type: naive_difference}\n"
-    "  - {name: ts_skip0, type: time_stamping, events: 5, order: 2, skip: 0}\n"
-    "  - {name: ts_skip3, type: time_stamping, events: 5, order: 2, skip: 3}\n";
 
 constexpr double kMatchTimeoutS = 10.0;
 constexpr long long kUnknown = scale_meters::kUnknown;
@@ -227,9 +217,8 @@ ScaleReport run_scale(const ScaleOptions& o) {
   if (o.transport != Transport::kSharedMemory && o.transport != Transport::kUdp) {
     throw Error("scale: the transport must be shm or udp (see ScaleOptions::transport)");
   }
-  const ConfigNode root = o.config.empty()
-                              ? ConfigNode::from_string(kDemoConfig, "<embedded demo config>")
-                              : ConfigNode::load_file(o.config);
+  // rate_hz and axes are set per run (run_once).
+  const ConfigNode root = benchmark_config(o.config);
   const RuntimeConfig probe = load_runtime_config(root);
   if (probe.estimators.empty()) throw Error(probe.file + ": estimators: list at least one");
   const bool per_period =
@@ -245,9 +234,7 @@ ScaleReport run_scale(const ScaleOptions& o) {
                                     " estimate instances per topic)"));
     }
   }
-  const auto plugin = PluginLibrary::open(!o.plugin.empty()       ? o.plugin
-                                          : !probe.plugin.empty() ? probe.plugin
-                                                                  : default_plugin_path());
+  const auto plugin = PluginLibrary::open(resolve_plugin_path(o.plugin, probe.plugin));
   ScaleReport report;
   report.estimators = probe.estimators.size();
   report.transport = transport_name(o.transport);

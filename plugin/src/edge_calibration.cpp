@@ -3,8 +3,6 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "edge_calibration_fit.hpp"
@@ -29,10 +27,6 @@ constexpr double kMaxResidualRmsCounts = 0.05;
 constexpr double kMaxOffsetCounts = 0.5;
 constexpr double kMaxTableOffsetCounts = 1.0;
 
-ParameterError file_error(const std::string& path, const std::string& what) {
-  return ParameterError("calibration_file '" + path + "': " + what);
-}
-
 }  // namespace
 
 EdgeCalibration::EdgeCalibration(const EdgeCalibrationConfig& config)
@@ -41,22 +35,8 @@ EdgeCalibration::EdgeCalibration(const EdgeCalibrationConfig& config)
       updates_(static_cast<std::size_t>(config.counts_per_rev), 0u),
       types_(config.counts_per_rev % 4 == 0 ? 4 : 1),
       window_events_(config.window_events),
-      memory_(config.memory),
-      file_(config.file) {
+      memory_(config.memory) {
   for (std::size_t e = 0; e < table_counts_.size(); ++e) ++type_edges_[type_of(e)];
-  std::error_code ignored;
-  if (!file_.empty() && std::filesystem::exists(file_, ignored)) {
-    load(file_);  // absent: start from zero, write it at the end
-  }
-}
-
-EdgeCalibration::~EdgeCalibration() {
-  if (file_.empty()) return;
-  try {
-    save(file_);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "edgestamp: %s\n", e.what());
-  }
 }
 
 void EdgeCalibration::learn(const EventHistory& history, double clock_hz) noexcept {
@@ -147,6 +127,7 @@ EdgeCalibration::Outcome EdgeCalibration::learn_window(const EventHistory& histo
   if (updates == kMinUpdates && updates_[e] < kMinUpdates) ++calibrated_edges_;
   updates_[e] = updates;
   update_prior();
+  learned_since_restore_ = true;
   return Outcome::kLearned;
 }
 
@@ -161,32 +142,21 @@ void EdgeCalibration::update_prior() noexcept {
   mean_counts_ = sum_counts / static_cast<double>(table_counts_.size());
 }
 
-void EdgeCalibration::save(const std::string& path) const {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::trunc);
-    if (!out) throw file_error(path, "cannot be written");
-    out << kFileHeader << "\n"
-        << "counts_per_rev " << table_counts_.size() << "\n"
-        << "# edge offset_counts first_stage_counts updates\n";
-    char line[128];
-    for (std::size_t e = 0; e < table_counts_.size(); ++e) {
-      std::snprintf(line, sizeof line, "%zu %.17g %.17g %u\n", e,
-                    offset_counts(static_cast<std::int64_t>(e)), first_counts_[e], updates_[e]);
-      out << line;
-    }
-    out.flush();
-    if (!out) throw file_error(path, "write failed");
+std::string EdgeCalibration::to_text() const {
+  std::string out = std::string(kFileHeader) + "\ncounts_per_rev " +
+                    std::to_string(table_counts_.size()) +
+                    "\n# edge offset_counts first_stage_counts updates\n";
+  char line[128];
+  for (std::size_t e = 0; e < table_counts_.size(); ++e) {
+    std::snprintf(line, sizeof line, "%zu %.17g %.17g %u\n", e,
+                  offset_counts(static_cast<std::int64_t>(e)), first_counts_[e], updates_[e]);
+    out += line;
   }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    std::remove(temporary.c_str());
-    throw file_error(path, "cannot be replaced");
-  }
+  return out;
 }
 
-void EdgeCalibration::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw file_error(path, "cannot be read");
+std::string EdgeCalibration::from_text(const std::string& state) try {
+  std::istringstream in(state);
   std::string text;
   std::size_t line_number = 0;
   const auto next_line = [&]() {
@@ -197,7 +167,7 @@ void EdgeCalibration::load(const std::string& path) {
     return false;
   };
   const auto at_line = [&](const std::string& what) {
-    return file_error(path, "line " + std::to_string(line_number) + ": " + what);
+    return ParameterError("line " + std::to_string(line_number) + ": " + what);
   };
 
   if (!next_line() || text != kFileHeader) {
@@ -244,6 +214,10 @@ void EdgeCalibration::load(const std::string& path) {
     if (updates_[e] >= kMinUpdates) ++calibrated_edges_;
   }
   update_prior();
+  learned_since_restore_ = false;
+  return {};
+} catch (const ParameterError& e) {
+  return e.what();
 }
 
 }  // namespace edgestamp

@@ -32,7 +32,6 @@ struct EdgeCalibrationConfig {
   // a 17-event one when that is no smooth motion): 4 bound a full FIFO's update to 3.7 us,
   // and fast motion, where the cap bites, crosses every edge often enough (docs).
   std::uint32_t learns_per_update = 4;
-  std::string file{};  // load at creation if present, save at destruction
 };
 
 class EdgeCalibration {
@@ -44,12 +43,8 @@ class EdgeCalibration {
   // at least this long: the fit has 8 terms.
   static constexpr std::uint32_t kMinFallbackEvents = 13;
 
-  // Allocates the table and loads config.file when it exists. Throws ParameterError naming
-  // the file when it cannot be read, is not a calibration file, or is for another
-  // counts_per_rev.
+  // Allocates the table, all edges unlearned.
   explicit EdgeCalibration(const EdgeCalibrationConfig& config);
-  // Saves to config.file when one is configured; a failure is reported on stderr.
-  ~EdgeCalibration();
   EdgeCalibration(const EdgeCalibration&) = delete;
   EdgeCalibration& operator=(const EdgeCalibration&) = delete;
 
@@ -79,8 +74,15 @@ class EdgeCalibration {
   // O(window_events), no allocation.
   void learn(const EventHistory& history, double clock_hz) noexcept;
 
-  // Writes the table (throws ParameterError naming the file on failure).
-  void save(const std::string& path) const;
+  // Something was learned since construction or the last from_text(): worth saving.
+  bool learned_since_restore() const noexcept { return learned_since_restore_; }
+
+  // The table as text (the file format of docs/time_stamping.md). Not real-time.
+  std::string to_text() const;
+  // Replaces the table by one to_text() wrote. Returns "" or a one-line reason naming the
+  // line ("line 2: written for counts_per_rev 404, this axis has 400"); the table is then
+  // unchanged. Not real-time.
+  std::string from_text(const std::string& text);
 
  private:
   std::size_t index(std::int64_t edge) const noexcept {
@@ -94,7 +96,6 @@ class EdgeCalibration {
   // One fit through the w history entries from back(newest) on, for the middle one.
   Outcome learn_window(const EventHistory& history, double clock_hz, std::uint32_t newest,
                        std::uint32_t w) noexcept;
-  void load(const std::string& path);
   void update_prior() noexcept;
 
   std::vector<double> table_counts_;  // offsets before the zero-mean shift
@@ -112,7 +113,7 @@ class EdgeCalibration {
   std::size_t calibrated_edges_ = 0;
   std::uint32_t window_events_;
   std::uint32_t memory_;
-  std::string file_;
+  bool learned_since_restore_ = false;
 };
 
 }  // namespace edgestamp

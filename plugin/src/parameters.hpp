@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -41,7 +42,12 @@ class Parameters {
   // only then, so that the caller can read the key otherwise with integer().
   bool is(std::string_view key, std::string_view value);
 
-  // Throws for any key not read by integer() so far, listing the keys that were read.
+  bool given(std::string_view key) const;
+
+  // A key that is valid though not read yet: reject_unknown() neither refuses nor omits it.
+  void declare(std::string_view key);
+
+  // Throws for any key neither read so far nor declared, listing the keys that are.
   void reject_unknown() const;
 
  private:
@@ -54,6 +60,72 @@ class Parameters {
 
   std::vector<Entry> entries_;
   std::vector<std::string> known_;
+};
+
+enum class ParameterKind {
+  kInteger,
+  kReal,
+  kBoolean,
+  kIntegerOrKeyword,  // an integer, or the word `keyword` (skip: auto)
+};
+
+// One key of a strategy. A strategy's table of these is what `edgestamp plugins` lists, what
+// create accepts and checks, and what an absent key means.
+struct ParameterSpec {
+  std::string_view key;
+  ParameterKind kind = ParameterKind::kInteger;
+  // When the key is absent: the number, or 0 / 1 for a boolean. Text keys default to "".
+  double fallback = 0.0;
+  // Inclusive bounds of a number. For a `derived` key they are the widest that any values
+  // of the other keys allow, so a value outside is always refused.
+  double min = 0.0;
+  double max = 0.0;
+  // What else restricts the value ("odd"), shown after the bounds in the listing and in the
+  // error message. For a derived key it is the listed range itself ("order + 1 .. 64").
+  std::string_view note = {};
+  // The bounds depend on other keys: the strategy's code reads the key with them
+  // (ParameterValues::integer_within, real_within).
+  bool derived = false;
+  std::string_view keyword = {};        // kIntegerOrKeyword: the word allowed besides integers
+  std::string_view shown_default = {};  // listed instead of `fallback`: "2pi/rad_per_count"
+  std::string_view meaning = {};
+};
+
+// The `parameters` text of edgestamp_strategy_info: one aligned line per key,
+// "key  default  range  meaning".
+std::string parameter_listing(std::span<const ParameterSpec> table);
+
+// A strategy's parameters read through its table. Construction refuses keys not in the table,
+// then reads and checks every key that is not derived, in table order; what stays to the
+// strategy's code is the derived keys and the rules that tie keys together.
+class ParameterValues {
+ public:
+  ParameterValues(Parameters& params, std::span<const ParameterSpec> table);
+
+  const ParameterSpec& spec(std::string_view key) const;
+  bool given(std::string_view key) const;
+  // The value read, or the table's default for an absent key.
+  std::int64_t integer(std::string_view key) const;
+  double real(std::string_view key) const;
+  bool boolean(std::string_view key) const;
+  bool is_keyword(std::string_view key) const;  // a kIntegerOrKeyword key given as its word
+
+  // A derived key, read now and checked against the bounds its note describes, evaluated by
+  // the caller; the table's default when absent. `note` replaces the table's in the message.
+  std::int64_t integer_within(std::string_view key, std::int64_t min, std::int64_t max);
+  double real_within(std::string_view key, double min, double max, std::string_view note);
+
+ private:
+  struct Value {
+    const ParameterSpec* spec = nullptr;
+    bool given = false;
+    bool keyword = false;
+    double number = 0.0;  // every integer the tables allow is exact in a double
+  };
+  std::size_t index(std::string_view key) const;  // throws std::logic_error if not in the table
+
+  Parameters& params_;
+  std::vector<Value> values_;
 };
 
 }  // namespace edgestamp

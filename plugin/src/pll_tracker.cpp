@@ -1,19 +1,13 @@
 #include "pll_tracker.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <numbers>
-#include <string>
 
 #include "estimate_guard.hpp"
 
 namespace edgestamp {
 
 namespace {
-
-constexpr double kDefaultBandwidthHz = 20.0;  // omega*T = 0.126 at 1 kHz: ODrive's default
-                                              // 1000 rad/s at its 8 kHz loop is 0.125
-constexpr double kMinBandwidthHz = 1e-6;
 
 double omega_rad_s(const PllTrackerConfig& config) {
   return 2.0 * std::numbers::pi * config.bandwidth_hz;
@@ -32,33 +26,6 @@ std::uint32_t events_outside(const Sample& sample, std::int64_t previous_ticks) 
 }
 
 }  // namespace
-
-PllTrackerConfig read_pll_config(Parameters& params) {
-  PllTrackerConfig config;
-  config.order = static_cast<std::uint32_t>(params.integer("order", 2, 2, 3));
-  config.rate_hz = params.real("rate_hz", 1000.0, 1.0, 1e9);
-  // ODrive refuses gains with kp*T >= 1 (encoder.cpp, update_pll_gains). With k1 = order *
-  // omega that is omega*T < 1/order, and it is exactly where the product of the discrete
-  // poles, 1 - k1*T, stays positive: no pole on the negative real axis, so the loop does not
-  // ring at half the sample rate. Instability itself comes later (kPllStableOmegaT*).
-  const double limit_hz =
-      config.rate_hz / (2.0 * std::numbers::pi * static_cast<double>(config.order));
-  const double max_hz = std::nextafter(limit_hz, 0.0);
-  char range[128];
-  std::snprintf(range, sizeof range, "kp*T < 1: below rate_hz / (2*pi*order) = %g at order %u",
-                limit_hz, config.order);
-  config.bandwidth_hz =
-      params.real("bandwidth_hz", kDefaultBandwidthHz, kMinBandwidthHz, max_hz, range);
-  if (config.bandwidth_hz > max_hz) {  // only the default can get here: real() checked a value
-    char message[256];
-    std::snprintf(message, sizeof message,
-                  "key 'bandwidth_hz' = %g (the default) is out of range at rate_hz = %g; "
-                  "allowed: [%g, %g] (%s)",
-                  config.bandwidth_hz, config.rate_hz, kMinBandwidthHz, max_hz, range);
-    throw ParameterError(message);
-  }
-  return config;
-}
 
 PllTrackerEstimator::PllTrackerEstimator(const Axis& axis, const PllTrackerConfig& config)
     : axis_(axis) {

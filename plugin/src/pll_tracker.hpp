@@ -6,7 +6,6 @@
 #include <cstdint>
 
 #include "edgestamp/estimator.hpp"
-#include "parameters.hpp"
 
 namespace edgestamp {
 
@@ -21,13 +20,9 @@ struct PllTrackerConfig {
 inline constexpr double kPllStableOmegaT2 = 0.8284271247461903;
 inline constexpr double kPllStableOmegaT3 = 0.5275252316519468;
 
-// Reads bandwidth_hz, order and rate_hz; refuses a bandwidth whose loop is not critically
-// damped at rate_hz (ODrive's rule kp*T < 1), naming the key and its allowed range.
-PllTrackerConfig read_pll_config(Parameters& params);
-
 class PllTrackerEstimator final : public Estimator {
  public:
-  // The config must already be validated (read_pll_config).
+  // The config must already be validated (see strategy_registry.cpp).
   PllTrackerEstimator(const Axis& axis, const PllTrackerConfig& config);
 
   void reset() noexcept override;

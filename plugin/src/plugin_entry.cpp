@@ -1,6 +1,8 @@
 // The plugin's single exported symbol and the C shims behind its descriptor. Nothing
 // thrown inside the plugin crosses the C boundary.
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <string>
 
@@ -58,6 +60,34 @@ void update(edgestamp_estimator* handle, const edgestamp_sample* sample,
   *estimate = as_estimator(handle)->update(*sample);
 }
 
+std::size_t get_state(const edgestamp_estimator* handle, char* buffer, std::size_t size) {
+  if (handle == nullptr) return 0;
+  try {
+    const std::string state = reinterpret_cast<const Estimator*>(handle)->learned_state();
+    if (buffer != nullptr) std::memcpy(buffer, state.data(), std::min(size, state.size()));
+    return state.size();
+  } catch (...) {
+    return 0;  // out of memory: nothing to save rather than an exception across the C ABI
+  }
+}
+
+int set_state(edgestamp_estimator* handle, const char* state, std::size_t state_size, char* error,
+              std::size_t error_size) {
+  try {
+    if (handle == nullptr || (state == nullptr && state_size > 0)) {
+      write_error(error, error_size, "set_state() called with a null argument");
+      return 1;
+    }
+    const std::string message =
+        as_estimator(handle)->restore_state(std::string(state == nullptr ? "" : state, state_size));
+    if (message.empty()) return 0;
+    write_error(error, error_size, message);
+  } catch (const std::exception& e) {
+    write_error(error, error_size, e.what());
+  }
+  return 1;
+}
+
 edgestamp_plugin_descriptor make_descriptor() {
   const auto infos = strategy_infos();
   edgestamp_plugin_descriptor d{};
@@ -76,6 +106,8 @@ edgestamp_plugin_descriptor make_descriptor() {
   d.destroy = destroy;
   d.reset = reset;
   d.update = update;
+  d.get_state = get_state;
+  d.set_state = set_state;
   return d;
 }
 
@@ -83,7 +115,7 @@ edgestamp_plugin_descriptor make_descriptor() {
 }  // namespace edgestamp
 
 extern "C" __attribute__((visibility("default"))) const edgestamp_plugin_descriptor*
-edgestamp_plugin_v1(void) {
+edgestamp_plugin_v2(void) {
   static const edgestamp_plugin_descriptor descriptor = edgestamp::make_descriptor();
   return &descriptor;
 }

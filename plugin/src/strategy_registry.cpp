@@ -2,7 +2,7 @@
 
 #include <array>
 #include <cmath>
-#include <limits>
+#include <cstdio>
 #include <numbers>
 #include <string>
 
@@ -16,31 +16,59 @@ namespace edgestamp {
 
 namespace {
 
-constexpr std::array<edgestamp_strategy_info, 4> kStrategies{{
-    {"naive_difference", "counter sampled at the controller rate; backward differences for v and a",
-     ""},
-    {"time_stamping",
-     "least-squares polynomial through the last n (skipped) events (Merry et al. 2010)",
-     "events  5  [order+1, 64]  n, events in the fit\n"
-     "order   2  [1, 4]         m, polynomial order\n"
-     "skip    0  [0, 1000000]   sigma, events skipped between stored events, or auto\n"
-     "edge_error_counts  0.15 [1e-4, 10]  skip auto: RMS edge error e (0.01 with calibrate); span "
-     "T^(m+1)|x^(m+1)|=k e\n"
-     "max_window_s  0.25  [1e-4, 100]  skip auto: longest span T (motion without jerk)\n"
-     "max_skip  63  [0, 1000]  skip auto: largest sigma\n"
-     "calibrate  false  bool      learn each edge's position offset online, correct events\n"
-     "counts_per_rev  2pi/rad_per_count  [4, 16777216]  calibrate: edges per revolution\n"
-     "calibration_file  none  path  calibrate: load at create if present, save at destroy\n"
-     "calibration_events  33  odd [13, 129]  calibrate: consecutive events per learning fit\n"
-     "calibration_memory  64  [8, 1000000]  calibrate: updates per edge averaged\n"
-     "calibration_learns_per_update  4  [1, 64]  calibrate: events learned from per update\n"},
-    {"pll", "tracking loop on the counter (ODrive, moteus); order 2 reports acceleration 0",
-     "bandwidth_hz  20    (0, rate_hz/(2*pi*order))  critically damped loop bandwidth\n"
-     "order         2     [2, 3]                     3 adds an acceleration state\n"
-     "rate_hz       1000  [1, 1e9]                   controller rate, for the stability check\n"},
-    {"edge_time", "count change / time between the newest edges (LinuxCNC hostmot2 relative-time)",
-     "timeout_s  0.5  [1e-6, 3600]  no edge for this long: velocity 0\n"},
-}};
+using Kind = ParameterKind;
+
+// One entry per key, laid out as the table it is.
+// clang-format off
+constexpr ParameterSpec kTimeStampingParameters[] = {
+    {.key = "events", .kind = Kind::kInteger, .fallback = 5, .min = 2, .max = kMaxFitEvents,
+     .note = "order + 1 .. 64", .derived = true,
+     .meaning = "n, events in the fit"},
+    {.key = "order", .kind = Kind::kInteger, .fallback = 2, .min = 1, .max = kMaxFitOrder,
+     .meaning = "m, polynomial order"},
+    {.key = "skip", .kind = Kind::kIntegerOrKeyword, .fallback = 0, .min = 0, .max = 1'000'000,
+     .keyword = "auto",
+     .meaning = "sigma, events skipped between stored events"},
+    {.key = "edge_error_counts", .kind = Kind::kReal, .fallback = 0.15, .min = 1e-4, .max = 10.0,
+     .meaning = "skip auto: RMS edge error e (0.005 with calibrate); span T^(m+1)|x^(m+1)|=k e"},
+    {.key = "max_window_s", .kind = Kind::kReal, .fallback = 0.25, .min = 1e-4, .max = 100.0,
+     .meaning = "skip auto: longest span T (motion without jerk)"},
+    {.key = "max_skip", .kind = Kind::kInteger, .fallback = 63, .min = 0, .max = 1000,
+     .meaning = "skip auto: largest sigma"},
+    {.key = "calibrate", .kind = Kind::kBoolean, .fallback = 0,
+     .meaning = "learn each edge's position offset online, correct events"},
+    {.key = "counts_per_rev", .kind = Kind::kInteger, .min = 4, .max = 16'777'216,
+     .shown_default = "2pi/rad_per_count",
+     .meaning = "calibrate: edges per revolution"},
+    {.key = "calibration_events", .kind = Kind::kInteger, .fallback = 33, .min = 13, .max = 129,
+     .note = "odd",
+     .meaning = "calibrate: consecutive events per learning fit"},
+    {.key = "calibration_memory", .kind = Kind::kInteger, .fallback = 64, .min = 8,
+     .max = 1'000'000,
+     .meaning = "calibrate: updates per edge averaged"},
+    {.key = "calibration_learns_per_update", .kind = Kind::kInteger, .fallback = 4, .min = 1,
+     .max = 64,
+     .meaning = "calibrate: events learned from per update"},
+};
+
+constexpr ParameterSpec kPllParameters[] = {
+    // 20 Hz is omega*T = 0.126 at 1 kHz: ODrive's default 1000 rad/s at its 8 kHz loop is
+    // 0.125. The widest bound is rate_hz's largest at the lowest order (refused: kp*T < 1).
+    {.key = "bandwidth_hz", .kind = Kind::kReal, .fallback = 20.0, .min = 1e-6,
+     .max = 1e9 / (2.0 * std::numbers::pi * 2.0), .note = "[1e-06, rate_hz/(2*pi*order))",
+     .derived = true,
+     .meaning = "critically damped loop bandwidth"},
+    {.key = "order", .kind = Kind::kInteger, .fallback = 2, .min = 2, .max = 3,
+     .meaning = "3 adds an acceleration state"},
+    {.key = "rate_hz", .kind = Kind::kReal, .fallback = 1000.0, .min = 1.0, .max = 1e9,
+     .meaning = "controller rate, for the stability check"},
+};
+
+constexpr ParameterSpec kEdgeTimeParameters[] = {
+    {.key = "timeout_s", .kind = Kind::kReal, .fallback = 0.5, .min = 1e-6, .max = 3600.0,
+     .meaning = "no edge for this long: velocity 0"},
+};
+// clang-format on
 
 void validate_axis(const Axis& axis) {
   if (!(std::isfinite(axis.clock_hz) && axis.clock_hz > 0.0)) {
@@ -53,104 +81,165 @@ void validate_axis(const Axis& axis) {
   }
 }
 
-std::unique_ptr<Estimator> make_time_stamping(const Axis& axis, Parameters& params) {
+std::unique_ptr<Estimator> make_time_stamping(const Axis& axis, ParameterValues& values) {
   TimeStampingConfig config;
-  config.order = static_cast<std::uint32_t>(params.integer("order", 2, 1, kMaxFitOrder));
-  config.events = static_cast<std::uint32_t>(
-      params.integer("events", 5, config.order + 1, kMaxFitEvents, "order + 1 .. 64"));
-  config.auto_skip = params.is("skip", "auto");
-  if (!config.auto_skip) {
-    config.skip = static_cast<std::uint32_t>(params.integer("skip", 0, 0, 1'000'000, "or auto"));
-  }
-  constexpr double kAbsent = std::numeric_limits<double>::quiet_NaN();
-  const double edge_error = params.real("edge_error_counts", kAbsent, 1e-4, 10.0);
-  const double max_window_s = params.real("max_window_s", kAbsent, 1e-4, 100.0);
-  const std::int64_t max_skip = params.integer("max_skip", -1, 0, 1000);
-  if ((!std::isnan(edge_error) || !std::isnan(max_window_s) || max_skip >= 0) &&
+  config.order = static_cast<std::uint32_t>(values.integer("order"));
+  config.events =
+      static_cast<std::uint32_t>(values.integer_within("events", config.order + 1, kMaxFitEvents));
+  config.auto_skip = values.is_keyword("skip");
+  config.skip = static_cast<std::uint32_t>(values.integer("skip"));
+  const bool edge_error_given = values.given("edge_error_counts");
+  if ((edge_error_given || values.given("max_window_s") || values.given("max_skip")) &&
       !config.auto_skip) {
     throw ParameterError(
         "keys 'edge_error_counts', 'max_window_s' and 'max_skip' need 'skip' = auto");
   }
-  if (!std::isnan(edge_error)) config.auto_skip_config.edge_error_counts = edge_error;
-  if (!std::isnan(max_window_s)) config.auto_skip_config.max_window_s = max_window_s;
-  if (max_skip >= 0) config.auto_skip_config.max_skip = static_cast<std::uint32_t>(max_skip);
+  AutoSkipConfig& auto_skip = config.auto_skip_config;
+  auto_skip.edge_error_counts = values.real("edge_error_counts");
+  auto_skip.max_window_s = values.real("max_window_s");
+  auto_skip.max_skip = static_cast<std::uint32_t>(values.integer("max_skip"));
 
-  config.calibrate = params.boolean("calibrate", false);
-  if (config.calibrate && std::isnan(edge_error)) {
+  config.calibrate = values.boolean("calibrate");
+  if (config.calibrate && !edge_error_given) {
     // What calibration leaves of the edge errors: the table's own error, about the
     // line-spacing error's RMS C / sqrt 12 (0.010 counts at a HEDS-5540's typical C = 3 °e).
     // With the uncalibrated 0.15, auto chose windows 5-9 times too long (docs).
-    config.auto_skip_config.edge_error_counts = AutoSkipConfig::kCalibratedEdgeErrorCounts;
+    auto_skip.edge_error_counts = AutoSkipConfig::kCalibratedEdgeErrorCounts;
   }
+  // The learned table is kept by the host (calibration_file is a host key: docs/interface.md).
   EdgeCalibrationConfig& calibration = config.calibration;
-  const std::int64_t counts = params.integer("counts_per_rev", -1, 4, 16'777'216);
-  calibration.file = params.text("calibration_file", "");
-  const std::int64_t window_events = params.integer("calibration_events", -1, 13, 129, "odd");
-  const std::int64_t memory = params.integer("calibration_memory", -1, 8, 1'000'000);
-  const std::int64_t learns = params.integer("calibration_learns_per_update", -1, 1, 64);
-  params.reject_unknown();
+  const bool counts_given = values.given("counts_per_rev");
   if (!config.calibrate) {
-    if (counts >= 0 || !calibration.file.empty() || window_events >= 0 || memory >= 0 ||
-        learns >= 0) {
+    if (counts_given || values.given("calibration_events") || values.given("calibration_memory") ||
+        values.given("calibration_learns_per_update")) {
       throw ParameterError(
-          "keys 'counts_per_rev', 'calibration_file', 'calibration_events', "
-          "'calibration_memory' and 'calibration_learns_per_update' need 'calibrate' = true");
+          "keys 'counts_per_rev', 'calibration_events', 'calibration_memory' and "
+          "'calibration_learns_per_update' need 'calibrate' = true");
     }
     return std::make_unique<TimeStampingEstimator>(axis, config);
   }
   // A rotary axis of N counts per revolution has rad_per_count = 2 pi / N (the host's rule).
+  const ParameterSpec& counts = values.spec("counts_per_rev");
   const double derived = 2.0 * std::numbers::pi / std::fabs(axis.rad_per_count);
-  const bool whole = std::fabs(derived - std::round(derived)) <= 1e-9 * derived && derived >= 4.0 &&
-                     derived <= 16777216.0;
-  if (counts < 0 && !whole) {
+  const bool whole = std::fabs(derived - std::round(derived)) <= 1e-9 * derived &&
+                     derived >= counts.min && derived <= counts.max;
+  if (!counts_given && !whole) {
     throw ParameterError("calibrate needs key 'counts_per_rev': 2 pi / rad_per_count = " +
                          std::to_string(derived) + " is not a whole number of counts");
   }
-  calibration.counts_per_rev = counts >= 0 ? counts : std::llround(derived);
-  if (window_events >= 0) calibration.window_events = static_cast<std::uint32_t>(window_events);
-  if (window_events >= 0 && window_events % 2 == 0) {
-    throw ParameterError("key 'calibration_events' = " + std::to_string(window_events) +
+  calibration.counts_per_rev =
+      counts_given ? values.integer("counts_per_rev") : std::llround(derived);
+  calibration.window_events = static_cast<std::uint32_t>(values.integer("calibration_events"));
+  if (calibration.window_events % 2 == 0) {
+    throw ParameterError("key 'calibration_events' = " + std::to_string(calibration.window_events) +
                          " must be odd: the learned event is the middle one");
   }
-  if (memory >= 0) calibration.memory = static_cast<std::uint32_t>(memory);
-  if (learns >= 0) calibration.learns_per_update = static_cast<std::uint32_t>(learns);
+  calibration.memory = static_cast<std::uint32_t>(values.integer("calibration_memory"));
+  calibration.learns_per_update =
+      static_cast<std::uint32_t>(values.integer("calibration_learns_per_update"));
   return std::make_unique<TimeStampingEstimator>(axis, config);
 }
 
-std::unique_ptr<Estimator> make_pll(const Axis& axis, Parameters& params) {
-  const PllTrackerConfig config = read_pll_config(params);
-  params.reject_unknown();
+std::unique_ptr<Estimator> make_pll(const Axis& axis, ParameterValues& values) {
+  PllTrackerConfig config;
+  config.order = static_cast<std::uint32_t>(values.integer("order"));
+  config.rate_hz = values.real("rate_hz");
+  // ODrive refuses gains with kp*T >= 1 (encoder.cpp, update_pll_gains). With k1 = order *
+  // omega that is omega*T < 1/order, and it is exactly where the product of the discrete
+  // poles, 1 - k1*T, stays positive: no pole on the negative real axis, so the loop does not
+  // ring at half the sample rate. Instability itself comes later (kPllStableOmegaT*).
+  const double limit_hz =
+      config.rate_hz / (2.0 * std::numbers::pi * static_cast<double>(config.order));
+  const double max_hz = std::nextafter(limit_hz, 0.0);
+  char range[128];
+  std::snprintf(range, sizeof range, "kp*T < 1: below rate_hz / (2*pi*order) = %g at order %u",
+                limit_hz, config.order);
+  const double min_hz = values.spec("bandwidth_hz").min;
+  config.bandwidth_hz = values.real_within("bandwidth_hz", min_hz, max_hz, range);
+  if (config.bandwidth_hz > max_hz) {  // only the default can get here: a value was checked
+    char message[256];
+    std::snprintf(message, sizeof message,
+                  "key 'bandwidth_hz' = %g (the default) is out of range at rate_hz = %g; "
+                  "allowed: [%g, %g] (%s)",
+                  config.bandwidth_hz, config.rate_hz, min_hz, max_hz, range);
+    throw ParameterError(message);
+  }
   return std::make_unique<PllTrackerEstimator>(axis, config);
 }
 
-std::unique_ptr<Estimator> make_edge_time(const Axis& axis, Parameters& params) {
+std::unique_ptr<Estimator> make_edge_time(const Axis& axis, ParameterValues& values) {
   EdgeTimeConfig config;
-  config.timeout_s = params.real("timeout_s", config.timeout_s, 1e-6, 3600.0);
-  params.reject_unknown();
+  config.timeout_s = values.real("timeout_s");
   return std::make_unique<EdgeTimeEstimator>(axis, config);
 }
 
-std::unique_ptr<Estimator> make_naive_difference(const Axis& axis, Parameters& params) {
-  params.reject_unknown();
+std::unique_ptr<Estimator> make_naive_difference(const Axis& axis, ParameterValues&) {
   return std::make_unique<NaiveDifferenceEstimator>(axis);
+}
+
+struct Strategy {
+  const char* name;
+  const char* summary;
+  std::span<const ParameterSpec> parameters;
+  // Called with the parameters read and checked through the table; adds the cross-key rules.
+  std::unique_ptr<Estimator> (*factory)(const Axis&, ParameterValues&);
+};
+
+constexpr std::array<Strategy, 4> kStrategies{{
+    {"naive_difference",
+     "counter sampled at the controller rate; backward differences for v and a",
+     {},
+     make_naive_difference},
+    {"time_stamping",
+     "least-squares polynomial through the last n (skipped) events (Merry et al. 2010)",
+     kTimeStampingParameters, make_time_stamping},
+    {"pll", "tracking loop on the counter (ODrive, moteus); order 2 reports acceleration 0",
+     kPllParameters, make_pll},
+    {"edge_time", "count change / time between the newest edges (LinuxCNC hostmot2 relative-time)",
+     kEdgeTimeParameters, make_edge_time},
+}};
+
+const Strategy* find_strategy(std::string_view name) {
+  for (const Strategy& strategy : kStrategies) {
+    if (name == strategy.name) return &strategy;
+  }
+  return nullptr;
 }
 
 }  // namespace
 
-std::span<const edgestamp_strategy_info> strategy_infos() { return kStrategies; }
+std::span<const edgestamp_strategy_info> strategy_infos() {
+  // Built once: the descriptor hands the listings' pointers out for the plugin's lifetime.
+  static const std::array<std::string, kStrategies.size()> listings = [] {
+    std::array<std::string, kStrategies.size()> built;
+    for (std::size_t i = 0; i < kStrategies.size(); ++i) {
+      built[i] = parameter_listing(kStrategies[i].parameters);
+    }
+    return built;
+  }();
+  static const std::array<edgestamp_strategy_info, kStrategies.size()> infos = [] {
+    std::array<edgestamp_strategy_info, kStrategies.size()> built{};
+    for (std::size_t i = 0; i < kStrategies.size(); ++i) {
+      built[i] = {kStrategies[i].name, kStrategies[i].summary, listings[i].c_str()};
+    }
+    return built;
+  }();
+  return infos;
+}
+
+std::span<const ParameterSpec> strategy_parameters(std::string_view name) {
+  const Strategy* strategy = find_strategy(name);
+  return strategy != nullptr ? strategy->parameters : std::span<const ParameterSpec>{};
+}
 
 std::unique_ptr<Estimator> create_strategy(std::string_view name, const Axis& axis,
                                            const edgestamp_param* params, std::size_t count) {
-  using Factory = std::unique_ptr<Estimator> (*)(const Axis&, Parameters&);
-  Factory factory = nullptr;
-  if (name == "naive_difference") factory = make_naive_difference;
-  if (name == "time_stamping") factory = make_time_stamping;
-  if (name == "pll") factory = make_pll;
-  if (name == "edge_time") factory = make_edge_time;
-  if (factory == nullptr) return nullptr;
+  const Strategy* strategy = find_strategy(name);
+  if (strategy == nullptr) return nullptr;
   validate_axis(axis);
   Parameters parameters(params, count);
-  return factory(axis, parameters);
+  ParameterValues values(parameters, strategy->parameters);
+  return strategy->factory(axis, values);
 }
 
 }  // namespace edgestamp

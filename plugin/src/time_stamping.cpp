@@ -273,4 +273,17 @@ double TimeStampingEstimator::interval_tolerance_counts(std::int64_t sample_coun
   return learned ? kCalibratedEdgeToleranceCounts : kUncalibratedEdgeToleranceCounts;
 }
 
+std::string TimeStampingEstimator::learned_state() const {
+  if (calibration_ == nullptr || !calibration_->learned_since_restore()) return {};
+  return calibration_->to_text();
+}
+
+std::string TimeStampingEstimator::restore_state(const std::string& state) {
+  if (calibration_ == nullptr) {
+    return state.empty() ? std::string{}
+                         : "time stamping without 'calibrate' = true keeps no learned state";
+  }
+  return calibration_->from_text(state);
+}
+
 }  // namespace edgestamp

@@ -33,6 +33,11 @@ class TimeStampingEstimator final : public Estimator {
   void reset() noexcept override;
   Estimate update(const Sample& sample) noexcept override;
 
+  // With calibrate: the edge table as text, when something was learned since creation or
+  // restore_state() (the host keeps it in calibration_file).
+  std::string learned_state() const override;
+  std::string restore_state(const std::string& state) override;
+
   // The learned edge table, or null without calibrate (for tests and tools).
   const EdgeCalibration* calibration() const { return calibration_.get(); }
 

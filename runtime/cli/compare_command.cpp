@@ -77,12 +77,9 @@ void progress(std::size_t done, std::size_t total, const std::string& name) {
 
 void run_compare(const CompareOptions& options) {
   const CompareConfig config = load_compare_config(ConfigNode::load_file(options.config));
-  const std::string plugin_path = !options.plugin.empty()  ? options.plugin
-                                  : !config.plugin.empty() ? config.plugin
-                                                           : default_plugin_path();
   std::shared_ptr<PluginLibrary> plugin;
   try {
-    plugin = PluginLibrary::open(plugin_path);
+    plugin = PluginLibrary::open(resolve_plugin_path(options.plugin, config.plugin));
   } catch (const Error& e) {
     // A path from the config is the config's mistake: say where it was written.
     const bool from_config = options.plugin.empty() && !config.plugin.empty();

@@ -33,8 +33,7 @@ struct Errors {
 };
 
 void run_demo(const DemoOptions& options) {
-  const std::string path = options.plugin.empty() ? default_plugin_path() : options.plugin;
-  const auto library = PluginLibrary::open(path);
+  const auto library = PluginLibrary::open(resolve_plugin_path(options.plugin));
 
   const double counts_per_rev = 4.0 * options.lines;
   const double counts_per_rad = counts_per_rev / (2.0 * std::numbers::pi);

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "edgestamp/benchmarks/latency_bench.hpp"
 #include "edgestamp/core/error.hpp"
@@ -29,12 +30,6 @@ struct LatencyCli {
 
 // Percentiles beyond the sample count are just the maximum: below this, p99.99 says nothing.
 constexpr std::size_t kSamplesForP9999 = 10000;
-
-Transport transport_of(const std::string& name) {
-  return name == "udp"            ? Transport::kUdp
-         : name == "intraprocess" ? Transport::kIntraprocess
-                                  : Transport::kSharedMemory;
-}
 
 std::string cell(double value, const char* format = "%9.2f") {
   char text[32];
@@ -85,7 +80,9 @@ std::string format_table(const LatencyReport& r) {
 void run_latency_command(const LatencyCli& cli) {
   LatencyOptions options = cli.options;
   options.transports.clear();
-  for (const std::string& name : cli.transports) options.transports.push_back(transport_of(name));
+  for (const std::string& name : cli.transports) {
+    options.transports.push_back(parse_transport(name));
+  }
   // SIGINT/SIGTERM end the run through the DDS destructors: no segments left in /dev/shm.
   options.stop = &stop_requested();
   if (options.samples < kSamplesForP9999) {
@@ -136,16 +133,14 @@ void add_latency_command(CLI::App& app) {
   c->add_option("--transport", cli->transports,
                 "Comma-separated: intraprocess, shm, udp (default: all three)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"intraprocess", "shm", "udp"}));
+      ->check(CLI::IsMember(edgestamp::command_line_transports()));
   c->add_option("--domain", o.domain_id, "DDS domain id (default: from the process id)")
       ->check(CLI::Range(0, 232));
   c->add_option("--plugin", o.plugin, "Estimator plugin (overrides the config)");
   c->add_flag("--zero-copy", o.zero_copy,
               "Also run the pipeline on data-sharing with loaned samples (pipeline-zero-copy), "
               "against the same raw relay with the default QoS");
-  c->add_option("--fifo", cli->fifo,
-                "Run every thread SCHED_FIFO at this priority, memory locked (default: not)")
-      ->check(CLI::Range(1, 99));
+  edgestamp::add_fifo_option(*c, cli->fifo, "every thread");
   c->add_option("--json", cli->json, "Also write the results as JSON to this file");
   c->callback([cli] { edgestamp::run_latency_command(*cli); });
 }

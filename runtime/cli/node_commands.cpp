@@ -7,6 +7,7 @@
 #include <string>
 #include <thread>
 
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "edgestamp/config/runtime_config.hpp"
 #include "edgestamp/core/host_status.hpp"
@@ -14,6 +15,7 @@
 #include "edgestamp/dds/dds_context.hpp"
 #include "edgestamp/dds/estimate_monitor.hpp"
 #include "edgestamp/dds/estimator_host.hpp"
+#include "real_time.hpp"
 #include "stop_signal.hpp"
 
 namespace edgestamp {
@@ -31,28 +33,32 @@ struct NodeOptions {
   int domain_id = -1;
   std::string transport;
   int wait_for_readers = 0;
+  int cpu = -1;  // --cpu; < 0: not pinned
+  int fifo = 0;  // --fifo; 0: the default scheduler
 };
 
 RuntimeConfig load(const NodeOptions& options) {
   RuntimeConfig config = load_runtime_config(ConfigNode::load_file(options.config));
   if (options.domain_id >= 0) config.dds.domain_id = options.domain_id;
-  if (!options.transport.empty()) {
-    config.dds.transport = options.transport == "udp"            ? Transport::kUdp
-                           : options.transport == "intraprocess" ? Transport::kIntraprocess
-                                                                 : Transport::kSharedMemory;
-  }
+  if (!options.transport.empty()) config.dds.transport = parse_transport(options.transport);
   return config;
 }
 
 std::shared_ptr<const PluginLibrary> open_plugin(const NodeOptions& options,
                                                  const RuntimeConfig& config) {
-  return PluginLibrary::open(!options.plugin.empty()  ? options.plugin
-                             : !config.plugin.empty() ? config.plugin
-                                                      : default_plugin_path());
+  return PluginLibrary::open(resolve_plugin_path(options.plugin, config.plugin));
 }
 
 std::uint64_t periods_of(const NodeOptions& options, const RuntimeConfig& config) {
   return options.seconds > 0.0 ? static_cast<std::uint64_t>(options.seconds * config.rate_hz) : 0;
+}
+
+// --cpu and --fifo for `threads`: the card's publishing loop is the calling thread, applied
+// once its participant exists; the host's estimators run on Fast DDS's listener threads,
+// which inherit what the whole process gets before any participant exists.
+void apply_real_time(const NodeOptions& options, Threads threads) {
+  if (options.cpu >= 0) pin_to_cpu(options.cpu, threads);
+  if (options.fifo > 0) make_real_time(options.fifo, threads);
 }
 
 void report(const CardNodeStats& s) {
@@ -70,7 +76,8 @@ void report(const HostStats& s) {
   std::fprintf(stderr,
                "host: %llu batches, %llu estimates, %llu invalid, %llu missing, %llu duplicate, "
                "%llu out of order, %llu axis resets, %llu write failures; %llu deadlines missed, "
-               "%llu axes stale (%llu STALE estimates), %llu card writers lost\n",
+               "%llu axes stale (%llu STALE estimates), %llu card writers lost; %llu batches "
+               "held STARTING, %llu calibration tables refused\n",
                static_cast<unsigned long long>(s.batches),
                static_cast<unsigned long long>(s.estimates),
                static_cast<unsigned long long>(s.invalid_batches),
@@ -82,7 +89,15 @@ void report(const HostStats& s) {
                static_cast<unsigned long long>(s.deadline_misses),
                static_cast<unsigned long long>(s.stale_axes),
                static_cast<unsigned long long>(s.stale_estimates),
-               static_cast<unsigned long long>(s.writers_lost));
+               static_cast<unsigned long long>(s.writers_lost),
+               static_cast<unsigned long long>(s.starting_batches),
+               static_cast<unsigned long long>(s.state_refused));
+}
+
+// The learned tables, when the host stops: a failed save is the command's error (exit 2).
+void save_learned_state(EstimatorHost& host) {
+  const std::size_t saved = host.save_learned_state();
+  if (saved > 0) std::fprintf(stderr, "host: %zu calibration tables saved\n", saved);
 }
 
 void run_card(const NodeOptions& options) {
@@ -96,17 +111,20 @@ void run_card(const NodeOptions& options) {
   // The readers' side of discovery completes a moment after the writer's; samples sent
   // before it would be missed by a volatile reader.
   if (options.wait_for_readers > 0) std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  apply_real_time(options, Threads::kCaller);
   report(card.run(stop_requested(), periods_of(options, config), true));
 }
 
 void run_host(const NodeOptions& options) {
   const RuntimeConfig config = load(options);
   const auto plugin = open_plugin(options, config);
+  apply_real_time(options, Threads::kProcess);
   DdsContext dds(config.dds, "edgestamp_host", config.rate_hz);
   EstimatorHost host(config, plugin, dds);
   wait_for_stop(options.seconds);
   host.flush(1.0);
   report(host.stats());
+  save_learned_state(host);
 }
 
 void print_table_every_second(EstimateMonitor& monitor, const std::atomic<bool>& done) {
@@ -129,6 +147,7 @@ void print_table_every_second(EstimateMonitor& monitor, const std::atomic<bool>&
 void run_both(const NodeOptions& options) {
   const RuntimeConfig config = load(options);
   const auto plugin = open_plugin(options, config);
+  apply_real_time(options, Threads::kProcess);
   DdsContext host_dds(config.dds, "edgestamp_host", config.rate_hz);
   EstimatorHost host(config, plugin, host_dds);
   DdsContext card_dds(config.dds, "edgestamp_card", config.rate_hz);
@@ -155,6 +174,7 @@ void run_both(const NodeOptions& options) {
   if (printer.joinable()) printer.join();
   report(card_stats);
   report(host.stats());
+  save_learned_state(host);
 }
 
 void run_echo(const NodeOptions& options) {
@@ -206,8 +226,18 @@ CLI::App* node_command(CLI::App& app, const char* name, const char* help,
   command->add_option("--domain", options->domain_id, "DDS domain id (overrides the config)")
       ->check(CLI::Range(0, 232));
   command->add_option("--transport", options->transport, "shm, udp or intraprocess")
-      ->check(CLI::IsMember({"shm", "udp", "intraprocess"}));
+      ->check(CLI::IsMember(command_line_transports()));
   return command;
+}
+
+// What `host` and `run` share: the plugin, and the scheduling of the estimators' threads.
+// They are the listener threads Fast DDS creates: only the whole process, set before any
+// participant exists, reaches them.
+void add_host_options(CLI::App& command, NodeOptions& options) {
+  command.add_option("--plugin", options.plugin, "Estimator plugin (overrides the config)");
+  add_real_time_options(
+      command, options.cpu, options.fifo,
+      "every thread, Fast DDS's listener threads (which run the estimators) included,");
 }
 
 }  // namespace
@@ -220,18 +250,21 @@ void add_node_commands(CLI::App& app) {
   c->add_option("--seconds", card->seconds, "Run time (default: the card's duration_s)");
   c->add_option("--wait-for-readers", card->wait_for_readers,
                 "Start publishing once this many hosts subscribe (up to 30 s)");
+  // The card's real-time thread is its publishing loop; Fast DDS's own threads stay as they are.
+  edgestamp::add_real_time_options(*c, card->cpu, card->fifo,
+                                   "the card's publishing thread (not Fast DDS's)");
   c->callback([card] { edgestamp::run_card(*card); });
 
   auto host = std::make_shared<NodeOptions>();
   auto* h = edgestamp::node_command(app, "host", "Estimator host node", host, true);
   h->add_option("--seconds", host->seconds, "Run time (default: until SIGINT/SIGTERM)");
-  h->add_option("--plugin", host->plugin, "Estimator plugin (overrides the config)");
+  edgestamp::add_host_options(*h, *host);
   h->callback([host] { edgestamp::run_host(*host); });
 
   auto run = std::make_shared<NodeOptions>();
   auto* r = edgestamp::node_command(app, "run", "Card and host in one process", run, true);
   r->add_option("--seconds", run->seconds, "Run time (default: the card's duration_s)");
-  r->add_option("--plugin", run->plugin, "Estimator plugin (overrides the config)");
+  edgestamp::add_host_options(*r, *run);
   r->add_flag("--monitor", run->monitor, "Print the monitor table every second");
   r->callback([run] { edgestamp::run_both(*run); });
 

@@ -35,6 +35,12 @@ void print_plugin(std::ostream& out, const edgestamp::PluginLibrary& library) {
       print_indented(out, s.parameters, "    ");
     }
   }
+  // Keys of every estimator entry that the host reads, not the plugin.
+  out << "\nevery estimator (the host's keys, not the plugin's):\n"
+      << "    name              required  [A-Za-z0-9._+=-]  the estimator's own name\n"
+      << "    type              required  a strategy above\n"
+      << "    calibration_file  none      path              a learning estimator's table, "
+         "one per axis: {axis}, {estimator} (docs/runtime.md)\n";
 }
 
 }  // namespace
@@ -47,7 +53,6 @@ void add_plugins_command(CLI::App& app) {
                   "Plugin file (default: $EDGESTAMP_PLUGIN, else "
                   "../lib/libedgestamp_estimators.so next to edgestamp)");
   sub->callback([path] {
-    const std::string file = path->empty() ? edgestamp::default_plugin_path() : *path;
-    print_plugin(std::cout, *edgestamp::PluginLibrary::open(file));
+    print_plugin(std::cout, *edgestamp::PluginLibrary::open(edgestamp::resolve_plugin_path(*path)));
   });
 }

@@ -1,14 +1,22 @@
-// Process-wide scheduling for the measuring subcommands (`latency`, `scale`): applied before
-// any participant exists, so the threads Fast DDS creates later inherit it.
+// Scheduling for the subcommands that run real-time work (`latency`, `scale`, `card`, `host`,
+// `run`): CPU affinity and SCHED_FIFO, with the errors a missing privilege gives.
 #pragma once
 
 namespace edgestamp {
 
-// --cpu N: every thread of the process on one core. Throws edgestamp::Error when refused.
-void pin_process(int cpu);
+// Which threads a setting reaches.
+enum class Threads {
+  // Every thread of the process. Applied before any participant exists, the threads Fast
+  // DDS creates later (listeners, receive, events, discovery) inherit it too.
+  kProcess,
+  kCaller,  // only the calling thread (the card's publishing loop)
+};
 
-// --fifo P: every thread SCHED_FIFO at priority P, memory locked (no page fault lands in a
+// --cpu N: the threads on one core. Throws edgestamp::Error when refused.
+void pin_to_cpu(int cpu, Threads threads = Threads::kProcess);
+
+// --fifo P: the threads SCHED_FIFO at priority P, memory locked (no page fault lands in a
 // period), as a control stack runs its real-time threads. Throws edgestamp::Error when refused.
-void make_real_time(int priority);
+void make_real_time(int priority, Threads threads = Threads::kProcess);
 
 }  // namespace edgestamp

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "edgestamp/benchmarks/scale_bench.hpp"
 #include "edgestamp/core/error.hpp"
@@ -120,75 +121,9 @@ std::string format_tables(const ScaleReport& report) {
   return out + line;
 }
 
-std::string json_number(double value) { return std::isfinite(value) ? num(value, "%.3f") : "null"; }
-
-std::string scale_json(const ScaleReport& report) {
-  std::string out = "{\n  \"benchmark\": \"edgestamp scale\",\n  \"estimators\": " +
-                    std::to_string(report.estimators) + ", \"transport\": \"" + report.transport +
-                    "\", \"samples\": \"" + report.samples +
-                    "\", \"cpu\": " + std::to_string(report.cpu) +
-                    ", \"card_cpu\": " + std::to_string(report.card_cpu) +
-                    ", \"fifo_priority\": " + std::to_string(report.fifo_priority) +
-                    ", \"consumer\": " + (report.consumer ? "true" : "false") +
-                    ", \"seconds\": " + json_number(report.seconds) +
-                    ", \"warmup_s\": " + json_number(report.warmup_s) +
-                    ", \"allowed_misses\": " + num(report.allowed_misses, "%g") +
-                    ", \"domain_id\": " + std::to_string(report.domain_id) +
-                    ", \"wall_s\": " + json_number(report.wall_s) + ",\n  \"runs\": [";
-  for (std::size_t i = 0; i < report.runs.size(); ++i) {
-    const ScaleRun& r = report.runs[i];
-    out += std::string(i == 0 ? "" : ",") + "\n    {";
-    const std::pair<const char*, double> numbers[] = {
-        {"rate_hz", r.rate_hz},
-        {"axes", static_cast<double>(r.axes)},
-        {"seconds", r.seconds},
-        {"batches", static_cast<double>(r.batches)},
-        {"estimates", static_cast<double>(r.estimates)},
-        {"written", static_cast<double>(r.written)},
-        {"received", static_cast<double>(r.received)},
-        {"lost", static_cast<double>(r.lost)},
-        {"duplicates", static_cast<double>(r.duplicates)},
-        {"failures", static_cast<double>(r.failures)},
-        {"card_periods", static_cast<double>(r.card_periods)},
-        {"card_missed", static_cast<double>(r.card_missed)},
-        {"host_misses", static_cast<double>(r.host_misses)},
-        {"consumer_misses", static_cast<double>(r.consumer_misses)},
-        {"cpu_pct", r.cpu_pct},
-        {"card_pct", r.card_pct},
-        {"host_pct", r.host_pct},
-        {"consumer_pct", r.consumer_pct},
-        {"take_pct", r.take_pct},
-        {"process_pct", r.process_pct},
-        {"write_pct", r.write_pct}};
-    for (const auto& [key, value] : numbers) {
-      out += "\"" + std::string(key) + "\": " + json_number(value) + ", ";
-    }
-    const std::pair<const char*, const Distribution*> times[] = {{"process_us", &r.process},
-                                                                 {"host_us", &r.host},
-                                                                 {"deliver_us", &r.deliver},
-                                                                 {"done_us", &r.done},
-                                                                 {"consumer_us", &r.consumer}};
-    for (const auto& [key, d] : times) {
-      out += "\"" + std::string(key) + "\": {\"p50\": " + json_number(d->p50_us) +
-             ", \"p99\": " + json_number(d->p99_us) + ", \"max\": " + json_number(d->max_us) +
-             ", \"mean\": " + json_number(d->mean_us) + "}, ";
-    }
-    out += std::string("\"completed\": ") + (r.completed ? "true" : "false") +
-           ", \"passed\": " + (r.passed() ? "true" : "false") + "}";
-  }
-  out += "\n  ],\n  \"searches\": [";
-  for (std::size_t i = 0; i < report.searches.size(); ++i) {
-    const ScaleSearch& s = report.searches[i];
-    out += std::string(i == 0 ? "" : ",") + "\n    {\"rate_hz\": " + json_number(s.rate_hz) +
-           ", \"largest_passed\": " + std::to_string(s.largest_passed) +
-           ", \"smallest_failed\": " + std::to_string(s.smallest_failed) + "}";
-  }
-  return out + "\n  ]\n}\n";
-}
-
 void run_scale_command(const ScaleCli& cli) {
   ScaleOptions options = cli.options;
-  options.transport = cli.transport == "udp" ? Transport::kUdp : Transport::kSharedMemory;
+  options.transport = parse_transport(cli.transport);
   options.consumer = !cli.no_consumer;
   if (!cli.samples.empty()) {
     options.samples =
@@ -201,7 +136,7 @@ void run_scale_command(const ScaleCli& cli) {
                  r.rate_hz, r.axes, r.passed() ? "pass" : "FAIL", num(r.host.p99_us).c_str(),
                  num(r.cpu_pct).c_str());
   };
-  if (cli.cpu >= 0) pin_process(cli.cpu);
+  if (cli.cpu >= 0) pin_to_cpu(cli.cpu);
   if (cli.fifo > 0) make_real_time(cli.fifo);
   ScaleReport report = run_scale(options);
   report.cpu = cli.cpu;
@@ -245,17 +180,15 @@ void add_scale_command(CLI::App& app) {
                 "the config's dds.samples, per_axis)")
       ->check(CLI::IsMember({"per_axis", "per_period"}));
   c->add_option("--transport", cli->transport, "shm (default) or udp")
-      ->check(CLI::IsMember({"shm", "udp"}));
+      ->check(CLI::IsMember(edgestamp::transport_names(
+          {edgestamp::Transport::kSharedMemory, edgestamp::Transport::kUdp})));
   c->add_flag("--no-consumer", cli->no_consumer,
               "No reader of the estimates (their writes then go nowhere)");
-  c->add_option("--cpu", cli->cpu, "Pin the whole process to this core (default: not pinned)")
-      ->check(CLI::NonNegativeNumber);
+  edgestamp::add_cpu_option(*c, cli->cpu, "the whole process");
   c->add_option("--card-cpu", o.card_cpu,
                 "Move the card's publishing thread to this core (a card is another node)")
       ->check(CLI::NonNegativeNumber);
-  c->add_option("--fifo", cli->fifo,
-                "Run every thread SCHED_FIFO at this priority, memory locked (default: not)")
-      ->check(CLI::Range(1, 99));
+  edgestamp::add_fifo_option(*c, cli->fifo, "every thread");
   c->add_option("--domain", o.domain_id, "DDS domain id (default: from the process id)")
       ->check(CLI::Range(0, 232));
   c->add_option("--plugin", o.plugin, "Estimator plugin (overrides the config)");

@@ -3,24 +3,27 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <algorithm>
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "dds_test_config.hpp"
+#include "edgestamp/benchmarks/demo_config.hpp"
 #include "edgestamp/benchmarks/latency_bench.hpp"
 #include "edgestamp/config/config_node.hpp"
+#include "edgestamp/config/runtime_config.hpp"
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/dds/dds_context.hpp"
 
 namespace edgestamp {
 namespace {
-
-// Above the ids the other DDS tests derive (10..222), so parallel tests never share one.
-int unique_domain() { return 223 + static_cast<int>(::getpid() % 10); }
 
 const LatencyStats* row(const LatencyReport& report, const std::string& path,
                         const std::string& transport) {
@@ -34,30 +37,40 @@ bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-// Enough of a parse for hand-written JSON: brackets balance outside strings, no NaN/inf.
-bool balanced(const std::string& json) {
-  std::string open;
-  bool in_string = false;
-  for (char c : json) {
-    if (c == '"') in_string = !in_string;
-    if (in_string) continue;
-    if (c == '{' || c == '[') open += c;
-    if (c == '}' || c == ']') {
-      if (open.empty() || open.back() != (c == '}' ? '{' : '[')) return false;
-      open.pop_back();
+// The report parsed back: every key a reader of results/bench/*.json uses, in every row.
+nlohmann::json parsed_with_every_key(const std::string& text) {
+  nlohmann::json json;
+  EXPECT_NO_THROW(json = nlohmann::json::parse(text)) << text;
+  for (const char* key : {"benchmark", "measure", "mode", "rate_hz", "warmup", "samples", "block",
+                          "timeout_s", "estimates_per_batch", "domain_id", "fifo_priority", "order",
+                          "seconds", "results", "ratios"}) {
+    EXPECT_TRUE(json.contains(key)) << key << " missing in\n" << text;
+  }
+  for (const auto& row : json.value("results", nlohmann::json::array())) {
+    for (const char* key : {"path", "transport", "samples", "lost", "min_us", "mean_us", "stdev_us",
+                            "p50_us", "p90_us", "p99_us", "p9999_us", "max_us", "host_p50_us"}) {
+      EXPECT_TRUE(row.contains(key)) << key << " missing in " << row;
     }
   }
-  return open.empty() && !in_string && !contains(json, "nan") && !contains(json, "inf");
+  for (const auto& ratio : json.value("ratios", nlohmann::json::array())) {
+    for (const char* key : {"path", "transport", "p50", "p99", "p99_block_median"}) {
+      EXPECT_TRUE(ratio.contains(key)) << key << " missing in " << ratio;
+    }
+  }
+  return json;
 }
 
-void expect_keys(const std::string& json) {
-  EXPECT_TRUE(balanced(json)) << json;
-  for (const char* key : {"\"results\"", "\"ratios\"", "\"path\"", "\"transport\"", "\"samples\"",
-                          "\"lost\"", "\"min_us\"", "\"mean_us\"", "\"stdev_us\"", "\"p50_us\"",
-                          "\"p90_us\"", "\"p99_us\"", "\"p9999_us\"", "\"max_us\"", "\"p50\"",
-                          "\"p99\"", "\"p99_block_median\"", "\"rate_hz\"", "\"order\""}) {
-    EXPECT_TRUE(contains(json, key)) << key << " missing in\n" << json;
+// All 300 samples of a short run arrived, every statistic is finite and the percentiles rise.
+void expect_every_sample_and_ordered(const LatencyStats& s) {
+  EXPECT_EQ(s.samples, 300u);
+  EXPECT_EQ(s.lost, 0u);
+  for (double v : {s.min_us, s.mean_us, s.stdev_us, s.p50_us, s.p90_us, s.p99_us, s.p9999_us,
+                   s.max_us, s.host_p50_us}) {
+    EXPECT_TRUE(std::isfinite(v));
   }
+  EXPECT_GT(s.min_us, 0.0);
+  EXPECT_LE(s.p50_us, s.p99_us);
+  EXPECT_LE(s.p99_us, s.max_us);
 }
 
 TEST(LatencyBench, ShortPingPongRunMeasuresBothPathsOverShmAndIntraprocessLosingNothing) {
@@ -69,7 +82,7 @@ TEST(LatencyBench, ShortPingPongRunMeasuresBothPathsOverShmAndIntraprocessLosing
   options.samples = 300;
   options.block = 100;
   options.timeout_s = 5.0;  // a loaded CI machine must not turn a slow sample into a loss
-  options.domain_id = unique_domain();
+  options.domain_id = test::unique_domain_id();
   const LatencyReport report = run_latency(options);
 
   EXPECT_EQ(report.estimates_per_batch, 3u);  // the embedded demo config's estimators
@@ -79,15 +92,9 @@ TEST(LatencyBench, ShortPingPongRunMeasuresBothPathsOverShmAndIntraprocessLosing
       const LatencyStats* s = row(report, path, transport);
       ASSERT_NE(s, nullptr) << path << " " << transport;
       SCOPED_TRACE(std::string(path) + " " + transport);
-      EXPECT_EQ(s->samples, 300u);
-      EXPECT_EQ(s->lost, 0u);
+      expect_every_sample_and_ordered(*s);
       ASSERT_EQ(s->block_p99_us.size(), 3u);  // 300 samples in blocks of 100
       for (double v : s->block_p99_us) EXPECT_LE(v, s->max_us);
-      for (double v : {s->min_us, s->mean_us, s->stdev_us, s->p50_us, s->p90_us, s->p99_us,
-                       s->p9999_us, s->max_us, s->host_p50_us}) {
-        EXPECT_TRUE(std::isfinite(v));
-      }
-      EXPECT_GT(s->min_us, 0.0);
       EXPECT_LE(s->min_us, s->p50_us);
       EXPECT_LE(s->p50_us, s->p90_us);
       EXPECT_LE(s->p90_us, s->p99_us);
@@ -101,7 +108,7 @@ TEST(LatencyBench, ShortPingPongRunMeasuresBothPathsOverShmAndIntraprocessLosing
   EXPECT_GT(row(report, "pipeline", "shm")->host_p50_us, 0.0);
   EXPECT_EQ(row(report, "raw", "shm")->host_p50_us, 0.0);
   EXPECT_EQ(latency_ratios(report).size(), 2u);
-  expect_keys(latency_json(report));
+  parsed_with_every_key(latency_json(report));
 }
 
 // Fast DDS names a data-sharing segment fast_datasharing_<GUID prefix>_<entity>, the prefix as
@@ -127,7 +134,7 @@ TEST(LatencyBench, ZeroCopyAddsAPipelineOnDataSharingThatLosesNothingAndLeavesNo
   options.samples = 300;
   options.block = 100;
   options.timeout_s = 5.0;
-  options.domain_id = unique_domain();
+  options.domain_id = test::unique_domain_id();
   options.zero_copy = true;
   const LatencyReport report = run_latency(options);
 
@@ -136,15 +143,7 @@ TEST(LatencyBench, ZeroCopyAddsAPipelineOnDataSharingThatLosesNothingAndLeavesNo
     const LatencyStats* s = row(report, path, "shm");
     ASSERT_NE(s, nullptr) << path;
     SCOPED_TRACE(path);
-    EXPECT_EQ(s->samples, 300u);
-    EXPECT_EQ(s->lost, 0u);
-    for (double v : {s->min_us, s->mean_us, s->stdev_us, s->p50_us, s->p90_us, s->p99_us,
-                     s->p9999_us, s->max_us, s->host_p50_us}) {
-      EXPECT_TRUE(std::isfinite(v));
-    }
-    EXPECT_GT(s->min_us, 0.0);
-    EXPECT_LE(s->p50_us, s->p99_us);
-    EXPECT_LE(s->p99_us, s->max_us);
+    expect_every_sample_and_ordered(*s);
   }
   // The host computed the estimates it wrote into loaned samples.
   EXPECT_GT(row(report, "pipeline-zero-copy", "shm")->host_p50_us, 0.0);
@@ -152,9 +151,10 @@ TEST(LatencyBench, ZeroCopyAddsAPipelineOnDataSharingThatLosesNothingAndLeavesNo
   ASSERT_EQ(ratios.size(), 2u);
   EXPECT_EQ(ratios[0].path, "pipeline");
   EXPECT_EQ(ratios[1].path, "pipeline-zero-copy");
-  const std::string json = latency_json(report);
-  expect_keys(json);
-  EXPECT_TRUE(contains(json, "\"path\": \"pipeline-zero-copy\", \"transport\": \"shm\"")) << json;
+  const nlohmann::json json = parsed_with_every_key(latency_json(report));
+  ASSERT_EQ(json["results"].size(), 3u);
+  EXPECT_EQ(json["results"][2]["path"], "pipeline-zero-copy");
+  EXPECT_EQ(json["results"][2]["transport"], "shm");
   // Every entity is deleted with its path: the writers' pools are gone from /dev/shm.
   EXPECT_TRUE(own_datasharing_segments().empty()) << own_datasharing_segments().front();
 
@@ -162,7 +162,7 @@ TEST(LatencyBench, ZeroCopyAddsAPipelineOnDataSharingThatLosesNothingAndLeavesNo
   // one never (keyed types, data-sharing off).
   for (bool zero_copy : {false, true}) {
     DdsSettings s;
-    s.domain_id = unique_domain();
+    s.domain_id = options.domain_id;
     s.topic_prefix = "edgestamp/test/zero_copy_probe/";
     s.zero_copy = zero_copy;
     DdsContext dds(s, "edgestamp_zero_copy_probe", 1000.0);
@@ -208,12 +208,16 @@ TEST(LatencyBench, JsonHoldsEveryRowAndRatioAndNullWhereNothingArrived) {
   report.rows.push_back(latency_stats("pipeline", "udp", {30.0, 40.0}, 0, {1.0, 2.0}));
   report.rows.push_back(latency_stats("raw", "shm", {}, 5, {}));
   report.rows.push_back(latency_stats("pipeline", "shm", {}, 5, {}));
-  const std::string json = latency_json(report);
-  expect_keys(json);
-  EXPECT_TRUE(contains(json, "\"p50\": 3.000")) << json;  // 30 / 10
-  EXPECT_TRUE(contains(json, "\"p99\": 2.000")) << json;  // 40 / 20
-  EXPECT_TRUE(contains(json, "\"p50_us\": null")) << json;
-  EXPECT_EQ(std::count(json.begin(), json.end(), '{'), 1 + 4 + 2);  // top, rows, ratios
+  report.seconds = 1.0 / 3.0;
+  const nlohmann::json json = parsed_with_every_key(latency_json(report));
+  ASSERT_EQ(json["results"].size(), 4u);
+  ASSERT_EQ(json["ratios"].size(), 2u);
+  EXPECT_EQ(json["ratios"][0]["p50"], 3.0);             // 30 / 10
+  EXPECT_EQ(json["ratios"][0]["p99"], 2.0);             // 40 / 20 (nearest rank of two: the larger)
+  EXPECT_TRUE(json["results"][2]["p50_us"].is_null());  // nothing arrived: no NaN in JSON
+  EXPECT_TRUE(json["ratios"][1]["p99"].is_null());
+  EXPECT_EQ(json["results"][2]["lost"], 5);
+  EXPECT_EQ(json["seconds"].get<double>(), 1.0 / 3.0);  // every digit: it reads back unchanged
 }
 
 TEST(LatencyBench, BlockPairRatioIsTheMedianOfPerBlockRatiosAndIgnoresOneStalledBlock) {
@@ -227,9 +231,22 @@ TEST(LatencyBench, BlockPairRatioIsTheMedianOfPerBlockRatiosAndIgnoresOneStalled
   const std::vector<LatencyRatio> ratios = latency_ratios(report);
   ASSERT_EQ(ratios.size(), 1u);
   EXPECT_DOUBLE_EQ(ratios[0].p99_block_median, 1.1);  // median of 0.9, 1.1, 50
-  EXPECT_TRUE(contains(latency_json(report), "\"p99_block_median\": 1.100"));
+  EXPECT_EQ(nlohmann::json::parse(latency_json(report))["ratios"][0]["p99_block_median"],
+            ratios[0].p99_block_median);
   report.rows[1].block_p99_us.clear();
   EXPECT_TRUE(std::isnan(latency_ratios(report)[0].p99_block_median));
+}
+
+// The benchmarks' embedded config is examples/demo.yaml's card and estimators, word for word.
+TEST(LatencyBench, TheEmbeddedDemoConfigIsExamplesDemoYaml) {
+  std::ifstream in(std::string(EDGESTAMP_SOURCE_DIR) + "/examples/demo.yaml");
+  std::ostringstream demo;
+  demo << in.rdbuf();
+  EXPECT_TRUE(contains(demo.str(), std::string(demo_config_text())))
+      << "examples/demo.yaml no longer holds benchmarks/dds/demo_config.cpp's text";
+  const RuntimeConfig config = load_runtime_config(benchmark_config(""));
+  ASSERT_EQ(config.estimators.size(), 3u);
+  EXPECT_EQ(config.estimators[2].spec.name, "ts_skip3");
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 // a short run must count every batch and estimate and give consistent statistics; the
 // histogram and the search are checked on known inputs.
 #include <gtest/gtest.h>
-#include <unistd.h>
+
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdint>
@@ -10,8 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "dds_test_config.hpp"
 #include "edgestamp/benchmarks/scale_bench.hpp"
 #include "edgestamp/core/error.hpp"
+#include "edgestamp/core/percentile.hpp"
 #include "edgestamp/msg/edgestamp_types.h"
 
 // Sanitizer builds run 2-15x slower: a real-time run then measures the instrumentation, and
@@ -32,9 +35,6 @@
 namespace edgestamp {
 namespace {
 
-// Above the ids the other DDS tests derive (10..222); the topics carry the pid as well.
-int unique_domain() { return 223 + static_cast<int>((::getpid() + 3) % 10); }
-
 ScaleOptions short_options() {
   ScaleOptions o;
   o.plugin = EDGESTAMP_PLUGIN_PATH;
@@ -44,7 +44,7 @@ ScaleOptions short_options() {
   o.axes = {2, 4};
   o.seconds = 1.0;
   o.warmup_s = 0.2;
-  o.domain_id = unique_domain();
+  o.domain_id = test::unique_domain_id();  // the topics carry the pid as well
   return o;
 }
 
@@ -204,6 +204,66 @@ TEST(ScaleBench, HistogramPercentilesAreWithinTheBucketResolution) {
   for (long long ns : {3, 7, 63}) small.add(ns);  // below 64 ns every value is its own bucket
   EXPECT_EQ(small.percentile_us(0.5), 0.007);
   EXPECT_EQ(small.max_us(), 0.063);
+}
+
+// The histogram's percentile is the nearest rank of edgestamp/core/percentile.hpp, to within
+// its buckets: never below the exact sample, less than 1/64 above it, exact below 64 ns.
+TEST(ScaleBench, HistogramApproximatesTheSameNearestRankAsTheOtherPercentiles) {
+  TimeHistogram h;
+  std::vector<double> sorted_us;
+  for (long long ns = 1; ns <= 100'000; ns = ns * 3 / 2 + 1) {
+    h.add(ns);
+    sorted_us.push_back(static_cast<double>(ns) / 1e3);
+  }
+  for (double p : {0.0, 0.1, 0.5, 0.9, 0.99, 1.0}) {
+    SCOPED_TRACE(p);
+    const double exact = percentile_of_sorted(sorted_us, p);
+    EXPECT_GE(h.percentile_us(p), exact);
+    EXPECT_LT(h.percentile_us(p), exact * (1.0 + 1.0 / 64.0));
+    if (exact < 0.064) {
+      EXPECT_EQ(h.percentile_us(p), exact);
+    }
+  }
+}
+
+TEST(ScaleBench, JsonHoldsTheSettingsEveryRunAndSearchAndNullWhereNotMeasured) {
+  ScaleReport report;
+  report.estimators = 3;
+  report.transport = "shm";
+  report.samples = "per_axis";
+  report.seconds = 30.0;
+  report.wall_s = 1.0 / 3.0;
+  ScaleRun run;
+  run.rate_hz = 1000.0;
+  run.axes = 64;
+  run.batches = 123'456'789'012ULL;  // more than a float's 24 bits: read back exactly
+  run.host = {1.25, 2.5, 7.0, 1.5};
+  run.consumer = {std::nan(""), std::nan(""), std::nan(""), std::nan("")};  // no consumer
+  report.runs.push_back(run);
+  report.searches.push_back({4000.0, 128, 256});
+  const nlohmann::json json = nlohmann::json::parse(scale_json(report));
+  for (const char* key : {"benchmark", "estimators", "transport", "samples", "cpu", "card_cpu",
+                          "fifo_priority", "consumer", "seconds", "warmup_s", "allowed_misses",
+                          "domain_id", "wall_s", "runs", "searches"}) {
+    EXPECT_TRUE(json.contains(key)) << key;
+  }
+  EXPECT_EQ(json["benchmark"], "edgestamp scale");
+  EXPECT_EQ(json["wall_s"].get<double>(), 1.0 / 3.0);
+  ASSERT_EQ(json["runs"].size(), 1u);
+  const nlohmann::json& r = json["runs"][0];
+  EXPECT_EQ(r["axes"], 64);
+  EXPECT_EQ(r["batches"].get<std::uint64_t>(), 123'456'789'012ULL);
+  EXPECT_EQ(r["host_us"]["p99"], 2.5);
+  EXPECT_EQ(r["host_us"]["mean"], 1.5);
+  EXPECT_TRUE(r["consumer_us"]["p50"].is_null());
+  EXPECT_EQ(r["passed"], run.passed());
+  EXPECT_EQ(r["completed"], true);
+  for (const char* key : {"process_us", "deliver_us", "done_us", "cpu_pct", "write_pct"}) {
+    EXPECT_TRUE(r.contains(key)) << key;
+  }
+  ASSERT_EQ(json["searches"].size(), 1u);
+  EXPECT_EQ(json["searches"][0]["largest_passed"], 128);
+  EXPECT_EQ(json["searches"][0]["smallest_failed"], 256);
 }
 
 TEST(ScaleBench, SearchDoublesUntilARunFailsAndHalvesWhenTheFirstFails) {

@@ -198,7 +198,7 @@ TEST_F(BadInputConfig, AMissingPluginNamesTheConfigKeyAndThePath) {
 TEST_F(BadInputConfig, AWrongPluginNamesTheConfigKeyAndWhatIsWrong) {
   expect_refused(config("", "{name: ts, type: time_stamping}",
                         std::string("plugin: ") + EDGESTAMP_TEST_NOT_A_PLUGIN + "\n"),
-                 {"@:7: plugin: ", EDGESTAMP_TEST_NOT_A_PLUGIN, "no symbol 'edgestamp_plugin_v1'"});
+                 {"@:7: plugin: ", EDGESTAMP_TEST_NOT_A_PLUGIN, "no symbol 'edgestamp_plugin_v2'"});
   expect_refused(config("", "{name: ts, type: time_stamping}",
                         std::string("plugin: ") + EDGESTAMP_TEST_WRONG_ABI + "\n"),
                  {"@:7: plugin: ", "was built for edgestamp ABI"});

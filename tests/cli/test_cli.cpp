@@ -34,6 +34,8 @@ TEST(Cli, PluginsListsTheStrategies) {
   EXPECT_NE(run.out.find(EDGESTAMP_PLUGIN_PATH), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("time_stamping"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("naive_difference"), std::string::npos) << run.out;
+  // The host's keys are listed too: calibration_file is no longer the plugin's.
+  EXPECT_NE(run.out.find("calibration_file"), std::string::npos) << run.out;
   EXPECT_EQ(run.err, "");
 }
 

@@ -65,7 +65,7 @@ TEST(PluginLoader, DirectoryIsRefused) {
 TEST(PluginLoader, LibraryWithoutEntryPointIsNotAPlugin) {
   const std::string message = open_error(EDGESTAMP_TEST_NOT_A_PLUGIN);
   EXPECT_TRUE(Contains(message, EDGESTAMP_TEST_NOT_A_PLUGIN));
-  EXPECT_TRUE(Contains(message, "edgestamp_plugin_v1"));
+  EXPECT_TRUE(Contains(message, "edgestamp_plugin_v2"));
   EXPECT_TRUE(OneLine(message));
 }
 
@@ -84,6 +84,35 @@ TEST(PluginLoader, WrongAbiVersionNamesBothVersions) {
   EXPECT_TRUE(Contains(message, EDGESTAMP_TEST_WRONG_ABI));
   EXPECT_TRUE(Contains(message, "ABI 999"));
   EXPECT_TRUE(Contains(message, "ABI " + std::to_string(EDGESTAMP_ABI_VERSION)));
+}
+
+TEST(PluginLoader, AnAbi1PluginIsNamedAsOldNotAsNoPlugin) {
+  const std::string message = open_error(EDGESTAMP_TEST_ABI1);
+  EXPECT_TRUE(Contains(message, EDGESTAMP_TEST_ABI1));
+  EXPECT_TRUE(Contains(message, "built for edgestamp ABI 1 (edgestamp_plugin_v1)"));
+  EXPECT_TRUE(Contains(message, "ABI " + std::to_string(EDGESTAMP_ABI_VERSION)));
+}
+
+// ABI 2: the learned state crosses the boundary as text, both ways, and an estimator that
+// learns nothing has nothing to save and refuses a table.
+TEST(PluginLoader, LearnedStateCrossesTheBoundary) {
+  const auto library = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  const Axis axis{20e6, 2.0 * 3.14159265358979323846 / 400.0};
+  const auto calibrated = library->create("cal", "time_stamping", axis, {{"calibrate", "true"}});
+  EXPECT_EQ(calibrated->learned_state(), "");
+  std::string table = "edgestamp-edge-calibration 1\ncounts_per_rev 400\n";
+  for (int e = 0; e < 400; ++e) table += std::to_string(e) + " 0.01 0.009 64\n";
+  EXPECT_EQ(calibrated->restore_state(table), "");
+  EXPECT_TRUE(Contains(calibrated->restore_state("junk\n"), "not an edge calibration file"));
+  const auto naive = library->create("naive", "naive_difference", axis, {});
+  EXPECT_EQ(naive->learned_state(), "");
+  EXPECT_FALSE(naive->restore_state(table).empty());
+}
+
+TEST(PluginLoader, TheFlagWinsOverTheConfigWhichWinsOverTheDefault) {
+  EXPECT_EQ(resolve_plugin_path("flag.so", "config.so"), "flag.so");
+  EXPECT_EQ(resolve_plugin_path("", "config.so"), "config.so");
+  EXPECT_EQ(resolve_plugin_path("", ""), default_plugin_path());
 }
 
 TEST(PluginLoader, LoadsTheRealPlugin) {

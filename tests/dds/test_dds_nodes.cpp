@@ -1,7 +1,6 @@
-// The DDS nodes end to end in one process. Hermetic: a domain id of this process's own,
+// The DDS nodes end to end in one process. Hermetic: a domain id no other test holds,
 // shared memory or loopback only, no multicast.
 #include <gtest/gtest.h>
-#include <unistd.h>
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 
 #include <atomic>
@@ -11,6 +10,7 @@
 #include <mutex>
 #include <thread>
 
+#include "dds_test_config.hpp"
 #include "edgestamp/compare/compare_runner.hpp"
 #include "edgestamp/config/card_config.hpp"
 #include "edgestamp/config/runtime_config.hpp"
@@ -23,34 +23,34 @@
 namespace edgestamp {
 namespace {
 
-int unique_domain(int offset) { return 10 + static_cast<int>(::getpid() % 70) * 3 + offset; }
+// The nodes' configuration: 2 s of one axis with naive, ts0 and ts3, histories deep enough
+// for a loaded machine.
+test::DdsTestConfig config_of(const std::string& transport) {
+  test::DdsTestConfig c;
+  c.domain_id = test::unique_domain_id();
+  c.transport = transport;
+  c.duration_s = 2.0;
+  c.depth = 2500;
+  return c;
+}
 
-std::string config_text(int domain, const std::string& transport, double seconds) {
-  return R"(
-card:
-  lines: 100
-  duration_s: )" +
-         std::to_string(seconds) + R"(
-  errors: {seed: 5}
-  profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}
-estimators:
-  - {name: naive, type: naive_difference}
-  - {name: ts0, type: time_stamping, events: 5, order: 2, skip: 0}
-  - {name: ts3, type: time_stamping, events: 5, order: 2, skip: 3}
-dds:
-  domain_id: )" +
-         std::to_string(domain) + R"(
-  transport: )" +
-         transport + R"(
-  events: {depth: 2500}
-  estimates: {depth: 2500}
-)";
+// Runs the card to its end, paced at 1 kHz as in a plant, then waits (20 s at most) until
+// the subscriber has all three estimates of every batch.
+CardNodeStats run_card(test::InProcessNodes& nodes) {
+  const std::atomic<bool> never{false};
+  const CardNodeStats stats = nodes.card.run(never, 0, true);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (nodes.subscriber.received() < 3 * stats.batches &&
+         std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return stats;
 }
 
 class InProcess : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(InProcess, EveryBatchYieldsOneEstimatePerEstimatorInOrderAsCompareComputes) {
-  const std::string yaml = config_text(unique_domain(GetParam() == "shm" ? 0 : 1), GetParam(), 2.0);
+  const std::string yaml = test::dds_test_yaml(config_of(GetParam()));
   const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
   const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
 
@@ -64,14 +64,8 @@ TEST_P(InProcess, EveryBatchYieldsOneEstimatePerEstimatorInOrderAsCompareCompute
   });
   ASSERT_TRUE(nodes.matched());
 
-  const std::atomic<bool> never{false};
-  const CardNodeStats stats = nodes.card.run(never, 0, true);  // paced at 1 kHz, as in a plant
+  const CardNodeStats stats = run_card(nodes);
   ASSERT_EQ(stats.batches, 2000u);
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (nodes.subscriber.received() < 3 * stats.batches &&
-         std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
 
   const CompareConfig compare = load_compare_config(ConfigNode::from_string(yaml, "test.yaml"));
   const ScenarioRun reference = run_scenario(compare.scenarios[0], compare, *plugin);
@@ -105,10 +99,10 @@ INSTANTIATE_TEST_SUITE_P(Transports, InProcess, ::testing::Values("shm", "udp", 
 class PerPeriod : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PerPeriod, EveryFrameYieldsOneEstimateFrameWithEveryAxisAsCompareComputes) {
-  const int domain = unique_domain(2);
-  const std::string yaml = config_text(domain, GetParam(), 2.0) +
-                           "  samples: per_period\n"
-                           "axes: [{id: 0}, {id: 5}, {id: 9}]\n";
+  test::DdsTestConfig c = config_of(GetParam());
+  c.samples = "per_period";
+  c.axes = "[{id: 0}, {id: 5}, {id: 9}]";
+  const std::string yaml = test::dds_test_yaml(c);
   const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
   ASSERT_TRUE(config.dds.per_period());
   const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
@@ -121,15 +115,9 @@ TEST_P(PerPeriod, EveryFrameYieldsOneEstimateFrameWithEveryAxisAsCompareComputes
   });
   ASSERT_TRUE(nodes.matched());
 
-  const std::atomic<bool> never{false};
-  const CardNodeStats stats = nodes.card.run(never, 0, true);
+  const CardNodeStats stats = run_card(nodes);
   ASSERT_EQ(stats.frames, 2000u);
   ASSERT_EQ(stats.batches, 3u * 2000u);
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (nodes.subscriber.received() < 3 * stats.batches &&
-         std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
 
   const CompareConfig compare = load_compare_config(ConfigNode::from_string(yaml, "test.yaml"));
   const ScenarioRun reference = run_scenario(compare.scenarios[0], compare, *plugin);
@@ -161,7 +149,7 @@ INSTANTIATE_TEST_SUITE_P(Transports, PerPeriod, ::testing::Values("shm", "udp", 
 
 // Batches a faulty or foreign card might publish, injected on the events topic itself.
 TEST(Injection, TheHostSurvivesBadBatchesFlagsThemAndRecovers) {
-  const std::string yaml = config_text(unique_domain(3), "shm", 2.0);
+  const std::string yaml = test::dds_test_yaml(config_of("shm"));
   const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
   const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
 

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "dds_test_config.hpp"
 #include "edgestamp/config/runtime_config.hpp"
 #include "edgestamp/core/host_status.hpp"
 #include "edgestamp/dds/estimate_monitor.hpp"
@@ -41,30 +42,16 @@ using test::ChildProcess;
 constexpr std::uint32_t kHostBits = 0xFFFF0000u;
 constexpr std::size_t kKeys = 4;  // 2 axes x 2 estimators
 
-// The other multi-process test's ids (10 + 3k + 2) shifted by one, so that the two never
-// share a domain; the topic prefix carries the pid as well, so that a developer's run on
-// the same domain never mixes its samples into ours.
-int unique_domain() { return 10 + static_cast<int>(::getpid() % 70) * 3 + 1; }
-
+// Two axes of naive and ts3 on a domain of the test's own; the topic prefix carries the pid
+// as well, so that a developer's run on the same domain never mixes its samples into ours.
 std::string config_text(const std::string& transport) {
-  return R"(
-card:
-  lines: 100
-  duration_s: 3600
-  errors: {seed: 5}
-  profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}
-axes: 2
-estimators:
-  - {name: naive, type: naive_difference}
-  - {name: ts3, type: time_stamping, events: 5, order: 2, skip: 3}
-dds:
-  domain_id: )" +
-         std::to_string(unique_domain()) + R"(
-  transport: )" +
-         transport + R"(
-  topic_prefix: faults)" +
-         std::to_string(::getpid()) + R"(/
-)";
+  test::DdsTestConfig c;
+  c.domain_id = test::unique_domain_id();
+  c.transport = transport;
+  c.axes = "2";
+  c.estimators = {"naive", "ts3"};
+  c.topic_prefix = "faults" + std::to_string(::getpid()) + "/";
+  return test::dds_test_yaml(c);
 }
 
 struct Arrival {

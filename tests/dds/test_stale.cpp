@@ -1,7 +1,6 @@
 // A card that goes silent: within a few periods the host republishes each of its axes' last
 // estimates flagged STALE (not VALID), once, and resumes when batches come back.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -11,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "dds_test_config.hpp"
 #include "edgestamp/config/runtime_config.hpp"
 #include "edgestamp/core/host_status.hpp"
 #include "edgestamp/dds/card_node.hpp"
@@ -22,9 +22,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Below the other DDS tests' ids (10..222 there, 223.. for the benchmarks).
-int unique_domain(int offset) { return 160 + static_cast<int>(::getpid() % 30) * 2 + offset; }
-
 struct Received {
   msg::Estimate estimate;
   Clock::time_point at;
@@ -33,21 +30,16 @@ struct Received {
 class Stale : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(Stale, ASilentCardGetsEachAxisFlaggedStaleOnceWithinAFewPeriods) {
-  const std::string yaml = R"(
-card: {lines: 100, duration_s: 60, profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}}
-axes: 2
-estimators:
-  - {name: naive, type: naive_difference}
-  - {name: ts3, type: time_stamping, events: 5, order: 2, skip: 3}
-dds:
-  domain_id: )" + std::to_string(unique_domain(GetParam() == "per_axis" ? 0 : 1)) +
-                           R"(
-  samples: )" + GetParam() +
-                           R"(
-  stale_after_periods: 5
-  events: {depth: 1000}
-  estimates: {depth: 1000}
-)";
+  test::DdsTestConfig c;
+  c.domain_id = test::unique_domain_id();
+  c.duration_s = 60;
+  c.seed.reset();  // an ideal encoder
+  c.axes = "2";
+  c.estimators = {"naive", "ts3"};
+  c.samples = GetParam();
+  c.stale_after_periods = 5;
+  c.depth = 1000;
+  const std::string yaml = test::dds_test_yaml(c);
   const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
   const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
   std::mutex mutex;

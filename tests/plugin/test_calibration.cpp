@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -13,7 +12,6 @@
 #include "edgestamp/sim/encoder_simulator.hpp"
 #include "parameters.hpp"
 #include "strategy_registry.hpp"
-#include "temp_dir.hpp"
 #include "time_stamping.hpp"
 #include "trajectory_events.hpp"
 
@@ -228,30 +226,34 @@ TEST(Calibration, SkipZeroCalibratedBeatsSkipThreeUncalibrated) {
   EXPECT_GT(flagged, 9 * (batches.size() - after) / 10);
 }
 
-TEST(Calibration, FileRoundTrip) {
-  const test::TempDir dir;
-  const std::string file = (dir.path() / "axis0.cal").string();
+TEST(Calibration, LearnedStateRoundTripsAndNothingLearnedIsNothingToSave) {
   const sim::EncoderModel model(kLines, sim::EncoderErrors{});
   const auto batches = turning(model, 6.0);
   std::vector<double> learned(kCounts);
+  std::string state;
   {
-    auto first = make({{"calibration_file", file.c_str()}});
+    auto first = make({});
+    EXPECT_EQ(first->learned_state(), "") << "nothing learned yet: nothing to save";
     const auto estimates = test::run(*first, batches);
     EXPECT_FALSE(estimates[100].status & status::kCalibrated);
     for (std::int64_t e = 0; e < kCounts; ++e) {
       learned[static_cast<std::size_t>(e)] = first->calibration()->offset_counts(e);
     }
-    EXPECT_FALSE(std::filesystem::exists(file)) << "no I/O before destruction";
+    state = first->learned_state();
   }
-  ASSERT_TRUE(std::filesystem::exists(file));
-  auto second = make({{"calibration_file", file.c_str()}});
+  ASSERT_EQ(state.rfind("edgestamp-edge-calibration 1\ncounts_per_rev 400\n", 0), 0u)
+      << state.substr(0, 80);
+  auto second = make({});
+  EXPECT_EQ(second->restore_state(state), "");
   for (std::int64_t e = 0; e < kCounts; ++e) {
     EXPECT_NEAR(second->calibration()->offset_counts(e), learned[static_cast<std::size_t>(e)],
                 1e-15);
   }
   EXPECT_EQ(second->calibration()->calibrated_edges(), static_cast<std::size_t>(kCounts));
+  EXPECT_EQ(second->learned_state(), "") << "restored, nothing new: nothing to save";
   const auto estimates = test::run(*second, batches);
   EXPECT_TRUE(estimates[100].status & status::kCalibrated) << "calibrated from the start";
+  EXPECT_NE(second->learned_state(), "") << "learned more: worth saving";
 }
 
 std::string creation_error(const std::vector<edgestamp_param>& params, const Axis& axis = kAxis) {
@@ -263,8 +265,7 @@ std::string creation_error(const std::vector<edgestamp_param>& params, const Axi
   }
 }
 
-TEST(Calibration, ABadOrMismatchedFileIsRefusedNamingIt) {
-  const test::TempDir dir;
+TEST(Calibration, ABadOrMismatchedStateIsRefusedNamingTheLineAndChangesNothing) {
   std::string table = "edgestamp-edge-calibration 1\ncounts_per_rev 400\n";
   std::string half;
   for (int e = 0; e < 400; ++e) {
@@ -275,24 +276,30 @@ TEST(Calibration, ABadOrMismatchedFileIsRefusedNamingIt) {
     std::string name, text, reason;
   };
   const std::vector<Case> cases = {
-      {"good.cal", table, ""},
-      {"other.cal", "a,b,c\n", "not an edge calibration file"},
-      {"wrong_axis.cal", "edgestamp-edge-calibration 1\ncounts_per_rev 404\n", "this axis has 400"},
-      {"short.cal", half, "ends after 200 of 400 edges"},
-      {"bad_value.cal", "edgestamp-edge-calibration 1\ncounts_per_rev 400\n0 x 0 1\n", "line 3"},
-      {"too_far.cal", "edgestamp-edge-calibration 1\ncounts_per_rev 400\n0 1.5 0 1\n", "|x| < 1"},
+      {"good", table, ""},
+      {"other", "a,b,c\n", "line 1: not an edge calibration file"},
+      {"wrong_axis", "edgestamp-edge-calibration 1\ncounts_per_rev 404\n", "this axis has 400"},
+      {"short", half, "ends after 200 of 400 edges"},
+      {"bad_value", "edgestamp-edge-calibration 1\ncounts_per_rev 400\n0 x 0 1\n", "line 3"},
+      {"too_far", "edgestamp-edge-calibration 1\ncounts_per_rev 400\n0 1.5 0 1\n", "|x| < 1"},
   };
   for (const Case& c : cases) {
-    const std::string path = dir.write(c.name, c.text);
-    const std::string message =
-        creation_error({{"calibrate", "true"}, {"calibration_file", path.c_str()}});
+    auto estimator = make({});
+    const std::string message = estimator->restore_state(c.text);
     if (c.reason.empty()) {
       EXPECT_EQ(message, "") << c.name;
+      EXPECT_EQ(estimator->calibration()->calibrated_edges(), 400u) << c.name;
       continue;
     }
-    EXPECT_NE(message.find(path), std::string::npos) << message;
-    EXPECT_NE(message.find(c.reason), std::string::npos) << message;
+    EXPECT_NE(message.find(c.reason), std::string::npos) << c.name << ": " << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    EXPECT_EQ(estimator->calibration()->calibrated_edges(), 0u) << c.name << ": unchanged";
   }
+  // Without calibrate there is no table to restore.
+  const std::vector<edgestamp_param> plain{{"skip", "0"}};
+  auto uncalibrated = create_strategy("time_stamping", kAxis, plain.data(), plain.size());
+  EXPECT_NE(uncalibrated->restore_state(table).find("keeps no learned state"), std::string::npos);
+  EXPECT_EQ(uncalibrated->restore_state(""), "");
 }
 
 TEST(Calibration, LearnsFromAtMostTheConfiguredEventsPerUpdate) {
@@ -327,6 +334,10 @@ TEST(Calibration, ParametersAreCheckedAtCreation) {
   const std::string too_few = creation_error({{"calibrate", "true"}, {"calibration_events", "11"}});
   EXPECT_NE(too_few.find("calibration_events"), std::string::npos) << too_few;
   EXPECT_EQ(creation_error({{"calibrate", "true"}, {"calibration_events", "13"}}), "");
+  // The table's file is the host's to keep (ABI 2): the plugin does no file I/O.
+  EXPECT_NE(creation_error({{"calibrate", "true"}, {"calibration_file", "t.csv"}})
+                .find("'calibration_file'"),
+            std::string::npos);
   EXPECT_NE(creation_error({{"calibrate", "yes"}}).find("not a boolean"), std::string::npos);
   for (const char* learns : {"0", "65"}) {
     const std::string message =

@@ -1,88 +1,28 @@
 // update() is real-time code: after configuration it must not touch the heap. This binary
-// replaces malloc for the whole process (operator new, Eigen and the dlopen'ed plugin all
-// end up there) and counts the calls made while estimators run.
+// links edgestamp_allocation_counter, which replaces malloc for the whole process (operator
+// new, Eigen and the dlopen'ed plugin all end up there), and counts the calls made while
+// estimators run.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstddef>
+#include <cstdint>
+#include <memory>
 #include <vector>
 
+#include "allocation_counter.hpp"
+#include "edgestamp/core/axis_chain.hpp"
 #include "edgestamp/core/plugin_loader.hpp"
+#include "edgestamp/core/register_decoder.hpp"
 #include "edgestamp/sim/encoder_simulator.hpp"
+#include "edgestamp/sim/simulated_card.hpp"
 #include "strategy_registry.hpp"
-
-// ASan and TSan own malloc themselves; a second replacement here breaks their allocator (ASan
-// aborts at start-up: "CHECK failed: asan_posix.cpp ... tsd_key_inited"). Under them the
-// replacement is left out and every test below skips, saying so; the normal build counts.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define EDGESTAMP_SANITIZER_OWNS_MALLOC 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define EDGESTAMP_SANITIZER_OWNS_MALLOC 1
-#endif
-#endif
 
 #define EDGESTAMP_SKIP_UNDER_SANITIZER()                                                      \
   do {                                                                                        \
-    if (kSanitizerOwnsMalloc) {                                                               \
+    if (!edgestamp::allocation_counting()) {                                                  \
       GTEST_SKIP() << "allocation counting replaces malloc, which clashes with the "          \
                       "sanitizer's allocator (ASan/TSan build); it runs in the normal build"; \
     }                                                                                         \
   } while (false)
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-#ifdef EDGESTAMP_SANITIZER_OWNS_MALLOC
-constexpr bool kSanitizerOwnsMalloc = true;
-#else
-constexpr bool kSanitizerOwnsMalloc = false;
-
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* pointer, std::size_t size);
-void* __libc_memalign(std::size_t alignment, std::size_t size);
-}
-
-namespace {
-void note_allocation() {
-  if (g_counting.load(std::memory_order_relaxed)) {
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  }
-}
-}  // namespace
-
-extern "C" {
-void* malloc(std::size_t size) {
-  note_allocation();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) {
-  note_allocation();
-  return __libc_calloc(count, size);
-}
-void* realloc(void* pointer, std::size_t size) {
-  note_allocation();
-  return __libc_realloc(pointer, size);
-}
-void* memalign(std::size_t alignment, std::size_t size) {
-  note_allocation();
-  return __libc_memalign(alignment, size);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
-  note_allocation();
-  *out = __libc_memalign(alignment, size);
-  return *out != nullptr ? 0 : 12;  // ENOMEM
-}
-void* aligned_alloc(std::size_t alignment, std::size_t size) {
-  note_allocation();
-  return __libc_memalign(alignment, size);
-}
-}
-#endif  // EDGESTAMP_SANITIZER_OWNS_MALLOC
 
 namespace edgestamp {
 namespace {
@@ -93,26 +33,34 @@ std::vector<sim::Batch> stream() {
   return sim::simulate_batches(profile, 1.0, sim::CardTiming{20e6, 1e3}, 2000);
 }
 
-long allocations_during_updates(Estimator& estimator, const std::vector<sim::Batch>& batches) {
+// Heap allocations, of any thread, while `run` runs.
+template <typename Run>
+std::uint64_t allocations_during(Run run) {
+  const std::uint64_t before = allocations();
+  run();
+  return allocations() - before;
+}
+
+std::uint64_t allocations_during_updates(Estimator& estimator,
+                                         const std::vector<sim::Batch>& batches) {
   double sink = 0.0;
-  g_allocations = 0;
-  g_counting = true;
-  for (const sim::Batch& batch : batches) sink += estimator.update(batch.view()).velocity;
-  estimator.reset();
-  for (const sim::Batch& batch : batches) sink += estimator.update(batch.view()).velocity;
-  g_counting = false;
+  const std::uint64_t n = allocations_during([&] {
+    for (const sim::Batch& batch : batches) sink += estimator.update(batch.view()).velocity;
+    estimator.reset();
+    for (const sim::Batch& batch : batches) sink += estimator.update(batch.view()).velocity;
+  });
   EXPECT_TRUE(sink == sink);  // keeps the loop observable
-  return g_allocations.load();
+  return n;
 }
 
 TEST(NoAllocation, TheCounterSeesAllocations) {
   EDGESTAMP_SKIP_UNDER_SANITIZER();
-  g_allocations = 0;
-  g_counting = true;
-  auto* leak_check = new std::vector<int>(100);
-  g_counting = false;
+  // volatile: the compiler may leave out a new/delete pair it sees whole ([expr.new]), and
+  // then there would be nothing to count.
+  std::vector<int>* volatile leak_check = nullptr;
+  const std::uint64_t n = allocations_during([&] { leak_check = new std::vector<int>(100); });
   delete leak_check;
-  EXPECT_GE(g_allocations.load(), 2);  // the vector object and its buffer
+  EXPECT_GE(n, 2u);  // the vector object and its buffer
 }
 
 TEST(NoAllocation, StrategiesCalledDirectly) {
@@ -126,7 +74,7 @@ TEST(NoAllocation, StrategiesCalledDirectly) {
       if (std::string(name) == "naive_difference" && !params.empty()) continue;
       auto estimator = create_strategy(name, axis, params.data(), params.size());
       ASSERT_TRUE(estimator);
-      EXPECT_EQ(allocations_during_updates(*estimator, batches), 0) << name;
+      EXPECT_EQ(allocations_during_updates(*estimator, batches), 0u) << name;
     }
   }
 }
@@ -143,23 +91,22 @@ TEST(NoAllocation, AutoSkipAndCalibrationCalledDirectly) {
   for (const auto& params : configs) {
     auto estimator = create_strategy("time_stamping", axis, params.data(), params.size());
     ASSERT_TRUE(estimator);
-    EXPECT_EQ(allocations_during_updates(*estimator, batches), 0) << params[0].key;
+    EXPECT_EQ(allocations_during_updates(*estimator, batches), 0u) << params[0].key;
   }
   // A lost-event report takes the history's placeholder path.
   const std::vector<edgestamp_param> lossy = {
       {"skip", "auto"}, {"calibrate", "true"}, {"counts_per_rev", "400"}};
   auto estimator = create_strategy("time_stamping", axis, lossy.data(), lossy.size());
   double sink = 0.0;
-  g_allocations = 0;
-  g_counting = true;
-  for (std::size_t k = 0; k < batches.size(); ++k) {
-    Sample sample = batches[k].view();
-    sample.overflow_count = k % 97 == 0 ? 3 : 0;
-    sink += estimator->update(sample).velocity;
-  }
-  g_counting = false;
+  EXPECT_EQ(allocations_during([&] {
+              for (std::size_t k = 0; k < batches.size(); ++k) {
+                Sample sample = batches[k].view();
+                sample.overflow_count = k % 97 == 0 ? 3 : 0;
+                sink += estimator->update(sample).velocity;
+              }
+            }),
+            0u);
   EXPECT_TRUE(sink == sink);
-  EXPECT_EQ(g_allocations.load(), 0);
 }
 
 TEST(NoAllocation, TrackingLoopAndEdgeTimeCalledDirectly) {
@@ -177,21 +124,20 @@ TEST(NoAllocation, TrackingLoopAndEdgeTimeCalledDirectly) {
   for (const Config& config : configs) {
     auto estimator = create_strategy(config.name, axis, config.params.data(), config.params.size());
     ASSERT_TRUE(estimator);
-    EXPECT_EQ(allocations_during_updates(*estimator, batches), 0) << config.name;
+    EXPECT_EQ(allocations_during_updates(*estimator, batches), 0u) << config.name;
   }
   // edge_time reads register files on another path.
   auto edge_time = create_strategy("edge_time", axis, nullptr, 0);
   double sink = 0.0;
-  g_allocations = 0;
-  g_counting = true;
-  for (const sim::Batch& batch : batches) {
-    Sample sample = batch.view();
-    sample.flags = EDGESTAMP_SAMPLE_REGISTER_FILE;
-    sink += edge_time->update(sample).velocity;
-  }
-  g_counting = false;
+  EXPECT_EQ(allocations_during([&] {
+              for (const sim::Batch& batch : batches) {
+                Sample sample = batch.view();
+                sample.flags = EDGESTAMP_SAMPLE_REGISTER_FILE;
+                sink += edge_time->update(sample).velocity;
+              }
+            }),
+            0u);
   EXPECT_TRUE(sink == sink);
-  EXPECT_EQ(g_allocations.load(), 0);
 }
 
 TEST(NoAllocation, StrategiesThroughThePlugin) {
@@ -202,8 +148,8 @@ TEST(NoAllocation, StrategiesThroughThePlugin) {
   auto naive = library->create("naive", "naive_difference", axis, {});
   auto fitted = library->create("ts", "time_stamping", axis,
                                 {{"events", "8"}, {"order", "3"}, {"skip", "1"}});
-  EXPECT_EQ(allocations_during_updates(*naive, batches), 0);
-  EXPECT_EQ(allocations_during_updates(*fitted, batches), 0);
+  EXPECT_EQ(allocations_during_updates(*naive, batches), 0u);
+  EXPECT_EQ(allocations_during_updates(*fitted, batches), 0u);
 }
 
 TEST(NoAllocation, TrackingLoopAndEdgeTimeThroughThePlugin) {
@@ -213,8 +159,62 @@ TEST(NoAllocation, TrackingLoopAndEdgeTimeThroughThePlugin) {
   const Axis axis{20e6, 1.0};
   auto pll = library->create("pll", "pll", axis, {{"order", "3"}});
   auto edge_time = library->create("edge", "edge_time", axis, {});
-  EXPECT_EQ(allocations_during_updates(*pll, batches), 0);
-  EXPECT_EQ(allocations_during_updates(*edge_time, batches), 0);
+  EXPECT_EQ(allocations_during_updates(*pll, batches), 0u);
+  EXPECT_EQ(allocations_during_updates(*edge_time, batches), 0u);
+}
+
+// The host's real-time path below the DDS checks: register decoding and the per-axis chain
+// (decode, every estimator through the plugin, the position offset), on a simulated card's
+// raw 16-bit registers with wraps, in its steady state and across a restart.
+TEST(NoAllocation, RegisterDecoderAndAxisChainOnRawRegisters) {
+  EDGESTAMP_SKIP_UNDER_SANITIZER();
+  SimulatedCardSettings settings;
+  settings.duration_s = 2.0;
+  settings.widths = {16, 16};
+  settings.errors.seed = 3;
+  SimulatedCard card(settings, std::make_shared<sim::SineProfile>(6.0, 2.0, 0.0));
+  std::vector<RawBatch> batches;
+  for (RawBatch batch; card.next(batch);) batches.push_back(batch);
+  ASSERT_EQ(batches.size(), 2000u);
+
+  const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  const Axis axis = estimator_axis(card.properties());
+  std::vector<std::unique_ptr<Estimator>> estimators;
+  estimators.push_back(plugin->create("naive", "naive_difference", axis, {}));
+  estimators.push_back(plugin->create("ts", "time_stamping", axis, {{"skip", "auto"}}));
+  estimators.push_back(plugin->create("cal", "time_stamping", axis, {{"calibrate", "true"}}));
+  estimators.push_back(plugin->create("pll", "pll", axis, {{"order", "3"}}));
+  estimators.push_back(plugin->create("edge", "edge_time", axis, {}));
+  AxisChain chain(card.properties(), std::move(estimators));
+  std::vector<Estimate> out(chain.size());
+  RegisterDecoder decoder(card.properties().widths);
+  std::vector<Event> events(kMaxFitEvents);
+
+  double sink = 0.0;
+  const std::uint64_t n = allocations_during([&] {
+    for (const RawBatch& b : batches) {
+      const Sample sample =
+          decoder.decode(b.sample_ticks_raw, b.sample_count_raw, b.events.data(), b.events.size(),
+                         events.data(), events.size(), b.overflow_count);
+      sink += static_cast<double>(sample.sample_count);
+    }
+    for (const RawBatch& b : batches) {
+      chain.update(raw_sample(b), out);
+      sink += out[0].velocity;
+    }
+    chain.resume();
+    for (const RawBatch& b : batches) {
+      chain.update(raw_sample(b), out);
+      sink += out[0].velocity;
+    }
+    chain.start(0.0);
+    for (const RawBatch& b : batches) {
+      chain.update(raw_sample(b), out);
+      sink += out[2].velocity;
+    }
+  });
+  EXPECT_TRUE(sink == sink);
+  EXPECT_EQ(n, 0u);
 }
 
 }  // namespace

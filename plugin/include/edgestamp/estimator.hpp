@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "edgestamp/plugin_abi.h"
 
@@ -40,6 +41,17 @@ class Estimator {
   // One controller sample. Real-time code: no allocation, no locks, bounded work.
   // Always returns finite numbers; anything wrong with the input is in Estimate::status.
   virtual Estimate update(const Sample& sample) noexcept = 0;
+
+  // Learned state to keep across runs (an edge calibration table) as text; empty when
+  // nothing was learned since creation or restore_state(). Not real-time.
+  virtual std::string learned_state() const { return {}; }
+
+  // Restores what learned_state() returned, before the first update. Returns an empty string,
+  // or a one-line reason the state was refused (the instance is then unchanged). Not
+  // real-time.
+  virtual std::string restore_state(const std::string& state) {
+    return state.empty() ? std::string{} : "this estimator keeps no learned state";
+  }
 
  protected:
   Estimator() = default;

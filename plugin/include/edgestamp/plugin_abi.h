@@ -21,8 +21,10 @@
 extern "C" {
 #endif
 
-#define EDGESTAMP_ABI_VERSION 1u
-#define EDGESTAMP_PLUGIN_ENTRY_POINT "edgestamp_plugin_v1"
+#define EDGESTAMP_ABI_VERSION 2u
+#define EDGESTAMP_PLUGIN_ENTRY_POINT "edgestamp_plugin_v2"
+/* ABI 1's entry point (its descriptor ends at update): the host names it when refusing. */
+#define EDGESTAMP_PLUGIN_ENTRY_POINT_V1 "edgestamp_plugin_v1"
 
 /* One quadrature transition, already unwrapped by the host's register decoder. */
 typedef struct edgestamp_event {
@@ -122,6 +124,21 @@ typedef struct edgestamp_plugin_descriptor {
    * throws. Always writes a finite estimate; problems are reported in estimate->status. */
   void (*update)(edgestamp_estimator* estimator, const edgestamp_sample* sample,
                  edgestamp_estimate* estimate);
+
+  /* Learned state (ABI 2), e.g. an edge calibration table: the host keeps it per axis in a
+   * file, so the plugin does no file I/O. Neither is real-time.
+   *
+   * get_state writes min(length, buffer_size) bytes of the instance's state as text (no NUL)
+   * into buffer and returns its whole length; 0 when it has learned nothing since it was
+   * created or its state was set (nothing to save). A host sizes its buffer by calling it
+   * with buffer_size 0. Both may be NULL in a plugin that learns nothing. */
+  size_t (*get_state)(const edgestamp_estimator* estimator, char* buffer, size_t buffer_size);
+  /* Restores what get_state returned, before the first update. Returns 0, or non-zero with a
+   * one-line, NUL-terminated message in error[error_size] (not this strategy's or axis's
+   * state, a bad line...); the instance is then unchanged. An instance that keeps no state
+   * refuses any non-empty state. */
+  int (*set_state)(edgestamp_estimator* estimator, const char* state, size_t state_size,
+                   char* error, size_t error_size);
 } edgestamp_plugin_descriptor;
 
 typedef const edgestamp_plugin_descriptor* (*edgestamp_plugin_entry_fn)(void);

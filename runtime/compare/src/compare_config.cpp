@@ -170,6 +170,9 @@ std::vector<EstimatorEntry> read_estimators(const ConfigNode& list) {
     e.group = e.spec.name;
     e.parameters.emplace_back("strategy", e.spec.strategy);
     for (const Parameter& p : e.spec.parameters) e.parameters.emplace_back(p.key, p.value);
+    // The host's key, not the plugin's, but as configured it belongs in parameters.csv.
+    if (!e.calibration_file.empty())
+      e.parameters.emplace_back("calibration_file", e.calibration_file);
   }
   return estimators;
 }
@@ -254,6 +257,15 @@ CompareConfig load_compare_config(const ConfigNode& root) {
         s.name = file_safe(base.name.empty() ? suffix : base.name + "," + suffix);
       }
       config.scenarios.push_back(std::move(s));
+    }
+  }
+
+  // Each scenario is its own encoder: in `compare`, {axis} in calibration_file is the
+  // scenario's name, and no two scenarios or estimators may write one table.
+  CalibrationFiles files;
+  for (const ScenarioEntry& s : config.scenarios) {
+    for (const EstimatorEntry& e : config.estimators) {
+      files.claim(e, "scenario '" + s.name + "'", calibration_path(e, s.name));
     }
   }
 

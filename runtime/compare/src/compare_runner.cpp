@@ -7,6 +7,7 @@
 #include "edgestamp/config/card_config.hpp"
 #include "edgestamp/core/axis_chain.hpp"
 #include "edgestamp/core/error.hpp"
+#include "edgestamp/core/learned_state.hpp"
 #include "edgestamp/sim/simulated_card.hpp"
 
 namespace edgestamp {
@@ -79,6 +80,13 @@ ScenarioRun run_scenario(const ScenarioEntry& scenario, const CompareConfig& con
   const std::unique_ptr<CounterCard> card = make_card(scenario.card);
   const CardProperties& properties = card->properties();
   AxisChain chain(properties, create_estimators(config, plugin, estimator_axis(properties)));
+  // Learned state (edge calibration tables) is the host's to keep: loaded before the first
+  // update, saved after the last, one file per estimator and scenario.
+  std::vector<std::string> state_files;
+  for (const EstimatorEntry& entry : config.estimators) {
+    state_files.push_back(calibration_path(entry, scenario.name));
+  }
+  load_learned_state(chain, state_files);
 
   ScenarioRun run;
   run.name = scenario.name;
@@ -109,6 +117,8 @@ ScenarioRun run_scenario(const ScenarioEntry& scenario, const CompareConfig& con
     have_truth = have_truth && batch.truth.has_value();
     if (have_truth) run.reference.push_back(*batch.truth);
   }
+
+  save_learned_state(chain, state_files);
 
   run.has_reference = have_truth && !run.t_s.empty();
   if (!run.has_reference) {

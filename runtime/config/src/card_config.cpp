@@ -146,6 +146,20 @@ std::shared_ptr<const sim::MotionProfile> make_profile(const ConfigNode& p) {
   return profile;
 }
 
+CardProperties card_properties(const ConfigNode& card) {
+  const bool simulated = card.choice("type", "simulated", {"simulated", "replay"}) == "simulated";
+  CardProperties p;
+  p.clock_hz =
+      simulated ? card.positive_number("clock_hz", 20e6) : card.positive_number("clock_hz");
+  p.rate_hz = simulated ? card.positive_number("rate_hz", 1e3) : card.positive_number("rate_hz");
+  p.counts_per_rev = simulated
+                         ? 4.0 * static_cast<double>(card.integer("lines", 100, 1, 10'000'000))
+                         : card.positive_number("counts_per_rev");
+  p.widths = {register_bits(card, "counter_bits"), register_bits(card, "timestamp_bits")};
+  p.initial_position_rad = simulated ? 0.0 : card.number("initial_position_rad", 0.0);
+  return p;
+}
+
 std::unique_ptr<CounterCard> make_card(const ConfigNode& card) {
   const std::string type = card.choice("type", "simulated", {"simulated", "replay"});
   return type == "simulated" ? make_simulated(card) : make_replay(card);

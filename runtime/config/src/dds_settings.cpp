@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "edgestamp/core/error.hpp"
+
 namespace edgestamp {
 
 namespace {
@@ -31,6 +33,13 @@ TopicQos read_qos(const ConfigNode& dds, const std::string& key) {
   return qos;
 }
 
+template <typename Transports>
+std::vector<std::string> names_of(const Transports& transports) {
+  std::vector<std::string> names;
+  for (Transport t : transports) names.emplace_back(transport_name(t));
+  return names;
+}
+
 }  // namespace
 
 const char* transport_name(Transport transport) {
@@ -47,17 +56,27 @@ const char* transport_name(Transport transport) {
   return "?";
 }
 
+Transport parse_transport(std::string_view name) {
+  std::string valid;
+  for (Transport t : kTransports) {
+    if (name == transport_name(t)) return t;
+    valid += (valid.empty() ? "" : ", ") + std::string(transport_name(t));
+  }
+  throw Error("unknown transport '" + std::string(name) + "' (valid: " + valid + ")");
+}
+
+std::vector<std::string> transport_names() { return names_of(kTransports); }
+
+std::vector<std::string> transport_names(std::initializer_list<Transport> transports) {
+  return names_of(transports);
+}
+
 DdsSettings read_dds_settings(const std::optional<ConfigNode>& dds) {
   DdsSettings s;
   if (!dds) return s;
   // Fast DDS's own tests keep ids <= 232 so that every port they derive stays valid.
   s.domain_id = static_cast<int>(dds->integer("domain_id", 0, 0, 232));
-  const std::string transport =
-      dds->choice("transport", "shm", {"shm", "udp", "intraprocess", "xml"});
-  s.transport = transport == "shm"            ? Transport::kSharedMemory
-                : transport == "udp"          ? Transport::kUdp
-                : transport == "intraprocess" ? Transport::kIntraprocess
-                                              : Transport::kXml;
+  s.transport = parse_transport(dds->choice("transport", "shm", transport_names()));
   s.interfaces = text_list(*dds, "interfaces", s.interfaces);
   s.peers = text_list(*dds, "peers", s.peers);
   s.topic_prefix = dds->text("topic_prefix", s.topic_prefix);

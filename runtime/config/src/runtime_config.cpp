@@ -19,12 +19,25 @@ std::vector<AxisEntry> numbered_axes(const ConfigNode& card, std::int64_t count,
     YAML::Node seed(std::to_string(base_seed + static_cast<std::uint64_t>(id)));
     const YAML::Node node = with_yaml_value(card.yaml(), {"errors", "seed"}, seed);
     axes.push_back({static_cast<std::uint32_t>(id),
-                    ConfigNode(node, std::make_shared<const std::string>(file), "card")});
+                    ConfigNode(node, std::make_shared<const std::string>(file), "card"),
+                    {}});
   }
   return axes;
 }
 
 }  // namespace
+
+std::string axis_name(std::uint32_t id) { return "axis " + std::to_string(id); }
+
+std::vector<EstimatorConfig> estimators_of(const RuntimeConfig& config, std::uint32_t id) {
+  for (const AxisEntry& axis : config.axes) {
+    if (axis.id == id) return axis.estimators;
+  }
+  std::vector<EstimatorConfig> estimators = config.estimators;
+  for (EstimatorConfig& e : estimators)
+    e.calibration_file = calibration_path(e, std::to_string(id));
+  return estimators;
+}
 
 RuntimeConfig load_runtime_config(const ConfigNode& root) {
   if (!root.is_map()) root.fail("the configuration must be a map of keys");
@@ -49,17 +62,30 @@ RuntimeConfig load_runtime_config(const ConfigNode& root) {
           axis_card = ConfigNode(merged_yaml(card.yaml(), overrides->yaml()),
                                  std::make_shared<const std::string>(root.file()), "card");
         }
+        std::vector<EstimatorConfig> own;
+        if (const auto list = entry.optional_child("estimators")) {
+          own = read_estimator_configs(*list);
+          if (own.empty()) list->fail("list at least one estimator, or leave the key out");
+        }
         entry.reject_unknown();
-        config.axes.push_back({id, axis_card});
+        config.axes.push_back({id, axis_card, std::move(own)});
       }
     }
   } else {
-    config.axes.push_back({0, card});
+    config.axes.push_back({0, card, {}});
   }
   if (config.axes.empty()) root.fail_at("axes", "list at least one axis");
 
   if (root.has("estimators")) config.estimators = read_estimator_configs(root.child("estimators"));
   root.mark_used("estimators");
+  CalibrationFiles files;
+  for (AxisEntry& axis : config.axes) {
+    if (axis.estimators.empty()) axis.estimators = config.estimators;
+    for (EstimatorConfig& e : axis.estimators) {
+      e.calibration_file = calibration_path(e, std::to_string(axis.id));
+      files.claim(e, axis_name(axis.id), e.calibration_file);
+    }
+  }
   config.dds = read_dds_settings(root.optional_child("dds"));
   // Keys of `compare`, which shares this file.
   for (const char* key : {"reference", "warmup_s", "baseline", "scenarios", "sweep"}) {

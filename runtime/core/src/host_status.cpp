@@ -18,7 +18,8 @@ std::string describe(std::uint32_t bits) {
                 {kSequenceGap, "SEQUENCE_GAP"},
                 {kAxisReset, "AXIS_RESET"},
                 {kInvalidBatch, "INVALID_BATCH"},
-                {kStale, "STALE"}};
+                {kStale, "STALE"},
+                {kStarting, "STARTING"}};
   std::string text;
   for (const auto& entry : kNames) {
     if ((bits & entry.bit) != 0) text += (text.empty() ? "" : "|") + std::string(entry.name);

@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstdlib>
@@ -69,6 +70,11 @@ DlHandle load(const std::string& path) {
 const edgestamp_plugin_descriptor* call_entry_point(const std::string& path, void* handle) {
   ::dlerror();
   void* symbol = ::dlsym(handle, EDGESTAMP_PLUGIN_ENTRY_POINT);
+  if (symbol == nullptr && ::dlsym(handle, EDGESTAMP_PLUGIN_ENTRY_POINT_V1) != nullptr) {
+    throw Error("plugin " + quoted(path) + " was built for edgestamp ABI 1 (" +
+                EDGESTAMP_PLUGIN_ENTRY_POINT_V1 + "), this host speaks ABI " +
+                std::to_string(EDGESTAMP_ABI_VERSION) + ": rebuild it against this plugin_abi.h");
+  }
   if (symbol == nullptr) {
     fail(path, "no symbol " + quoted(EDGESTAMP_PLUGIN_ENTRY_POINT) + ": not an edgestamp plugin");
   }
@@ -144,6 +150,30 @@ Estimate PluginEstimator::update(const Sample& sample) noexcept {
   Estimate estimate{};
   descriptor_->update(handle_, &sample, &estimate);
   return estimate;
+}
+
+std::string PluginEstimator::learned_state() const {
+  if (descriptor_->get_state == nullptr) return {};
+  std::string state(descriptor_->get_state(handle_, nullptr, 0), '\0');
+  // The state may grow between the two calls (it does not while nothing updates, but a
+  // plugin is not trusted on that): the second length is the one written.
+  const std::size_t written = descriptor_->get_state(handle_, state.data(), state.size());
+  state.resize(std::min(written, state.size()));
+  return state;
+}
+
+std::string PluginEstimator::restore_state(const std::string& state) {
+  if (descriptor_->set_state == nullptr) {
+    return state.empty() ? std::string{} : "the plugin keeps no learned state";
+  }
+  std::array<char, 512> error{};
+  if (descriptor_->set_state(handle_, state.data(), state.size(), error.data(), error.size()) ==
+      0) {
+    return {};
+  }
+  error.back() = '\0';
+  const std::string message = one_line(error.data());
+  return message.empty() ? "the plugin refused the state and gave no reason" : message;
 }
 
 std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
@@ -227,6 +257,12 @@ std::string default_plugin_path() {
   std::filesystem::path normal = std::filesystem::weakly_canonical(plugin, error);
   if (error) normal = plugin.lexically_normal();
   return normal.string();
+}
+
+std::string resolve_plugin_path(const std::string& flag, const std::string& config_value) {
+  if (!flag.empty()) return flag;
+  if (!config_value.empty()) return config_value;
+  return default_plugin_path();
 }
 
 }  // namespace edgestamp

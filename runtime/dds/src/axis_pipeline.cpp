@@ -1,11 +1,13 @@
 #include "edgestamp/dds/axis_pipeline.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <numbers>
 
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/core/host_status.hpp"
+#include "edgestamp/core/learned_state.hpp"
 
 namespace edgestamp {
 
@@ -55,15 +57,55 @@ void fill(const WireBatch& batch, double rate_hz, const std::string& name, const
   out.source_publish_time_ns(batch.publish_time_ns);
 }
 
+bool same_properties(const CardProperties& a, const CardProperties& b) {
+  return a.clock_hz == b.clock_hz && a.rate_hz == b.rate_hz &&
+         a.counts_per_rev == b.counts_per_rev && a.widths.counter_bits == b.widths.counter_bits &&
+         a.widths.timestamp_bits == b.widths.timestamp_bits;
+}
+
+bool any_file(const std::vector<std::string>& files) {
+  return std::any_of(files.begin(), files.end(), [](const std::string& f) { return !f.empty(); });
+}
+
 }  // namespace
 
-AxisPipeline::AxisPipeline(std::uint32_t axis, const std::vector<EstimatorConfig>& estimators,
+AxisPipeline::AxisPipeline(std::uint32_t axis, std::vector<EstimatorConfig> estimators,
                            const PluginLibrary& plugin)
     : axis_(axis),
-      specs_(estimators),
+      specs_(std::move(estimators)),
       plugin_(plugin),
-      estimates_(estimators.size()),
-      last_(estimators.size()) {}
+      estimates_(specs_.size()),
+      last_(specs_.size()) {
+  for (const EstimatorConfig& e : specs_) state_files_.push_back(e.calibration_file);
+}
+
+std::unique_ptr<AxisChain> AxisPipeline::build(const CardProperties& card) const {
+  std::vector<std::unique_ptr<Estimator>> estimators;
+  for (const EstimatorConfig& e : specs_) {
+    try {
+      estimators.push_back(
+          plugin_.create(e.spec.name, e.spec.strategy, estimator_axis(card), e.spec.parameters));
+    } catch (const Error& error) {
+      throw Error(e.location + error.what());
+    }
+  }
+  return std::make_unique<AxisChain>(card, std::move(estimators));
+}
+
+void AxisPipeline::prepare(const CardProperties& card) {
+  auto chain = build(card);
+  load_learned_state(*chain, state_files_);
+  prepared_ = std::move(chain);
+}
+
+std::size_t AxisPipeline::save_learned_state() {
+  // The chain that loaded the files is the one whose learning they keep: the current one, or
+  // the one a card change replaced (kept for this).
+  const AxisChain* owner = state_owner_       ? state_owner_.get()
+                           : chain_has_state_ ? chain_.get()
+                                              : nullptr;
+  return owner != nullptr ? edgestamp::save_learned_state(*owner, state_files_) : 0;
+}
 
 bool AxisPipeline::same_card(const WireBatch& b) const {
   const CardProperties& card = chain_->card();
@@ -72,28 +114,79 @@ bool AxisPipeline::same_card(const WireBatch& b) const {
          b.timestamp_bits == card.widths.timestamp_bits;
 }
 
-bool AxisPipeline::rebuild(const WireBatch& b) {
+AxisPipeline::Rebuilt AxisPipeline::rebuild(const WireBatch& b, HostStats& stats) {
   rate_hz_ = b.rate_hz;
   const CardProperties card = card_of(b);
-  // A new clock or resolution means new estimator instances (their Axis is fixed).
-  // The plugin may refuse an axis the batch checks let through (its own parameter limits
-  // against this clock or resolution): never an exception out of the listener thread.
-  std::vector<std::unique_ptr<Estimator>> estimators;
-  try {
-    for (const EstimatorConfig& e : specs_) {
-      estimators.push_back(
-          plugin_.create(e.spec.name, e.spec.strategy, estimator_axis(card), e.spec.parameters));
+  std::unique_ptr<AxisChain> chain;
+  bool has_state = false;
+  // An axis the configuration did not describe (or not with this card) may still have a
+  // table, loaded into its first chain; one for another card is refused, the axis then
+  // starts unlearned and the file stays as it is.
+  const bool try_state = !prepared_ && !chain_has_state_ && !state_owner_ && any_file(state_files_);
+  if (prepared_ && same_properties(prepared_->card(), card)) {
+    // The card the configuration describes: its chain was built, and its state loaded, at
+    // start-up. Its first sample is at the batch's initial position.
+    chain = std::move(prepared_);
+    chain->start(card.initial_position_rad);
+    has_state = true;
+  } else if (builder_ != nullptr) {
+    // Off the listener thread: ask once per card, hold the axis until the chain is there.
+    if (!pending_ || !same_properties(pending_card_, card)) {
+      pending_card_ = card;
+      pending_loaded_ = std::make_shared<std::atomic<bool>>(false);
+      pending_ = builder_->request([this, card, try_state, loaded = pending_loaded_] {
+        auto built = build(card);
+        if (try_state) {
+          try {
+            load_learned_state(*built, state_files_);
+            *loaded = true;
+          } catch (const Error&) {
+          }
+        }
+        return built;
+      });
+      return Rebuilt::kPending;
     }
-  } catch (const Error&) {
-    chain_ready_ = false;  // the old chain stays, for the position to carry over from
-    return false;
+    if (!pending_->ready()) return Rebuilt::kPending;
+    chain = pending_->take();
+    pending_.reset();
+    if (!chain) {
+      chain_ready_ = false;  // the old chain stays, for the position to carry over from
+      return Rebuilt::kRefused;
+    }
+    has_state = *pending_loaded_;
+    if (try_state && !has_state) ++stats.state_refused;
+  } else {
+    // A new clock or resolution means new estimator instances (their Axis is fixed).
+    // The plugin may refuse an axis the batch checks let through (its own parameter limits
+    // against this clock or resolution): never an exception out of the listener thread.
+    try {
+      chain = build(card);
+    } catch (const Error&) {
+      chain_ready_ = false;  // the old chain stays, for the position to carry over from
+      return Rebuilt::kRefused;
+    }
+    if (try_state) {
+      try {
+        load_learned_state(*chain, state_files_);
+        has_state = true;
+      } catch (const Error&) {
+        ++stats.state_refused;
+      }
+    }
   }
-  auto chain = std::make_unique<AxisChain>(card, std::move(estimators));
+  if (!has_state && !try_state && any_file(state_files_)) {
+    ++stats.state_refused;  // the table is the first card's, not this one's
+  }
+  if (chain_has_state_ && !state_owner_) state_owner_ = std::move(chain_);
+  chain_has_state_ = has_state;
   // A card that changed mid-run (not from sequence 0) keeps the axis's position.
-  if (started_ && chain_) chain->carry_over_from(*chain_);
+  const AxisChain* previous = chain_ ? chain_.get() : state_owner_.get();
+  if (started_ && previous != nullptr) chain->carry_over_from(*previous);
+  if (builder_ != nullptr && chain_) builder_->dispose(std::move(chain_));
   chain_ = std::move(chain);
   chain_ready_ = true;
-  return true;
+  return Rebuilt::kReady;
 }
 
 void AxisPipeline::hold(const WireBatch& batch, std::uint32_t status,
@@ -150,7 +243,15 @@ std::size_t AxisPipeline::check_and_estimate(const WireBatch& batch, HostStats& 
   bool reset = false;
   if (!started_ || !chain_ready_ || !same_card(batch)) {
     reset = started_;
-    if (!rebuild(batch)) {
+    const Rebuilt rebuilt = rebuild(batch, stats);
+    if (rebuilt == Rebuilt::kPending) {
+      // The chain is being built: the last estimates again (none yet: zeros), not VALID.
+      ++stats.starting_batches;
+      if (started_) ++refused_since_valid_;
+      hold(batch, status::kStarting, out);
+      return specs_.size();
+    }
+    if (rebuilt == Rebuilt::kRefused) {
       // Refused like an invalid batch; with no chain the next batch tries again.
       ++stats.invalid_batches;
       if (started_) ++refused_since_valid_;

@@ -13,6 +13,7 @@
 #include <numbers>
 #include <thread>
 
+#include "edgestamp/config/card_config.hpp"
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/core/host_status.hpp"
 #include "edgestamp/dds/frames.hpp"
@@ -29,37 +30,49 @@ bool positive(double value) { return std::isfinite(value) && value > 0.0; }
 
 EstimatorHost::EstimatorHost(const RuntimeConfig& config,
                              std::shared_ptr<const PluginLibrary> plugin, DdsContext& dds)
-    : estimators_(config.estimators), plugin_(std::move(plugin)) {
-  if (estimators_.empty()) throw Error(config.file + ": estimators: list at least one estimator");
-  for (const EstimatorConfig& e : estimators_) {
-    if (e.spec.name.size() > 31) {
-      throw Error(e.location + "estimator name '" + e.spec.name +
-                  "' is longer than the 31 characters the wire type holds");
-    }
+    : config_(config), plugin_(std::move(plugin)) {
+  if (config.estimators.empty() && config.axes.empty()) {
+    throw Error(config.file + ": estimators: list at least one estimator");
   }
-  // Check every estimator's parameters now, against the first axis's card.
+  // Every configured axis's chain now, against the card its config describes (simulated or
+  // replay), with its learned state: a bad parameter or table fails at start-up, never on
+  // the listener thread. An axis that appears later gets the top-level estimators.
   for (const AxisEntry& axis : config.axes) {
-    const double cpr = 4.0 * static_cast<double>(axis.card.integer("lines", 100, 1, 10'000'000));
-    const Axis probe{axis.card.positive_number("clock_hz", 20e6), 2.0 * std::numbers::pi / cpr};
-    for (const EstimatorConfig& e : estimators_) {
-      try {
-        plugin_->create(e.spec.name, e.spec.strategy, probe, e.spec.parameters);
-      } catch (const Error& error) {
-        throw Error(e.location + error.what());
+    if (axis.estimators.empty()) {
+      throw Error(config.file + ": estimators: list at least one estimator (for " +
+                  axis_name(axis.id) + ")");
+    }
+    auto pipeline = std::make_unique<AxisPipeline>(axis.id, axis.estimators, *plugin_);
+    pipeline->prepare(card_properties(axis.card));
+    axes_.emplace(axis.id, std::move(pipeline));
+  }
+  for (const EstimatorConfig& e : config.estimators) frame_names_.push_back(e.spec.name);
+  for (const AxisEntry& axis : config.axes) {
+    for (const EstimatorConfig& e : axis.estimators) {
+      if (std::find(frame_names_.begin(), frame_names_.end(), e.spec.name) == frame_names_.end()) {
+        frame_names_.push_back(e.spec.name);
       }
     }
-    axes_.emplace(axis.id, std::make_unique<AxisPipeline>(axis.id, estimators_, *plugin_));
+  }
+  for (const std::string& name : frame_names_) {
+    if (name.size() > 31) {
+      throw Error(config.file + ": estimators: name '" + name +
+                  "' is longer than the 31 characters the wire type holds");
+    }
   }
   loans_ = dds.loans();
   per_period_ = config.dds.per_period();
   if (per_period_) {
-    if (estimators_.size() > msg::MAX_FRAME_ESTIMATORS) {
+    if (frame_names_.size() > msg::MAX_FRAME_ESTIMATORS) {
       throw Error(config.file + ": estimators: an estimate frame holds at most " +
-                  std::to_string(msg::MAX_FRAME_ESTIMATORS) + " (dds.samples: per_period)");
+                  std::to_string(msg::MAX_FRAME_ESTIMATORS) +
+                  " estimator names, of all axes together (dds.samples: per_period)");
     }
-    std::vector<std::string> names;
-    for (const EstimatorConfig& e : estimators_) names.push_back(e.spec.name);
-    set_estimator_names(names, estimate_frame_);
+    set_estimator_names(frame_names_, estimate_frame_);
+  }
+  for (auto& [id, pipeline] : axes_) {
+    index_frame_names(*pipeline);
+    pipeline->use_builder(&builder_);
   }
   writer_ = dds.create_writer(per_period_ ? TopicKind::kEstimateFrames : TopicKind::kEstimates);
   reader_ = dds.create_reader(per_period_ ? TopicKind::kEventFrames : TopicKind::kEvents, this);
@@ -91,9 +104,37 @@ EstimatorHost::~EstimatorHost() {
 AxisPipeline& EstimatorHost::pipeline(std::uint32_t axis) {
   auto it = axes_.find(axis);
   if (it == axes_.end()) {
-    it = axes_.emplace(axis, std::make_unique<AxisPipeline>(axis, estimators_, *plugin_)).first;
+    it = axes_
+             .emplace(axis,
+                      std::make_unique<AxisPipeline>(axis, estimators_of(config_, axis), *plugin_))
+             .first;
+    index_frame_names(*it->second);
+    it->second->use_builder(&builder_);
   }
   return *it->second;
+}
+
+void EstimatorHost::index_frame_names(AxisPipeline& pipeline) const {
+  pipeline.frame_indices.clear();
+  for (const EstimatorConfig& e : pipeline.estimators()) {
+    const auto it = std::find(frame_names_.begin(), frame_names_.end(), e.spec.name);
+    pipeline.frame_indices.push_back(static_cast<std::uint16_t>(it - frame_names_.begin()));
+  }
+}
+
+std::size_t EstimatorHost::save_learned_state() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::size_t written = 0;
+  std::string first_failure;
+  for (auto& [axis, pipeline] : axes_) {
+    try {
+      written += pipeline->save_learned_state();
+    } catch (const Error& e) {
+      if (first_failure.empty()) first_failure = e.what();
+    }
+  }
+  if (!first_failure.empty()) throw Error(first_failure);
+  return written;
 }
 
 void EstimatorHost::set_probe(HostProbe* probe) {
@@ -196,68 +237,104 @@ void EstimatorHost::watch(long long stale_after_ns, long long assert_every_ns) {
   if (assert_every_ns > 0) interval_ns = std::min(interval_ns, assert_every_ns);
   const auto interval = std::chrono::nanoseconds(interval_ns);
   std::uint64_t written_before = 0;
+  StaleWrites writes;
   std::unique_lock<std::mutex> lock(mutex_);
   while (!stopping_) {
     wake_.wait_for(lock, interval);
     if (stopping_) break;
     const long long now = steady_now_ns();
+    writes.clear();
     for (auto& [handle, instance] : instances_) {
       if (stale_after_ns <= 0 || instance.stale || instance.last_ns == 0 ||
           now - instance.last_ns <= stale_after_ns) {
         continue;
       }
       instance.stale = true;
-      flag_stale(instance.axes);
+      collect_stale(instance.axes, writes);
     }
-    // A write asserts liveliness; an idle host (no card, or a silent one) says it lives on.
     const std::uint64_t written = stats_.estimates + stats_.stale_estimates;
+    // The writes without the data lock: the listener thread needs it for the next batch, and
+    // a write may call a same-process reader's listener, which must not wait for this one.
+    lock.unlock();
+    write_stale(writes);
+    // A write asserts liveliness; an idle host (no card, or a silent one) says it lives on.
     if (assert_every_ns > 0 && written == written_before) writer_->assert_liveliness();
+    lock.lock();
     written_before = written;
   }
 }
 
 void EstimatorHost::on_requested_deadline_missed(dds::DataReader* reader,
                                                  const dds::RequestedDeadlineMissedStatus& s) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  ++stats_.deadline_misses;
-  // The axes of the instance that missed (an axis, or a card's frame).
   (void)reader;
-  const auto known = instances_.find(s.last_instance_handle);
-  if (known != instances_.end()) {
-    known->second.stale = true;
-    flag_stale(known->second.axes);
+  StaleWrites writes;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.deadline_misses;
+    // The axes of the instance that missed (an axis, or a card's frame).
+    const auto known = instances_.find(s.last_instance_handle);
+    if (known != instances_.end()) {
+      known->second.stale = true;
+      collect_stale(known->second.axes, writes);
+    }
   }
+  write_stale(writes);
 }
 
-void EstimatorHost::flag_stale(const std::vector<std::uint32_t>& axes) {
-  std::uint32_t card = axes.empty() ? 0 : axes.front();
-  msg::EstimateFrame& frame = estimate_frame_;
-  frame.estimates().clear();
+void EstimatorHost::StaleWrites::clear() {
+  estimates.clear();
+  frames.clear();
+  axes = 0;
+}
+
+void EstimatorHost::collect_stale(const std::vector<std::uint32_t>& axes, StaleWrites& writes) {
+  msg::EstimateFrame* frame = nullptr;
   for (std::uint32_t axis : axes) {
     const auto it = axes_.find(axis);
     const std::size_t n = it == axes_.end() ? 0 : it->second->stale(out_);
     if (n == 0) continue;
-    ++stats_.stale_axes;
+    ++writes.axes;
     if (!per_period_) {
-      write_estimates(n, stats_.stale_estimates);
+      writes.estimates.insert(writes.estimates.end(), out_.begin(),
+                              out_.begin() + static_cast<std::ptrdiff_t>(n));
       continue;
     }
+    if (frame == nullptr) {
+      frame = &writes.frames.emplace_back();
+      frame->estimators(estimate_frame_.estimators());
+      frame->card(axes.front());
+      frame->host_processing_ns(0);
+    }
     for (std::size_t i = 0; i < n; ++i) {
-      append_estimate(out_[i], static_cast<std::uint16_t>(i), frame);
+      append_estimate(out_[i], it->second->frame_indices[i], *frame);
     }
-    frame.source_sequence_number(out_[0].source_sequence_number());
-    frame.sample_time_s(out_[0].sample_time_s());
-    frame.source_publish_time_ns(out_[0].source_publish_time_ns());
+    frame->source_sequence_number(out_[0].source_sequence_number());
+    frame->sample_time_s(out_[0].sample_time_s());
+    frame->source_publish_time_ns(out_[0].source_publish_time_ns());
   }
-  if (per_period_ && !frame.estimates().empty()) {
-    frame.card(card);
-    frame.host_processing_ns(0);
-    if (writer_->write(&frame)) {
-      stats_.stale_estimates += frame.estimates().size();
+}
+
+void EstimatorHost::write_stale(StaleWrites& writes) {
+  if (writes.axes == 0) return;
+  std::uint64_t written = 0, failed = 0;
+  for (msg::Estimate& e : writes.estimates) {
+    if (write_sample(writer_, loans_, e, [&](msg::Estimate& sample) { sample = e; })) {
+      ++written;
     } else {
-      ++stats_.write_failures;
+      ++failed;
     }
   }
+  for (msg::EstimateFrame& frame : writes.frames) {
+    if (writer_->write(&frame)) {
+      written += frame.estimates().size();
+    } else {
+      ++failed;
+    }
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  stats_.stale_axes += writes.axes;
+  stats_.stale_estimates += written;
+  stats_.write_failures += failed;
 }
 
 void EstimatorHost::on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) {
@@ -297,9 +374,11 @@ void EstimatorHost::handle_frame(const msg::EncoderEventFrame& frame, long long 
   msg::EstimateFrame& out = estimate_frame_;
   out.estimates().clear();  // keeps its capacity
   for (const msg::AxisEvents& axis : frame.axes()) {
-    const std::size_t n = pipeline(axis.axis()).process(wire_batch(frame, axis), stats_, out_);
-    for (std::size_t i = 0; i < n; ++i)
-      append_estimate(out_[i], static_cast<std::uint16_t>(i), out);
+    AxisPipeline& axis_pipeline = pipeline(axis.axis());
+    const std::size_t n = axis_pipeline.process(wire_batch(frame, axis), stats_, out_);
+    for (std::size_t i = 0; i < n; ++i) {
+      append_estimate(out_[i], axis_pipeline.frame_indices[i], out);
+    }
   }
   const long long processed_ns = steady_now_ns();
   const std::size_t n = out.estimates().size();

@@ -9,10 +9,8 @@
 #include <atomic>
 #include <cmath>
 #include <cstddef>
-#include <cstdio>
 #include <limits>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "edgestamp/config/dds_settings.hpp"
@@ -85,7 +83,7 @@ struct LatencyRatio {
 // A domain id of this process's own in 1..232 (Fast DDS keeps every derived port valid).
 int default_latency_domain();
 
-// Reading and writing a report needs no DDS: the helpers below are header-only.
+// Reading a report needs no DDS: the ratios are header-only.
 
 inline std::vector<LatencyRatio> latency_ratios(const LatencyReport& report) {
   std::vector<LatencyRatio> ratios;
@@ -111,63 +109,9 @@ inline std::vector<LatencyRatio> latency_ratios(const LatencyReport& report) {
   return ratios;
 }
 
-namespace latency_json_detail {
-
-// JSON has no NaN: the statistics of a path that received nothing are null.
-inline void number(std::string& out, const char* key, double value, const char* after = ", ") {
-  char text[96];
-  if (std::isfinite(value)) {
-    std::snprintf(text, sizeof text, "\"%s\": %.3f%s", key, value, after);
-  } else {
-    std::snprintf(text, sizeof text, "\"%s\": null%s", key, after);
-  }
-  out += text;
-}
-
-inline std::string count(const char* key, std::size_t value) {
-  return "\"" + std::string(key) + "\": " + std::to_string(value) + ", ";
-}
-
-}  // namespace latency_json_detail
-
-// The report as JSON: the run's settings, one object per row, the ratios per path and transport.
-inline std::string latency_json(const LatencyReport& r) {
-  using latency_json_detail::count;
-  using latency_json_detail::number;
-  std::string out =
-      "{\n  \"benchmark\": \"edgestamp latency\",\n  \"measure\": \"batch publish "
-      "to receipt of the batch's last estimate, one steady clock, microseconds\",\n  ";
-  out += "\"mode\": \"" + std::string(r.rate_hz > 0.0 ? "paced" : "ping-pong") + "\", ";
-  number(out, "rate_hz", r.rate_hz);
-  out += count("warmup", r.warmup) + count("samples", r.samples) + count("block", r.block);
-  number(out, "timeout_s", r.timeout_s);
-  out += count("estimates_per_batch", r.estimates_per_batch) +
-         count("domain_id", static_cast<std::size_t>(r.domain_id)) +
-         count("fifo_priority", static_cast<std::size_t>(r.fifo_priority)) + "\n  \"order\": \"" +
-         r.order + "\",\n  ";
-  number(out, "seconds", r.seconds, ",\n  \"results\": [");
-  for (std::size_t i = 0; i < r.rows.size(); ++i) {
-    const LatencyStats& s = r.rows[i];
-    out += std::string(i == 0 ? "" : ",") + "\n    {\"path\": \"" + s.path +
-           "\", \"transport\": \"" + s.transport + "\", " + count("samples", s.samples) +
-           count("lost", s.lost);
-    const std::pair<const char*, double> fields[] = {
-        {"min_us", s.min_us},     {"mean_us", s.mean_us}, {"stdev_us", s.stdev_us},
-        {"p50_us", s.p50_us},     {"p90_us", s.p90_us},   {"p99_us", s.p99_us},
-        {"p9999_us", s.p9999_us}, {"max_us", s.max_us}};
-    for (const auto& [key, value] : fields) number(out, key, value);
-    number(out, "host_p50_us", s.host_p50_us, "}");
-  }
-  out += "\n  ],\n  \"ratios\": [";
-  const std::vector<LatencyRatio> ratios = latency_ratios(r);
-  for (std::size_t i = 0; i < ratios.size(); ++i) {
-    out += std::string(i == 0 ? "" : ",") + "\n    {\"path\": \"" + ratios[i].path +
-           "\", \"transport\": \"" + ratios[i].transport + "\", ";
-    number(out, "p50", ratios[i].p50);
-    number(out, "p99", ratios[i].p99);
-    number(out, "p99_block_median", ratios[i].p99_block_median, "}");
-  }
-  return out + "\n  ]\n}\n";
-}
+// The report as JSON (nlohmann::json, so every number reads back as written): the run's
+// settings, one object per row, the ratios per path and transport; null where a path
+// received nothing (JSON has no NaN).
+std::string latency_json(const LatencyReport& report);
 
 }  // namespace edgestamp

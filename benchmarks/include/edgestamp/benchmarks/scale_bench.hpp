@@ -32,11 +32,13 @@
 #include <vector>
 
 #include "edgestamp/config/dds_settings.hpp"
+#include "edgestamp/core/percentile.hpp"
 
 namespace edgestamp {
 
 // Durations in ns in log-linear buckets (64 per power of two: < 1.6 % relative error): a
-// 30 s run at 4 kHz x 1024 axes is 123 M batches, too many to keep as samples.
+// 30 s run at 4 kHz x 1024 axes is 123 M batches, too many to keep as samples, and adding
+// one allocates nothing.
 class TimeHistogram {
  public:
   void add(long long ns) {
@@ -47,10 +49,11 @@ class TimeHistogram {
     sum_ns_ += static_cast<double>(v);
   }
   std::uint64_t count() const { return count_; }
-  // Nearest rank, as its bucket's upper end but never above the exact maximum. NaN if empty.
+  // The nearest-rank percentile of edgestamp/core/percentile.hpp, approximated: the upper
+  // end of the bucket holding the sample of that rank, capped at the exact maximum. Never
+  // below the exact value and less than 1/64 (1.6 %) above it; exact below 64 ns. NaN if empty.
   double percentile_us(double p) const {
-    const auto rank =
-        static_cast<std::uint64_t>(std::max(1.0, std::ceil(p * static_cast<double>(count_))));
+    const std::uint64_t rank = percentile_rank(count_, p);
     std::uint64_t seen = 0;
     for (std::size_t i = 0; i < buckets_.size() && count_ > 0; ++i) {
       if ((seen += buckets_[i]) >= rank)
@@ -202,5 +205,10 @@ ScaleSearch find_max_axes(double rate_hz, std::size_t from, std::size_t limit, R
 // Every rate x K of `options` (or the search per rate). Throws Error for a bad configuration,
 // a match that never happens or a stop request.
 ScaleReport run_scale(const ScaleOptions& options);
+
+// The report as JSON (nlohmann::json, so every number reads back as written): the run's
+// settings, one object per run with its distributions, the searches; null where a meter
+// did not run (JSON has no NaN).
+std::string scale_json(const ScaleReport& report);
 
 }  // namespace edgestamp

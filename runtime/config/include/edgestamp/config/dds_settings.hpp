@@ -1,7 +1,10 @@
 // The `dds` section of a runtime configuration: domain, transport and QoS of the topics.
 #pragma once
 
+#include <array>
+#include <initializer_list>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "edgestamp/config/config_node.hpp"
@@ -9,6 +12,8 @@
 namespace edgestamp {
 
 enum class Transport { kSharedMemory, kUdp, kIntraprocess, kXml };
+inline constexpr std::array<Transport, 4> kTransports{Transport::kSharedMemory, Transport::kUdp,
+                                                      Transport::kIntraprocess, Transport::kXml};
 
 // What one DDS sample carries. Fast DDS's cost is per sample (a write, a heartbeat, a take, a
 // wake-up: 5-20 us each), so a host with many axes wants few samples per period.
@@ -53,6 +58,15 @@ struct DdsSettings {
 // Reads the `dds` map (absent: the defaults). Unknown keys are errors.
 DdsSettings read_dds_settings(const std::optional<ConfigNode>& dds);
 
+// A transport's name, as dds.transport and every --transport spell it.
 const char* transport_name(Transport transport);
+
+// The transport of that name. Throws edgestamp::Error naming the valid ones for any other.
+Transport parse_transport(std::string_view name);
+
+// The names of every transport (kTransports): what dds.transport accepts.
+std::vector<std::string> transport_names();
+// The names of a command's subset, in that order: its --transport check (CLI::IsMember).
+std::vector<std::string> transport_names(std::initializer_list<Transport> transports);
 
 }  // namespace edgestamp

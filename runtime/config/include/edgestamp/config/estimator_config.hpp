@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "edgestamp/config/config_node.hpp"
@@ -11,8 +12,27 @@
 namespace edgestamp {
 
 struct EstimatorConfig {
-  EstimatorSpec spec;
+  EstimatorSpec spec;    // what the plugin is given (calibration_file is the host's, not in it)
   std::string location;  // "FILE:LINE: " of its entry, for messages
+  // Where the host keeps this estimator's learned state (an edge calibration table): loaded
+  // before the first update, saved when the axis ends. May contain {axis} and {estimator}.
+  // Empty: nothing is kept.
+  std::string calibration_file;
+  std::string calibration_location;  // "FILE:LINE: KEY PATH: " of calibration_file
+};
+
+// calibration_file with {axis} and {estimator} replaced; empty when there is none.
+std::string calibration_path(const EstimatorConfig& estimator, const std::string& axis);
+
+// The calibration files claimed so far (normalised path -> who writes it), so that no two
+// estimators or axes write one file: the second claim is a ConfigError naming both.
+class CalibrationFiles {
+ public:
+  // Claims `path` (calibration_path of `estimator` for `axis`; nothing when empty).
+  void claim(const EstimatorConfig& estimator, const std::string& axis, const std::string& path);
+
+ private:
+  std::vector<std::pair<std::string, std::string>> claimed_;
 };
 
 // {name, type, <strategy parameters>} each; duplicate names refused. Names become file and

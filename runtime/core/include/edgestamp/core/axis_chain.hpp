@@ -43,6 +43,8 @@ class AxisChain {
 
   const CardProperties& card() const noexcept { return card_; }
   std::size_t size() const noexcept { return estimators_.size(); }
+  Estimator& estimator(std::size_t i) noexcept { return *estimators_[i]; }
+  const Estimator& estimator(std::size_t i) const noexcept { return *estimators_[i]; }
 
   // Not real-time (it may allocate): room for `count` events per sample.
   void reserve_events(std::size_t count);

@@ -10,6 +10,8 @@ inline constexpr std::uint32_t kSequenceGap = 1u << 16;   // batches were lost b
 inline constexpr std::uint32_t kAxisReset = 1u << 17;     // continuity lost: estimators restarted
 inline constexpr std::uint32_t kInvalidBatch = 1u << 18;  // the batch was refused; values held
 inline constexpr std::uint32_t kStale = 1u << 19;         // the card missed its deadline
+// A new or changed card's estimators are being built, off the real-time path; values held.
+inline constexpr std::uint32_t kStarting = 1u << 20;
 
 // "VALID|WARMING_UP|..." for logs and `edgestamp echo`.
 std::string describe(std::uint32_t status);

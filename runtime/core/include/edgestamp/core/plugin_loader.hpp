@@ -32,6 +32,8 @@ class PluginEstimator final : public Estimator {
 
   void reset() noexcept override;
   Estimate update(const Sample& sample) noexcept override;
+  std::string learned_state() const override;
+  std::string restore_state(const std::string& state) override;
 
  private:
   std::shared_ptr<const PluginLibrary> library_;
@@ -74,5 +76,10 @@ class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
 // Where the CLI looks for the plugin when none is given: $EDGESTAMP_PLUGIN if set, else
 // ../lib/libedgestamp_estimators.so relative to the running executable.
 std::string default_plugin_path();
+
+// The plugin a command loads: the --plugin flag, else the config's `plugin:`, else
+// default_plugin_path(). Either path is used as written: a relative one is relative to the
+// working directory, not to the config file (as `compare` has always read it).
+std::string resolve_plugin_path(const std::string& flag, const std::string& config_value = "");
 
 }  // namespace edgestamp

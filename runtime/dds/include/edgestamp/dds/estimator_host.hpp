@@ -19,6 +19,7 @@
 #include "edgestamp/core/plugin_loader.hpp"
 #include "edgestamp/core/register_decoder.hpp"
 #include "edgestamp/dds/axis_pipeline.hpp"
+#include "edgestamp/dds/chain_builder.hpp"
 #include "edgestamp/dds/dds_context.hpp"
 #include "edgestamp/msg/edgestamp_types.h"
 
@@ -60,6 +61,10 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
       eprosima::fastdds::dds::DataReader* reader,
       const eprosima::fastdds::dds::LivelinessChangedStatus& status) override;
   HostStats stats() const;
+  // Saves every axis's learned state (calibration_file: atomically, only what was learned).
+  // Returns the files written; throws Error naming a file that could not be saved. Call when
+  // the host stops; never called from the destructor (an error must reach the caller).
+  std::size_t save_learned_state();
   // Optional instrumentation; null (the default) costs nothing.
   void set_probe(HostProbe* probe);
   eprosima::fastdds::dds::DataReader* reader() const { return reader_; }
@@ -89,9 +94,14 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
                             const msg::EncoderEventFrame& frame, long long taken_ns);
   long long probe_stamp() const { return probe_ != nullptr ? steady_now_ns() : 0; }
 
-  std::vector<EstimatorConfig> estimators_;
+  RuntimeConfig config_;  // the estimators of axes that appear later (estimators_of)
+  std::vector<std::string> frame_names_;  // every axis's estimator names, for estimate frames
+  void index_frame_names(AxisPipeline& pipeline) const;
   std::shared_ptr<const PluginLibrary> plugin_;
   std::map<std::uint32_t, std::unique_ptr<AxisPipeline>> axes_;
+  // Builds the chains of new or changed cards off the listener thread. After axes_: it is
+  // destroyed (its thread joined) before the pipelines its builds refer to.
+  ChainBuilder builder_;
   std::vector<msg::Estimate> out_;
   std::array<msg::RawEvent, msg::MAX_BATCH_EVENTS> loaned_events_;  // a loan's, taken out
   bool loans_ = false;            // dds.zero_copy: loaned samples on data-sharing
@@ -111,7 +121,15 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
   // cards' axes STALE (stale_after_ns > 0) and, while the host has nothing to write, asserts
   // its writer's liveliness (assert_every_ns > 0: the writer's MANUAL_BY_TOPIC lease / 3).
   void watch(long long stale_after_ns, long long assert_every_ns);
-  void flag_stale(const std::vector<std::uint32_t>& axes);
+  // What a silence republishes, collected under mutex_ and written without it.
+  struct StaleWrites {
+    std::vector<msg::Estimate> estimates;    // per_axis
+    std::vector<msg::EstimateFrame> frames;  // per_period: one per silent card
+    std::size_t axes = 0;
+    void clear();
+  };
+  void collect_stale(const std::vector<std::uint32_t>& axes, StaleWrites& writes);  // locked
+  void write_stale(StaleWrites& writes);  // mutex_ not held: takes it for the counts only
   std::condition_variable wake_;
   bool stopping_ = false;
   std::thread watchdog_;

@@ -4,10 +4,11 @@
 // those of the window's newest `capacity` samples.
 #pragma once
 
-#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
+
+#include "edgestamp/core/percentile.hpp"
 
 namespace edgestamp {
 
@@ -29,14 +30,11 @@ class LatencyWindow {
     ++seen_;
   }
 
-  // Nearest rank of the kept samples; 0 when there are none. Reorders them.
-  double percentile(double p) {
-    if (values_.empty()) return 0.0;
-    const auto k = static_cast<std::size_t>(p * static_cast<double>(values_.size() - 1) + 0.5);
-    std::nth_element(values_.begin(), values_.begin() + static_cast<std::ptrdiff_t>(k),
-                     values_.end());
-    return values_[k];
-  }
+  // The p-percentile of the kept samples (edgestamp/core/percentile.hpp: nearest rank, as
+  // `edgestamp latency` reports); 0 when there are none, which the monitor's table shows for
+  // a row that was quiet this window. Reorders them, after which the ring no longer knows
+  // its oldest sample: the monitor clears the window right after.
+  double percentile(double p) { return values_.empty() ? 0.0 : edgestamp::percentile(values_, p); }
 
   void clear() {
     values_.clear();

@@ -1,0 +1,20 @@
+// What `edgestamp latency` and `edgestamp scale` run when given no configuration: the card
+// and estimators of examples/demo.yaml, without its dds section (each benchmark sets domain
+// and transport itself). Embedded, so that an installed binary needs no source tree.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "edgestamp/config/config_node.hpp"
+
+namespace edgestamp {
+
+// The embedded text: examples/demo.yaml's `card:` and `estimators:` sections, line for line
+// (tests/benchmarks checks that the example still contains it).
+std::string_view demo_config_text();
+
+// `file`, or the embedded demo config when `file` is empty.
+ConfigNode benchmark_config(const std::string& file);
+
+}  // namespace edgestamp
