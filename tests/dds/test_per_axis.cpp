@@ -22,6 +22,7 @@
 #include "edgestamp/core/host_status.hpp"
 #include "edgestamp/sim/event_log.hpp"
 #include "in_process_nodes.hpp"
+#include "pipeline_fixture.hpp"
 #include "temp_dir.hpp"
 
 namespace edgestamp {
@@ -200,6 +201,67 @@ profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}
       ASSERT_EQ(got[k].status(), expected.estimates[k].status) << expected.name << " " << k;
     }
   }
+}
+
+// The host's real-time path: with a ChainBuilder, a new card's estimators are built on the
+// builder's thread; the listener holds the axis, flagged STARTING, until they are ready, and
+// then gives exactly the estimates of an axis whose chain was there from the start.
+class BuiltOffTheListener : public test::PipelineFixture {};
+
+TEST_F(BuiltOffTheListener, ANewCardIsHeldStartingThenEstimatesAsIfBuiltInline) {
+  ChainBuilder builder;
+  AxisPipeline pipeline(0, config_.estimators, *plugin_);
+  pipeline.use_builder(&builder);
+  std::size_t k = 0;
+  for (; k < batches_.size(); ++k) {
+    ASSERT_EQ(pipeline.process(batches_[k], stats_, out_), 2u);
+    if ((out_[0].status() & status::kStarting) == 0) break;
+    EXPECT_EQ(out_[0].status() & status::kValid, 0u);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));  // a controller period
+  }
+  ASSERT_GT(k, 0u) << "the first batch cannot have a chain yet";
+  ASSERT_LT(k, 200u) << "the chain took more than 200 periods to build";
+  EXPECT_EQ(stats_.starting_batches, k);
+  // From batch k on, the same numbers as a pipeline that built its chain inline at batch k.
+  AxisPipeline inline_built(0, config_.estimators, *plugin_);
+  HostStats inline_stats;
+  std::vector<msg::Estimate> expected;
+  ASSERT_EQ(inline_built.process(batches_[k], inline_stats, expected), 2u);
+  for (std::size_t j = k;;) {
+    for (std::size_t i = 0; i < 2; ++i) {
+      ASSERT_EQ(out_[i].velocity(), expected[i].velocity()) << j;
+      ASSERT_EQ(out_[i].position(), expected[i].position()) << j;
+      ASSERT_EQ(out_[i].status(), expected[i].status()) << j;
+    }
+    if (++j == batches_.size()) break;
+    pipeline.process(batches_[j], stats_, out_);
+    inline_built.process(batches_[j], inline_stats, expected);
+  }
+}
+
+TEST_F(BuiltOffTheListener, ARefusedCardIsRefusedWithoutAskingAgain) {
+  // Calibration needs a whole number of counts per revolution: the plugin refuses this card.
+  const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(
+      test::pipeline_config() + "  - {name: cal, type: time_stamping, calibrate: true}\n",
+      "test.yaml"));
+  ChainBuilder builder;
+  AxisPipeline pipeline(0, config.estimators, *plugin_);
+  pipeline.use_builder(&builder);
+  bool refused = false;
+  for (std::size_t k = 0; k < 300; ++k) {
+    msg::EncoderEventBatch b = batches_[k];
+    b.counts_per_rev(400.5);
+    ASSERT_EQ(pipeline.process(b, stats_, out_), 3u);
+    const bool invalid = (out_[2].status() & status::kInvalidBatch) != 0;
+    if (refused) {
+      ASSERT_TRUE(invalid) << k << ": asked the builder again";
+    }
+    refused = refused || invalid;
+    ASSERT_TRUE(invalid || (out_[2].status() & status::kStarting) != 0) << k;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  EXPECT_TRUE(refused);
+  EXPECT_EQ(stats_.starting_batches + stats_.invalid_batches, 300u);
 }
 
 }  // namespace

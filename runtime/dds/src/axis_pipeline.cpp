@@ -108,10 +108,7 @@ std::size_t AxisPipeline::save_learned_state() {
 }
 
 bool AxisPipeline::same_card(const WireBatch& b) const {
-  const CardProperties& card = chain_->card();
-  return b.clock_hz == card.clock_hz && b.rate_hz == card.rate_hz &&
-         b.counts_per_rev == card.counts_per_rev && b.counter_bits == card.widths.counter_bits &&
-         b.timestamp_bits == card.widths.timestamp_bits;
+  return same_properties(chain_->card(), card_of(b));
 }
 
 AxisPipeline::Rebuilt AxisPipeline::rebuild(const WireBatch& b, HostStats& stats) {
@@ -130,7 +127,9 @@ AxisPipeline::Rebuilt AxisPipeline::rebuild(const WireBatch& b, HostStats& stats
     chain->start(card.initial_position_rad);
     has_state = true;
   } else if (builder_ != nullptr) {
-    // Off the listener thread: ask once per card, hold the axis until the chain is there.
+    // Off the listener thread: ask once per card, hold the axis until the chain is there. A
+    // card the plugin refused is refused again without asking (its answer would not change).
+    if (refused_card_ && same_properties(*refused_card_, card)) return Rebuilt::kRefused;
     if (!pending_ || !same_properties(pending_card_, card)) {
       pending_card_ = card;
       pending_loaded_ = std::make_shared<std::atomic<bool>>(false);
@@ -152,8 +151,10 @@ AxisPipeline::Rebuilt AxisPipeline::rebuild(const WireBatch& b, HostStats& stats
     pending_.reset();
     if (!chain) {
       chain_ready_ = false;  // the old chain stays, for the position to carry over from
+      refused_card_ = card;
       return Rebuilt::kRefused;
     }
+    refused_card_.reset();
     has_state = *pending_loaded_;
     if (try_state && !has_state) ++stats.state_refused;
   } else {
