@@ -2,10 +2,19 @@
 // participant, as separate nodes would be.
 #pragma once
 
-#include <functional>
-#include <memory>
-#include <utility>
+#include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "edgestamp/compare/compare_runner.hpp"
 #include "edgestamp/config/runtime_config.hpp"
 #include "edgestamp/dds/card_node.hpp"
 #include "edgestamp/dds/dds_context.hpp"
@@ -41,5 +50,42 @@ struct InProcessNodes {
   DdsContext card_dds;
   CardNode card;
 };
+
+// Runs the card paced at its rate to its end, then waits up to 20 s until the subscriber has
+// `estimates_per_batch` estimates for every batch the card wrote.
+inline CardNodeStats run_card_and_wait(InProcessNodes& nodes, std::size_t estimates_per_batch) {
+  const std::atomic<bool> never{false};
+  const CardNodeStats stats = nodes.card.run(never, 0, true);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (nodes.subscriber.received() < estimates_per_batch * stats.batches &&
+         std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return stats;
+}
+
+// What the host published (by estimator name, in arrival order) is exactly what compare
+// computes for the same card: every sample, in order, none twice, bit for bit.
+inline void expect_same_as_compare(
+    const std::map<std::string, std::vector<msg::Estimate>>& received,
+    const ScenarioRun& reference) {
+  for (const EstimatorRun& run : reference.estimators) {
+    const auto found = received.find(run.name);
+    ASSERT_NE(found, received.end()) << run.name << ": nothing received";
+    const auto& got = found->second;
+    const auto& expected = run.estimates;
+    ASSERT_EQ(got.size(), expected.size())
+        << run.name << ": first sequence "
+        << (got.empty() ? 0 : got.front().source_sequence_number()) << ", last "
+        << (got.empty() ? 0 : got.back().source_sequence_number());
+    for (std::size_t k = 0; k < got.size(); ++k) {
+      ASSERT_EQ(got[k].source_sequence_number(), k) << run.name;  // in order, none lost
+      ASSERT_EQ(got[k].velocity(), expected[k].velocity) << run.name << " " << k;
+      ASSERT_EQ(got[k].acceleration(), expected[k].acceleration) << run.name << " " << k;
+      ASSERT_EQ(got[k].position(), expected[k].position) << run.name << " " << k;
+      ASSERT_EQ(got[k].status(), expected[k].status) << run.name << " " << k;
+    }
+  }
+}
 
 }  // namespace edgestamp::test

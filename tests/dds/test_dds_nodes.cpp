@@ -36,16 +36,7 @@ test::DdsTestConfig config_of(const std::string& transport) {
 
 // Runs the card to its end, paced at 1 kHz as in a plant, then waits (20 s at most) until
 // the subscriber has all three estimates of every batch.
-CardNodeStats run_card(test::InProcessNodes& nodes) {
-  const std::atomic<bool> never{false};
-  const CardNodeStats stats = nodes.card.run(never, 0, true);
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (nodes.subscriber.received() < 3 * stats.batches &&
-         std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return stats;
-}
+CardNodeStats run_card(test::InProcessNodes& nodes) { return test::run_card_and_wait(nodes, 3); }
 
 class InProcess : public ::testing::TestWithParam<std::string> {};
 
@@ -73,21 +64,7 @@ TEST_P(InProcess, EveryBatchYieldsOneEstimatePerEstimatorInOrderAsCompareCompute
   // takes `mutex`) while it holds its own lock.
   const HostStats host_stats = nodes.host.stats();
   std::lock_guard<std::mutex> lock(mutex);
-  for (std::size_t i = 0; i < reference.estimators.size(); ++i) {
-    const auto& expected = reference.estimators[i].estimates;
-    const auto& got = received[reference.estimators[i].name];
-    ASSERT_EQ(got.size(), expected.size())
-        << reference.estimators[i].name << ": first sequence "
-        << (got.empty() ? 0 : got.front().source_sequence_number()) << ", last "
-        << (got.empty() ? 0 : got.back().source_sequence_number());
-    for (std::size_t k = 0; k < got.size(); ++k) {
-      ASSERT_EQ(got[k].source_sequence_number(), k);  // in order, none lost, none twice
-      ASSERT_EQ(got[k].velocity(), expected[k].velocity) << k;
-      ASSERT_EQ(got[k].acceleration(), expected[k].acceleration) << k;
-      ASSERT_EQ(got[k].position(), expected[k].position) << k;
-      ASSERT_EQ(got[k].status(), expected[k].status) << k;
-    }
-  }
+  test::expect_same_as_compare(received, reference);
   EXPECT_EQ(host_stats.estimates, 6000u);
   EXPECT_EQ(host_stats.missing_batches + host_stats.duplicates + host_stats.invalid_batches, 0u);
 }

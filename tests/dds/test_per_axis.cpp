@@ -42,14 +42,6 @@ std::string dds_section(int domain) {
          "\n  transport: intraprocess\n  events: {depth: 4000}\n  estimates: {depth: 8000}\n";
 }
 
-// Waits until `count` estimates were received or 20 s passed.
-void wait_for(const test::InProcessNodes& nodes, std::size_t count) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (nodes.subscriber.received() < count && std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-}
-
 TEST(PerAxis, TwoAxesWithTheirOwnEstimatorsLearnAndSaveTwoTables) {
   const test::TempDir dir;
   const std::string table = (dir.path() / "cal_{axis}.csv").string();
@@ -85,10 +77,8 @@ axes:
       if ((e.status() & status::kStale) == 0) ++received[{e.axis(), e.estimator().data()}];
     });
     ASSERT_TRUE(nodes.matched());
-    const std::atomic<bool> never{false};
-    const CardNodeStats stats = nodes.card.run(never, 0, true);
+    const CardNodeStats stats = test::run_card_and_wait(nodes, 2);
     ASSERT_EQ(stats.batches, 6000u);
-    wait_for(nodes, 2 * stats.batches);
     EXPECT_FALSE(fs::exists(dir.path() / "cal_0.csv")) << "nothing written while running";
     EXPECT_EQ(nodes.host.save_learned_state(), 2u);
     EXPECT_EQ(nodes.host.stats().state_refused, 0u);
@@ -183,24 +173,12 @@ profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}
       if ((e.status() & status::kStale) == 0) received[e.estimator().data()].push_back(e);
     });
     ASSERT_TRUE(nodes.matched());
-    const std::atomic<bool> never{false};
-    ASSERT_EQ(nodes.card.run(never, 0, true).batches, 2000u);
-    wait_for(nodes, 3 * 2000);
+    ASSERT_EQ(test::run_card_and_wait(nodes, 3).batches, 2000u);
   }
   const CompareConfig compare = load_compare_config(ConfigNode::from_string(yaml.str(), "r.yaml"));
   const ScenarioRun reference = run_scenario(compare.scenarios[0], compare, *plugin);
   std::lock_guard<std::mutex> lock(mutex);
-  for (const EstimatorRun& expected : reference.estimators) {
-    const auto& got = received[expected.name];
-    ASSERT_EQ(got.size(), expected.estimates.size()) << expected.name;
-    for (std::size_t k = 0; k < got.size(); ++k) {
-      ASSERT_EQ(got[k].source_sequence_number(), k) << expected.name;
-      ASSERT_EQ(got[k].position(), expected.estimates[k].position) << expected.name << " " << k;
-      ASSERT_EQ(got[k].velocity(), expected.estimates[k].velocity) << expected.name << " " << k;
-      ASSERT_EQ(got[k].acceleration(), expected.estimates[k].acceleration) << expected.name;
-      ASSERT_EQ(got[k].status(), expected.estimates[k].status) << expected.name << " " << k;
-    }
-  }
+  test::expect_same_as_compare(received, reference);
 }
 
 // The host's real-time path: with a ChainBuilder, a new card's estimators are built on the
