@@ -258,7 +258,10 @@ void EstimatorHost::watch(long long stale_after_ns, long long assert_every_ns) {
     lock.unlock();
     write_stale(writes);
     // A write asserts liveliness; an idle host (no card, or a silent one) says it lives on.
-    if (assert_every_ns > 0 && written == written_before) writer_->assert_liveliness();
+    if (assert_every_ns > 0 && written == written_before) {
+      const std::lock_guard<std::mutex> writing(write_mutex_);
+      writer_->assert_liveliness();
+    }
     lock.lock();
     written_before = written;
   }
@@ -317,6 +320,7 @@ void EstimatorHost::collect_stale(const std::vector<std::uint32_t>& axes, StaleW
 void EstimatorHost::write_stale(StaleWrites& writes) {
   if (writes.axes == 0) return;
   std::uint64_t written = 0, failed = 0;
+  std::unique_lock<std::mutex> writing(write_mutex_);
   for (msg::Estimate& e : writes.estimates) {
     if (write_sample(writer_, loans_, e, [&](msg::Estimate& sample) { sample = e; })) {
       ++written;
@@ -331,6 +335,7 @@ void EstimatorHost::write_stale(StaleWrites& writes) {
       ++failed;
     }
   }
+  writing.unlock();
   std::lock_guard<std::mutex> lock(mutex_);
   stats_.stale_axes += writes.axes;
   stats_.stale_estimates += written;
@@ -345,6 +350,7 @@ void EstimatorHost::on_liveliness_changed(dds::DataReader*, const dds::Livelines
 }
 
 void EstimatorHost::write_estimates(std::size_t n, std::uint64_t& written) {
+  const std::lock_guard<std::mutex> writing(write_mutex_);
   for (std::size_t i = 0; i < n; ++i) {
     // With a loan the estimate (112 B) goes straight into the shared sample: the pipeline
     // fills out_ for all estimators at once, so it is not built there in the first place.
@@ -390,6 +396,7 @@ void EstimatorHost::handle_frame(const msg::EncoderEventFrame& frame, long long 
                           : 0.0);
     out.source_publish_time_ns(frame.publish_time_ns());
     out.host_processing_ns(processed_ns - taken_ns);
+    const std::lock_guard<std::mutex> writing(write_mutex_);
     if (writer_->write(&out)) {
       stats_.estimates += n;
     } else {

@@ -136,6 +136,11 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
   eprosima::fastdds::dds::DataWriter* writer_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   mutable std::mutex mutex_;  // the listener thread writes stats_, others read them
+  // Every write of writer_, from the listener or the watchdog. Not the data lock: the watchdog
+  // writes without that one. Fast DDS 2.9's generated type support serialises every key into
+  // one buffer per type, so two threads writing one writer race in getKey (found by TSan).
+  // Order: mutex_ before write_mutex_, never the other way.
+  std::mutex write_mutex_;
   HostStats stats_;
 };
 
