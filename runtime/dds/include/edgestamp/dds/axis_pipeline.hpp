@@ -106,7 +106,7 @@ class AxisPipeline {
   std::shared_ptr<ChainBuilder::Pending> pending_;  // the chain being built, for pending_card_
   CardProperties pending_card_;
   std::shared_ptr<std::atomic<bool>> pending_loaded_;  // it loaded the state files
-  std::optional<CardProperties> refused_card_;  // the plugin refused a chain for this card
+  std::optional<CardProperties> refused_card_;         // the plugin refused a chain for this card
   std::vector<Estimate> estimates_;                    // the chain's output for the current batch
   std::vector<Estimate> last_;           // held and republished, flagged, for an invalid batch
   std::vector<msg::Estimate> last_out_;  // the last estimates written: republished as STALE
