@@ -29,6 +29,7 @@ edgestamp_add_layer(core
     core/src/axis_chain.cpp
     core/src/learned_state.cpp
     core/src/csv_reader.cpp
+    core/src/elf_check.cpp
     core/src/estimator_spec.cpp
     core/src/host_status.cpp
     core/src/percentile.cpp
@@ -56,6 +57,7 @@ edgestamp_add_layer(config
     config/src/card_config.cpp
     config/src/config_node.cpp
     config/src/dds_settings.cpp
+    config/src/encoder_identity.cpp
     config/src/estimator_config.cpp
     config/src/runtime_config.cpp
   PUBLIC_LINK edgestamp::sim yaml-cpp)
@@ -63,6 +65,7 @@ edgestamp_add_layer(config
 edgestamp_add_layer(compare
   SOURCES
     compare/src/compare_config.cpp
+    compare/src/compare_limits.cpp
     compare/src/compare_report.cpp
     compare/src/compare_runner.cpp
     compare/src/paper_reference.cpp
@@ -74,6 +77,7 @@ edgestamp_add_layer(compare
 edgestamp_add_layer(dds
   SOURCES
     dds/src/axis_pipeline.cpp
+    dds/src/axis_writers.cpp
     dds/src/wire_batch.cpp
     dds/src/card_node.cpp
     dds/src/chain_builder.cpp

@@ -230,8 +230,9 @@ def read_learned(path):
     with open(path, encoding="utf-8") as f:
         for n, text in enumerate(f, start=1):
             fields = text.split()
-            if n <= 2 or not fields or fields[0].startswith("#"):
-                continue  # the header line, counts_per_rev N, comments
+            if (not fields or fields[0].startswith("#")
+                    or fields[0] in ("edgestamp-edge-calibration", "counts_per_rev")):
+                continue  # the host's envelope (# lines), the header, counts_per_rev N
             if len(fields) != 4:
                 raise InputError(
                     f"{path}:{n}: expected 'edge offset_counts first_stage_counts updates'")

@@ -70,6 +70,7 @@ edgestamp_add_test(test_realtime plugin/test_no_allocation.cpp
 edgestamp_add_test(test_core
   core/test_estimator_spec.cpp
   core/test_learned_state.cpp
+  core/test_learned_state_envelope.cpp
   core/test_percentile.cpp
   core/test_plugin_loader.cpp
   core/test_register_decoder.cpp
@@ -81,10 +82,12 @@ edgestamp_add_test(test_sim
   sim/test_replay_card.cpp
   LIBS edgestamp::sim)
 edgestamp_add_test(test_config config/test_axis_estimators.cpp config/test_bad_input_events.cpp
+  config/test_config_files.cpp config/test_names_and_limits.cpp
   LIBS edgestamp::compare)
 edgestamp_add_test(test_compare
   compare/test_compare.cpp
   compare/test_golden.cpp
+  compare/test_learned_tables.cpp
   compare/test_paper_experiment.cpp
   compare/test_paper_reference.cpp
   compare/test_ranking.cpp
@@ -102,12 +105,14 @@ edgestamp_add_test(test_dds
   LIBS edgestamp::dds edgestamp::compare)
 # Real-time runs that want the machine to themselves.
 edgestamp_add_test(test_node_processes SERIAL dds/test_node_processes.cpp dds/test_faults.cpp
+  dds/test_late.cpp
   LIBS edgestamp::dds)
 edgestamp_add_test(test_benchmarks benchmarks/test_latency_bench.cpp
   LIBS edgestamp::dds_benchmarks)
 edgestamp_add_test(test_benchmarks_scale SERIAL benchmarks/test_scale_bench.cpp
   LIBS edgestamp::dds_benchmarks)
-edgestamp_add_test(test_cli cli/test_cli.cpp cli/test_bad_input_config.cpp)
+edgestamp_add_test(test_cli cli/test_cli.cpp cli/test_bad_input_config.cpp
+  cli/test_learned_state_cli.cpp)
 
 # The plugin's dynamic symbol table holds the entry point and nothing else of ours.
 add_test(NAME PluginExportsOnlyTheEntryPoint

@@ -13,6 +13,15 @@ void NaiveDifferenceEstimator::reset() noexcept {
   last_estimate_ = Estimate{};
 }
 
+bool NaiveDifferenceEstimator::counter_agrees_with_events(const Sample& sample) const noexcept {
+  const std::int64_t moved = wrapping_sub(sample.sample_count, previous_count_);
+  const std::uint64_t distance =
+      moved >= 0 ? static_cast<std::uint64_t>(moved) : 0 - static_cast<std::uint64_t>(moved);
+  if (distance > sample.event_count) return false;
+  return sample.event_count == 0 ||
+         sample.events[sample.event_count - 1].count == sample.sample_count;
+}
+
 Estimate NaiveDifferenceEstimator::update(const Sample& sample) noexcept {
   Estimate out{};
   if (samples_seen_ > 0 && sample.sample_ticks <= previous_ticks_) {
@@ -36,6 +45,13 @@ Estimate NaiveDifferenceEstimator::update(const Sample& sample) noexcept {
       if (t > sample.sample_ticks || t < previous_ticks_) ++out.events_rejected;
     }
     if (out.events_rejected > 0) status |= status::kBadInput;
+    // Each event is one transition, so without reported losses the counter cannot move
+    // further than there are events, and it ends where the last event left it. A counter
+    // that jumps (a corrupt register, a glitch of 2^31 counts) would otherwise pass as
+    // a huge but VALID velocity.
+    if (sample.overflow_count == 0 && !counter_agrees_with_events(sample)) {
+      status |= status::kBadInput;
+    }
   }
   if (sample.overflow_count > 0) status |= status::kEventsLost;  // harmless here, but reported
   if (samples_seen_ == 0) {

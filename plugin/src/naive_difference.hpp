@@ -15,6 +15,8 @@ class NaiveDifferenceEstimator final : public Estimator {
   Estimate update(const Sample& sample) noexcept override;
 
  private:
+  bool counter_agrees_with_events(const Sample& sample) const noexcept;
+
   Axis axis_;
   std::uint32_t samples_seen_ = 0;  // saturates at 2: enough history for a second difference
   std::int64_t previous_ticks_ = 0;

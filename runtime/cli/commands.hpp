@@ -2,9 +2,20 @@
 // parses; a callback reports failure by throwing edgestamp::Error.
 #pragma once
 
+#include <exception>
+
 namespace CLI {
 class App;
 }  // namespace CLI
+
+namespace edgestamp {
+// A failure a command has already reported on stderr (one error line): main exits 2 without
+// a second line.
+class ReportedFailure : public std::exception {
+ public:
+  const char* what() const noexcept override { return "reported"; }
+};
+}  // namespace edgestamp
 
 // `edgestamp plugins [PATH]`: what a plugin file offers.
 void add_plugins_command(CLI::App& app);

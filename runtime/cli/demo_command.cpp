@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "edgestamp/core/estimator_spec.hpp"
 #include "edgestamp/core/plugin_loader.hpp"
@@ -93,13 +94,13 @@ void add_demo_command(CLI::App& app) {
   CLI::App* demo = app.add_subcommand("demo", "Naive differencing vs time stamping on a sine");
   demo->add_option("--plugin", options->plugin, "Estimator plugin (default: next to the binary)");
   demo->add_option("--seconds", options->seconds, "Simulated duration")
-      ->check(CLI::Range(2.0, 3600.0));
+      ->check(edgestamp::number_check(2.0, 3600.0, false, false));
   demo->add_option("--amplitude", options->amplitude_rad, "Sine amplitude [rad]")
-      ->check(CLI::PositiveNumber);
+      ->check(edgestamp::number_check(0.0, 1e6, true, false));
   demo->add_option("--frequency", options->frequency_hz, "Sine frequency [Hz]")
-      ->check(CLI::Range(0.01, 100.0));
+      ->check(edgestamp::number_check(0.01, 100.0, false, false));
   demo->add_option("--lines", options->lines, "Encoder lines per revolution")
-      ->check(CLI::Range(1, 1000000));
+      ->check(edgestamp::whole_number(1, 1000000));
   demo->add_option(
       "--estimator", options->estimators,
       "NAME=STRATEGY[:KEY=VALUE,...], repeatable (default: naive, ts_skip0, ts_skip3)");

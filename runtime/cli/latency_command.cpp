@@ -122,20 +122,21 @@ void add_latency_command(CLI::App& app) {
       "latency", "End-to-end latency of the DDS pipeline against a raw Fast DDS relay");
   c->add_option("config", o.config, "YAML with card and estimators (default: examples/demo.yaml)");
   c->add_option("--rate", o.rate_hz, "Batches per second; 0: ping-pong (default 1000)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(edgestamp::number_check(0.0, 1e6, false, false));
   c->add_option("--samples", o.samples, "Measured samples per path and transport (default 10000)")
-      ->check(CLI::PositiveNumber);
-  c->add_option("--warmup", o.warmup, "Discarded samples per path and transport (default 500)");
+      ->check(edgestamp::whole_number(1, 1e8));
+  c->add_option("--warmup", o.warmup, "Discarded samples per path and transport (default 500)")
+      ->check(edgestamp::whole_number(0, 1e8));
   c->add_option("--block", o.block, "Samples per block; raw and pipeline alternate (default 1000)")
-      ->check(CLI::PositiveNumber);
+      ->check(edgestamp::whole_number(1, 1e8));
   c->add_option("--timeout", o.timeout_s, "Seconds after which a sample is lost (default 0.5)")
-      ->check(CLI::PositiveNumber);
+      ->check(edgestamp::positive_seconds());
   c->add_option("--transport", cli->transports,
                 "Comma-separated: intraprocess, shm, udp (default: all three)")
       ->delimiter(',')
       ->check(CLI::IsMember(edgestamp::command_line_transports()));
   c->add_option("--domain", o.domain_id, "DDS domain id (default: from the process id)")
-      ->check(CLI::Range(0, 232));
+      ->check(edgestamp::domain_id_check());
   c->add_option("--plugin", o.plugin, "Estimator plugin (overrides the config)");
   c->add_flag("--zero-copy", o.zero_copy,
               "Also run the pipeline on data-sharing with loaned samples (pipeline-zero-copy), "

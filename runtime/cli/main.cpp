@@ -17,8 +17,19 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
+  } catch (const CLI::ValidationError& e) {
+    // A value the option refuses (its number_check, cli_options.hpp) is the user's mistake in
+    // what the command is to do, like one in its configuration: one line, exit 2. CLI11's own
+    // report would take two lines and its exit code.
+    std::cerr << "edgestamp: error: " << e.what() << '\n';
+    return 2;
+  } catch (const CLI::ConversionError& e) {
+    std::cerr << "edgestamp: error: " << e.what() << '\n';
+    return 2;
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const edgestamp::ReportedFailure&) {
+    return 2;
   } catch (const edgestamp::Error& e) {
     std::cerr << "edgestamp: error: " << e.what() << '\n';
     return 2;

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -10,6 +11,7 @@
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "edgestamp/config/runtime_config.hpp"
+#include "edgestamp/core/error.hpp"
 #include "edgestamp/core/host_status.hpp"
 #include "edgestamp/dds/card_node.hpp"
 #include "edgestamp/dds/dds_context.hpp"
@@ -24,7 +26,7 @@ namespace {
 struct NodeOptions {
   std::string config;
   std::string plugin;
-  double seconds = 0.0;  // 0: the card's duration (card, run) or until stopped (host, ...)
+  double seconds = 0.0;  // not given: the card's duration (card, run) or until stopped (host, ...)
   bool monitor = false;
   std::uint32_t axis = 0;
   bool any_axis = true;
@@ -32,9 +34,11 @@ struct NodeOptions {
   std::uint64_t count = 0;
   int domain_id = -1;
   std::string transport;
-  int wait_for_readers = 0;
-  int cpu = -1;  // --cpu; < 0: not pinned
-  int fifo = 0;  // --fifo; 0: the default scheduler
+  int wait_for_readers = 0;                // 0: do not wait
+  double wait_timeout_s = 30.0;            // --wait-timeout: the longest wait for those readers
+  double teardown_s = kTeardownDeadlineS;  // --teardown-timeout
+  int cpu = -1;                            // --cpu; < 0: not pinned
+  int fifo = 0;                            // --fifo; 0: the default scheduler
 };
 
 RuntimeConfig load(const NodeOptions& options) {
@@ -50,7 +54,15 @@ std::shared_ptr<const PluginLibrary> open_plugin(const NodeOptions& options,
 }
 
 std::uint64_t periods_of(const NodeOptions& options, const RuntimeConfig& config) {
-  return options.seconds > 0.0 ? static_cast<std::uint64_t>(options.seconds * config.rate_hz) : 0;
+  if (options.seconds <= 0.0) return 0;
+  // A float-to-integer conversion out of range is undefined: checked first (rate_hz may be
+  // anything positive).
+  const double periods = options.seconds * config.rate_hz;
+  if (!(periods < 9.0e18)) {
+    throw Error("--seconds " + std::to_string(options.seconds) + ": too many periods at " +
+                std::to_string(config.rate_hz) + " Hz");
+  }
+  return static_cast<std::uint64_t>(periods);
 }
 
 // --cpu and --fifo for `threads`: the card's publishing loop is the calling thread, applied
@@ -64,34 +76,37 @@ void apply_real_time(const NodeOptions& options, Threads threads) {
 void report(const CardNodeStats& s) {
   std::fprintf(
       stderr,
-      "card: %llu periods, %llu batches, %llu missed periods, %llu events, %llu lost "
-      "in the FIFO, %llu write failures\n",
+      "card: %llu periods, %llu batches, %llu missed periods, %llu late periods, %llu events, "
+      "%llu lost in the FIFO, %llu write failures\n",
       static_cast<unsigned long long>(s.periods), static_cast<unsigned long long>(s.batches),
-      static_cast<unsigned long long>(s.missed_periods), static_cast<unsigned long long>(s.events),
+      static_cast<unsigned long long>(s.missed_periods),
+      static_cast<unsigned long long>(s.late_periods), static_cast<unsigned long long>(s.events),
       static_cast<unsigned long long>(s.events_lost),
       static_cast<unsigned long long>(s.write_failures));
 }
 
 void report(const HostStats& s) {
-  std::fprintf(stderr,
-               "host: %llu batches, %llu estimates, %llu invalid, %llu missing, %llu duplicate, "
-               "%llu out of order, %llu axis resets, %llu write failures; %llu deadlines missed, "
-               "%llu axes stale (%llu STALE estimates), %llu card writers lost; %llu batches "
-               "held STARTING, %llu calibration tables refused\n",
-               static_cast<unsigned long long>(s.batches),
-               static_cast<unsigned long long>(s.estimates),
-               static_cast<unsigned long long>(s.invalid_batches),
-               static_cast<unsigned long long>(s.missing_batches),
-               static_cast<unsigned long long>(s.duplicates),
-               static_cast<unsigned long long>(s.out_of_order),
-               static_cast<unsigned long long>(s.axis_resets),
-               static_cast<unsigned long long>(s.write_failures),
-               static_cast<unsigned long long>(s.deadline_misses),
-               static_cast<unsigned long long>(s.stale_axes),
-               static_cast<unsigned long long>(s.stale_estimates),
-               static_cast<unsigned long long>(s.writers_lost),
-               static_cast<unsigned long long>(s.starting_batches),
-               static_cast<unsigned long long>(s.state_refused));
+  std::fprintf(
+      stderr,
+      "host: %llu batches, %llu estimates, %llu invalid, %llu missing, %llu duplicate, "
+      "%llu out of order, %llu axis resets, %llu write failures; %llu deadlines missed, "
+      "%llu axes stale (%llu STALE estimates), %llu card writers lost; %llu batches "
+      "held STARTING, %llu calibration tables refused; %llu late, %llu axes published "
+      "by two cards\n",
+      static_cast<unsigned long long>(s.batches), static_cast<unsigned long long>(s.estimates),
+      static_cast<unsigned long long>(s.invalid_batches),
+      static_cast<unsigned long long>(s.missing_batches),
+      static_cast<unsigned long long>(s.duplicates),
+      static_cast<unsigned long long>(s.out_of_order),
+      static_cast<unsigned long long>(s.axis_resets),
+      static_cast<unsigned long long>(s.write_failures),
+      static_cast<unsigned long long>(s.deadline_misses),
+      static_cast<unsigned long long>(s.stale_axes),
+      static_cast<unsigned long long>(s.stale_estimates),
+      static_cast<unsigned long long>(s.writers_lost),
+      static_cast<unsigned long long>(s.starting_batches),
+      static_cast<unsigned long long>(s.state_refused), static_cast<unsigned long long>(s.late),
+      static_cast<unsigned long long>(s.axes_with_two_cards));
 }
 
 // The learned tables, when the host stops: a failed save is the command's error (exit 2).
@@ -100,31 +115,65 @@ void save_learned_state(EstimatorHost& host) {
   if (saved > 0) std::fprintf(stderr, "host: %zu calibration tables saved\n", saved);
 }
 
-void run_card(const NodeOptions& options) {
-  const RuntimeConfig config = load(options);
-  DdsContext dds(config.dds, "edgestamp_card", config.rate_hz);
-  CardNode card(config, dds);
-  if (options.wait_for_readers > 0 && !card.wait_for_readers(options.wait_for_readers, 30.0)) {
-    std::fprintf(stderr, "edgestamp: warning: fewer than %d readers matched within 30 s\n",
-                 options.wait_for_readers);
+// An error of the last step of a node (a calibration table that cannot be saved) is reported
+// now, before the teardown, which the deadline may cut short; main then exits 2.
+template <typename Step>
+void report_now(Step&& step) {
+  try {
+    step();
+  } catch (const Error& e) {
+    std::fprintf(stderr, "edgestamp: error: %s\n", e.what());
+    throw ReportedFailure();
+  }
+}
+
+// --wait-for-readers: polled in short steps, so that a stop signal ends the wait at once; a
+// wait that ends without them says how long it waited and what the limit was.
+void wait_for_hosts(const CardNode& card, const NodeOptions& options,
+                    const std::atomic<bool>& stop) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  const auto waited_s = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
+  bool matched = false;
+  while (!(matched = card.wait_for_readers(options.wait_for_readers, 0.05)) && !stop.load() &&
+         waited_s() < options.wait_timeout_s) {
+  }
+  if (!matched) {
+    std::fprintf(stderr,
+                 "edgestamp: warning: fewer than %d readers matched in %.1f s (%s; "
+                 "--wait-timeout %g s)\n",
+                 options.wait_for_readers, waited_s(),
+                 stop.load() ? "stopped by a signal" : "the limit", options.wait_timeout_s);
+    return;
   }
   // The readers' side of discovery completes a moment after the writer's; samples sent
   // before it would be missed by a volatile reader.
-  if (options.wait_for_readers > 0) std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  std::this_thread::sleep_for(std::chrono::milliseconds(250));
+}
+
+void run_card(const NodeOptions& options) {
+  const auto& stop = stop_requested();  // first: a signal during start-up stops cleanly too
+  const RuntimeConfig config = load(options);
+  DdsContext dds(config.dds, "edgestamp_card", config.rate_hz);
+  CardNode card(config, dds);
+  const TeardownDeadline deadline(options.teardown_s);  // after the entities: ends before them
+  if (options.wait_for_readers > 0) wait_for_hosts(card, options, stop);
   apply_real_time(options, Threads::kCaller);
-  report(card.run(stop_requested(), periods_of(options, config), true));
+  report(card.run(stop, periods_of(options, config), true));
 }
 
 void run_host(const NodeOptions& options) {
+  stop_requested();
   const RuntimeConfig config = load(options);
   const auto plugin = open_plugin(options, config);
   apply_real_time(options, Threads::kProcess);
   DdsContext dds(config.dds, "edgestamp_host", config.rate_hz);
   EstimatorHost host(config, plugin, dds);
+  const TeardownDeadline deadline(options.teardown_s);
   wait_for_stop(options.seconds);
   host.flush(1.0);
   report(host.stats());
-  save_learned_state(host);
+  report_now([&] { save_learned_state(host); });
 }
 
 void print_table_every_second(EstimateMonitor& monitor, const std::atomic<bool>& done) {
@@ -145,6 +194,7 @@ void print_table_every_second(EstimateMonitor& monitor, const std::atomic<bool>&
 }
 
 void run_both(const NodeOptions& options) {
+  stop_requested();
   const RuntimeConfig config = load(options);
   const auto plugin = open_plugin(options, config);
   apply_real_time(options, Threads::kProcess);
@@ -158,6 +208,7 @@ void run_both(const NodeOptions& options) {
     monitor_dds = std::make_unique<DdsContext>(config.dds, "edgestamp_monitor", config.rate_hz);
     monitor = std::make_unique<EstimateMonitor>(*monitor_dds, true);
   }
+  const TeardownDeadline deadline(options.teardown_s);
   if (!card.wait_for_readers(1, 10.0) || !host.wait_for_writers(1, 10.0)) {
     std::fprintf(stderr, "edgestamp: warning: no host matched the events topic within 10 s\n");
   }
@@ -174,10 +225,11 @@ void run_both(const NodeOptions& options) {
   if (printer.joinable()) printer.join();
   report(card_stats);
   report(host.stats());
-  save_learned_state(host);
+  report_now([&] { save_learned_state(host); });
 }
 
 void run_echo(const NodeOptions& options) {
+  stop_requested();
   DdsSettings settings;
   if (!options.config.empty()) settings = load(options).dds;
   if (options.domain_id >= 0) settings.domain_id = options.domain_id;
@@ -196,6 +248,7 @@ void run_echo(const NodeOptions& options) {
     std::fflush(stdout);
     ++printed;
   });
+  const TeardownDeadline deadline(options.teardown_s);
   const auto& stop = stop_requested();
   const auto until =
       std::chrono::steady_clock::now() + std::chrono::duration<double>(options.seconds);
@@ -206,11 +259,13 @@ void run_echo(const NodeOptions& options) {
 }
 
 void run_monitor(const NodeOptions& options) {
+  stop_requested();
   DdsSettings settings;
   if (!options.config.empty()) settings = load(options).dds;
   if (options.domain_id >= 0) settings.domain_id = options.domain_id;
   DdsContext dds(settings, "edgestamp_monitor", 1e3);
   EstimateMonitor monitor(dds, true);
+  const TeardownDeadline deadline(options.teardown_s);
   std::atomic<bool> done{false};
   std::thread printer([&] { print_table_every_second(monitor, done); });
   wait_for_stop(options.seconds);
@@ -224,9 +279,14 @@ CLI::App* node_command(CLI::App& app, const char* name, const char* help,
   auto* config = command->add_option("config", options->config, "YAML configuration");
   if (config_required) config->required();
   command->add_option("--domain", options->domain_id, "DDS domain id (overrides the config)")
-      ->check(CLI::Range(0, 232));
+      ->check(domain_id_check());
   command->add_option("--transport", options->transport, "shm, udp or intraprocess")
       ->check(CLI::IsMember(command_line_transports()));
+  command
+      ->add_option("--teardown-timeout", options->teardown_s,
+                   "Seconds Fast DDS's teardown may take after the statistics; then the node "
+                   "removes its shared memory and exits anyway (default 5)")
+      ->check(positive_seconds());
   return command;
 }
 
@@ -247,9 +307,15 @@ void add_node_commands(CLI::App& app) {
   using edgestamp::NodeOptions;
   auto card = std::make_shared<NodeOptions>();
   auto* c = edgestamp::node_command(app, "card", "Simulated counter card node", card, true);
-  c->add_option("--seconds", card->seconds, "Run time (default: the card's duration_s)");
+  c->add_option("--seconds", card->seconds, "Run time (default: the card's duration_s)")
+      ->check(edgestamp::positive_seconds());
   c->add_option("--wait-for-readers", card->wait_for_readers,
-                "Start publishing once this many hosts subscribe (up to 30 s)");
+                "Start publishing once this many hosts subscribe, waiting at most --wait-timeout "
+                "(default 0: do not wait)")
+      ->check(edgestamp::whole_number(0, 1000));
+  c->add_option("--wait-timeout", card->wait_timeout_s,
+                "The longest wait of --wait-for-readers, in seconds (default 30)")
+      ->check(edgestamp::positive_seconds());
   // The card's real-time thread is its publishing loop; Fast DDS's own threads stay as they are.
   edgestamp::add_real_time_options(*c, card->cpu, card->fifo,
                                    "the card's publishing thread (not Fast DDS's)");
@@ -257,30 +323,35 @@ void add_node_commands(CLI::App& app) {
 
   auto host = std::make_shared<NodeOptions>();
   auto* h = edgestamp::node_command(app, "host", "Estimator host node", host, true);
-  h->add_option("--seconds", host->seconds, "Run time (default: until SIGINT/SIGTERM)");
+  h->add_option("--seconds", host->seconds, "Run time (default: until SIGINT/SIGTERM/SIGHUP)")
+      ->check(edgestamp::positive_seconds());
   edgestamp::add_host_options(*h, *host);
   h->callback([host] { edgestamp::run_host(*host); });
 
   auto run = std::make_shared<NodeOptions>();
   auto* r = edgestamp::node_command(app, "run", "Card and host in one process", run, true);
-  r->add_option("--seconds", run->seconds, "Run time (default: the card's duration_s)");
+  r->add_option("--seconds", run->seconds, "Run time (default: the card's duration_s)")
+      ->check(edgestamp::positive_seconds());
   edgestamp::add_host_options(*r, *run);
   r->add_flag("--monitor", run->monitor, "Print the monitor table every second");
   r->callback([run] { edgestamp::run_both(*run); });
 
   auto echo = std::make_shared<NodeOptions>();
   auto* e = edgestamp::node_command(app, "echo", "Print estimates as they arrive", echo, false);
-  e->add_option("--axis", echo->axis, "Only this axis")->each([echo](const std::string&) {
-    echo->any_axis = false;
-  });
+  e->add_option("--axis", echo->axis, "Only this axis")
+      ->check(edgestamp::whole_number(0, 4294967295.0))
+      ->each([echo](const std::string&) { echo->any_axis = false; });
   e->add_option("--estimator", echo->estimator, "Only this estimator");
-  e->add_option("--count", echo->count, "Exit after this many estimates");
-  e->add_option("--seconds", echo->seconds, "Exit after this time");
+  e->add_option("--count", echo->count, "Exit after this many estimates")
+      ->check(edgestamp::whole_number(1, 9007199254740992.0));  // 2^53: exact as a double
+  e->add_option("--seconds", echo->seconds, "Exit after this time")
+      ->check(edgestamp::positive_seconds());
   e->callback([echo] { edgestamp::run_echo(*echo); });
 
   auto monitor = std::make_shared<NodeOptions>();
   auto* m =
       edgestamp::node_command(app, "monitor", "Live table of estimate quality", monitor, false);
-  m->add_option("--seconds", monitor->seconds, "Exit after this time");
+  m->add_option("--seconds", monitor->seconds, "Exit after this time")
+      ->check(edgestamp::positive_seconds());
   m->callback([monitor] { edgestamp::run_monitor(*monitor); });
 }

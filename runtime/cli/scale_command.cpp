@@ -160,21 +160,21 @@ void add_scale_command(CLI::App& app) {
   c->add_option("config", o.config, "YAML with card and estimators (default: the demo config)");
   c->add_option("--rate", o.rates_hz, "Comma-separated rates in Hz (default 1000,4000)")
       ->delimiter(',')
-      ->check(CLI::PositiveNumber);
+      ->check(edgestamp::number_check(0.0, 1e6, true, false));
   c->add_option("--axes", o.axes, "Comma-separated K per rate (default 16,64,256)")
       ->delimiter(',')
-      ->check(CLI::PositiveNumber);
+      ->check(edgestamp::whole_number(1, 4096));
   c->add_option("--seconds", o.seconds, "Measured seconds per run (default 30)")
-      ->check(CLI::PositiveNumber);
+      ->check(edgestamp::positive_seconds());
   c->add_option("--warmup", o.warmup_s, "Discarded seconds before each run (default 1)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(edgestamp::number_check(0.0, edgestamp::kMaxSeconds, false, false));
   c->add_flag("--find-max", o.find_max,
               "Per rate: double K from --from until a run misses; report the largest that passed");
   c->add_option("--from", o.find_from, "First K of --find-max (default 16)")
-      ->check(CLI::PositiveNumber);
+      ->check(edgestamp::whole_number(1, 4096));
   c->add_option("--allow-miss", o.allowed_misses,
                 "Fraction of deadlines and card periods a passing run may miss (default 0)")
-      ->check(CLI::Range(0.0, 0.999));
+      ->check(edgestamp::number_check(0.0, 0.999, false, false));
   c->add_option("--samples", cli->samples,
                 "per_axis or per_period: one sample per axis or per card and period (default: "
                 "the config's dds.samples, per_axis)")
@@ -187,10 +187,10 @@ void add_scale_command(CLI::App& app) {
   edgestamp::add_cpu_option(*c, cli->cpu, "the whole process");
   c->add_option("--card-cpu", o.card_cpu,
                 "Move the card's publishing thread to this core (a card is another node)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(edgestamp::whole_number(0, 4095));
   edgestamp::add_fifo_option(*c, cli->fifo, "every thread");
   c->add_option("--domain", o.domain_id, "DDS domain id (default: from the process id)")
-      ->check(CLI::Range(0, 232));
+      ->check(edgestamp::domain_id_check());
   c->add_option("--plugin", o.plugin, "Estimator plugin (overrides the config)");
   c->add_option("--json", cli->json, "Also write the results as JSON to this file");
   c->callback([cli] { edgestamp::run_scale_command(*cli); });

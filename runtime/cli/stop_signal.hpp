@@ -1,4 +1,6 @@
-// SIGINT and SIGTERM ask a node to stop; it then deletes its DDS entities and exits 0.
+// SIGINT, SIGTERM and SIGHUP ask a node to stop; it then prints its statistics, deletes its
+// DDS entities and exits 0. The deletion is bounded (TeardownDeadline, docs/reliability.md
+// "Shutdown"): Fast DDS's teardown cannot hold a stopped node for longer than the deadline.
 #pragma once
 
 #include <atomic>
@@ -10,5 +12,28 @@ const std::atomic<bool>& stop_requested();
 
 // Sleeps until a stop is requested or `seconds` have passed (seconds <= 0: forever).
 void wait_for_stop(double seconds);
+
+// How long a node's DDS teardown may take once its statistics are out.
+inline constexpr double kTeardownDeadlineS = 5.0;
+
+// Declare it after a node's DDS objects: its destructor, which runs just before theirs,
+// starts the deadline. If the process has not exited `seconds` later (Fast DDS's destructors,
+// or its singletons at exit, still busy), a watchdog thread flushes stdout and stderr, says
+// `edgestamp: warning: Fast DDS teardown took longer than 5 s; exiting without it`, removes
+// the shared-memory files of this process's own participants (remove_own_shm_files) and ends
+// the process with the status it would have had: 0, or 2 when an error is unwinding.
+class TeardownDeadline {
+ public:
+  explicit TeardownDeadline(double seconds = kTeardownDeadlineS) : seconds_(seconds) {}
+  ~TeardownDeadline();
+  TeardownDeadline(const TeardownDeadline&) = delete;
+  TeardownDeadline& operator=(const TeardownDeadline&) = delete;
+
+ private:
+  double seconds_;
+};
+
+// Starts that watchdog now (TeardownDeadline's destructor does); later calls do nothing.
+void start_teardown_deadline(double seconds, int exit_status);
 
 }  // namespace edgestamp

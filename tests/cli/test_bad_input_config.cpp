@@ -3,7 +3,9 @@
 // the file, the line and the key (for a CSV: the file, the line and the column). Run through
 // the CLI, so what is checked is exactly what a user sees.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -243,6 +245,37 @@ TEST_F(BadInputConfig, AMissingReplayLogNamesTheKeyAndThePath) {
   std::string yaml = replay_config("");
   yaml.replace(yaml.find("events.csv"), 10, "nothing.csv");
   expect_refused(yaml, {"@:3: card.events: ", "%/nothing.csv: cannot open"});
+}
+
+// Issue 14 item 2: a scenario `..` wrote its traces into the parent of --out (here the temp
+// directory itself), an estimator `reference` lost its trace to the reference's.
+TEST_F(BadInputConfig, OutputNamesThatEscapeOrClobberOutAreRefused) {
+  expect_refused(config("", "{name: ts, type: time_stamping}", "scenarios:\n  - {name: '..'}\n"),
+                 {"@:8: scenarios[0].name: '..' is not a file name"});
+  EXPECT_FALSE(std::filesystem::exists(dir_.path() / "ts.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir_.path() / "out"));
+  expect_refused(config("", "{name: reference, type: time_stamping}"),
+                 {"@:6: estimators[0].name: 'reference' would write its trace to reference.csv"});
+  // A newline in a name is shown escaped: the error stays one line.
+  expect_refused(config("", "{name: \"a\\nb\", type: time_stamping}"),
+                 {"@:6: estimators[0].name: 'a\\x0ab' may only use"});
+}
+
+// Issue 14 item 4: refused before anything runs, exit 2, with the limit in the message.
+TEST_F(BadInputConfig, RunsBeyondTheResourceLimitsAreRefusedUpFront) {
+  std::string yaml = config();
+  yaml.replace(yaml.find("0.05"), 4, "1e9");
+  expect_refused(yaml, {"@:3: card.duration_s: 1e+09 s at 1000 Hz is 1e+12 samples; compare "
+                        "keeps every sample in memory",
+                        "at most 2 GiB"});
+  yaml.replace(yaml.find("1e9"), 3, "1e300");  // ran 0 samples with exit 0
+  expect_refused(yaml, {"@:3: card.duration_s: 1e+300 s at 1000 Hz is 1e+303 samples"});
+  // A FIFO as the event log blocked the open forever.
+  yaml = replay_config("");
+  const std::filesystem::path events = dir_.path() / "events.csv";
+  std::filesystem::remove(events);
+  ASSERT_EQ(::mkfifo(events.c_str(), 0600), 0);
+  expect_refused(yaml, {"@:3: card.events: ", "%/events.csv: is a FIFO, not a regular file"});
 }
 
 }  // namespace

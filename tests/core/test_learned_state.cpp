@@ -2,12 +2,15 @@
 // tables), saved atomically, never half-written, never written when nothing was learned.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -17,6 +20,8 @@
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/core/learned_state.hpp"
 #include "expect_throw.hpp"
+#include "in_child.hpp"
+#include "learner.hpp"
 #include "temp_dir.hpp"
 
 namespace edgestamp {
@@ -31,29 +36,16 @@ std::string contents(const std::string& path) {
   return text.str();
 }
 
-// A stand-in for a learning estimator: its state is whatever it was last given or taught.
-class Learner final : public Estimator {
- public:
-  void reset() noexcept override {}
-  Estimate update(const Sample&) noexcept override { return {}; }
-  std::string learned_state() const override { return learned_; }
-  std::string restore_state(const std::string& state) override {
-    if (state.rfind("table ", 0) != 0) return "not a table";
-    restored_ = state;
-    return {};
-  }
-  std::string learned_;
-  std::string restored_;
-};
+using test::chain_of;
+using test::Learner;
 
-AxisChain chain_of(std::vector<Learner*>& learners, std::size_t n) {
-  std::vector<std::unique_ptr<Estimator>> estimators;
-  for (std::size_t i = 0; i < n; ++i) {
-    auto learner = std::make_unique<Learner>();
-    learners.push_back(learner.get());
-    estimators.push_back(std::move(learner));
+// The files of a chain's estimators, all of one owner (axis 0 of a 400-count card).
+std::vector<LearnedStateFile> files_of(const std::vector<std::string>& paths) {
+  std::vector<LearnedStateFile> files;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    files.push_back({paths[i], {"0", "e" + std::to_string(i), "learner", 400.0, "type=test"}});
   }
-  return AxisChain(CardProperties{}, std::move(estimators));
+  return files;
 }
 
 TEST(LearnedState, AbsentFileIsNothingToLoadAndNothingLearnedWritesNothing) {
@@ -61,9 +53,9 @@ TEST(LearnedState, AbsentFileIsNothingToLoadAndNothingLearnedWritesNothing) {
   const std::string file = (dir.path() / "cal_0.csv").string();
   std::vector<Learner*> learners;
   AxisChain chain = chain_of(learners, 1);
-  load_learned_state(chain, {file});
+  load_learned_state(chain, files_of({file}));
   EXPECT_EQ(learners[0]->restored_, "");
-  EXPECT_EQ(save_learned_state(chain, {file}), 0u);
+  EXPECT_EQ(save_learned_state(chain, files_of({file})), 0u);
   EXPECT_FALSE(fs::exists(file)) << "an estimator that learned nothing writes no file";
 }
 
@@ -75,14 +67,17 @@ TEST(LearnedState, RoundTripsAndSavesOnlyWhatLearned) {
   AxisChain chain = chain_of(learners, 3);
   learners[0]->learned_ = "table 1";
   learners[2]->learned_ = "table 3";  // no file configured for it: not saved
-  EXPECT_EQ(save_learned_state(chain, {a, b, ""}), 1u);
-  EXPECT_EQ(contents(a), "table 1");
+  EXPECT_EQ(save_learned_state(chain, files_of({a, b, ""})), 1u);
+  // The host's envelope, then the estimator's text unchanged.
+  const std::string saved = contents(a);
+  EXPECT_EQ(saved.rfind("# edgestamp learned state 1\n# axis 0\n# estimator e0\n", 0), 0u) << saved;
+  EXPECT_EQ(saved.substr(saved.size() - 7), "table 1");
   EXPECT_FALSE(fs::exists(b));
   EXPECT_FALSE(fs::exists(a + ".tmp"));
 
   std::vector<Learner*> again;
   AxisChain next = chain_of(again, 3);
-  load_learned_state(next, {a, b, ""});
+  load_learned_state(next, files_of({a, b, ""}));
   EXPECT_EQ(again[0]->restored_, "table 1");
 }
 
@@ -91,8 +86,15 @@ TEST(LearnedState, AForeignOrCorruptFileIsAOneLineErrorNamingItAndIsKept) {
   const std::string file = dir.write("cal_0.csv", "a,b,c\n");
   std::vector<Learner*> learners;
   AxisChain chain = chain_of(learners, 1);
-  test::expect_throw<Error>([&] { load_learned_state(chain, {file}); }, {file, "not a table"});
+  test::expect_throw<Error>([&] { load_learned_state(chain, files_of({file})); },
+                            {file + ": line 1: not a learned-state file"});
   EXPECT_EQ(contents(file), "a,b,c\n");
+  // A whole envelope around a text the estimator refuses: its refusal, naming the file.
+  const std::string wrapped =
+      dir.write("cal_1.csv", wrap_learned_state(files_of({""})[0].owner, "a,b,c\n"));
+  test::expect_throw<Error>([&] { load_learned_state(chain, files_of({wrapped})); },
+                            {wrapped + ": not a table"});
+  EXPECT_EQ(learners[0]->restored_, "");
 }
 
 TEST(LearnedState, AFailedSaveIsAnErrorNamingTheFileAndLeavesNoTemporary) {
@@ -113,6 +115,112 @@ TEST(LearnedState, AFailedSaveIsAnErrorNamingTheFileAndLeavesNoTemporary) {
                             {occupied.string(), "rename"});
   EXPECT_FALSE(fs::exists(occupied.string() + ".tmp"));
   EXPECT_TRUE(fs::exists(occupied / "keep"));
+}
+
+// A child's outcome of a save over `previous`: the error (or "saved"), whether the previous
+// table is still byte for byte there, and whether a temporary was left.
+std::string failed_save_outcome(const std::string& file, const std::string& previous) {
+  std::string message = "saved";
+  try {
+    write_state_file(file, std::string(64 << 10, 'n'));
+  } catch (const Error& e) {
+    message = e.what();
+  }
+  return message + "\n" + (contents(file) == previous ? "kept" : "changed") + "\n" +
+         (fs::exists(file + ".tmp") ? "temporary left" : "no temporary");
+}
+
+// Disk full without privileges: a file size limit (RLIMIT_FSIZE) makes write() fail with
+// EFBIG once the temporary reaches it (SIGXFSZ ignored, as a host would see it).
+TEST(LearnedState, ASaveBeyondTheFileSizeLimitFailsKeepsThePreviousTableAndNoTemporary) {
+  const test::TempDir dir;
+  const std::string file = (dir.path() / "cal_0.csv").string();
+  const std::string previous(1000, 'p');
+  write_state_file(file, previous);
+  const test::ChildResult child = test::run_in_child([&]() -> std::string {
+    ::signal(SIGXFSZ, SIG_IGN);
+    const rlimit limit{4096, 4096};
+    if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) return "setrlimit failed";
+    return failed_save_outcome(file, previous);
+  });
+  ASSERT_TRUE(child.finished);
+  EXPECT_EQ(child.report, file + ": cannot be saved: write: File too large\nkept\nno temporary");
+  EXPECT_EQ(contents(file), previous);
+}
+
+// A real full file system and a read-only one: tmpfs mounts in a mount namespace of the
+// child's own (nothing outlives it). Needs root (CAP_SYS_ADMIN).
+std::string in_own_tmpfs(const fs::path& dir, const std::function<std::string()>& body) {
+  if (::geteuid() != 0) return "skip: mounting a tmpfs needs root";
+  if (std::string why = test::private_mount_namespace(); !why.empty()) return "skip: " + why;
+  if (std::string why = test::mount_tmpfs(dir.string(), "8k"); !why.empty()) return "skip: " + why;
+  return body();
+}
+
+TEST(LearnedState, ASaveToAFullFileSystemFailsKeepsThePreviousTableAndNoTemporary) {
+  const test::TempDir dir;
+  const std::string file = (dir.path() / "cal_0.csv").string();
+  const std::string previous(1000, 'p');
+  const test::ChildResult child = test::run_in_child([&] {
+    return in_own_tmpfs(dir.path(), [&] {
+      write_state_file(file, previous);  // 8 KiB hold it, not the 64 KiB of the next one
+      return failed_save_outcome(file, previous);
+    });
+  });
+  ASSERT_TRUE(child.finished);
+  if (child.report.rfind("skip: ", 0) == 0) GTEST_SKIP() << child.report;
+  EXPECT_EQ(child.report,
+            file + ": cannot be saved: write: No space left on device\nkept\nno temporary");
+}
+
+TEST(LearnedState, ASaveToAReadOnlyFileSystemFailsAndKeepsThePreviousTable) {
+  const test::TempDir dir;
+  const std::string file = (dir.path() / "cal_0.csv").string();
+  const std::string previous(1000, 'p');
+  const test::ChildResult child = test::run_in_child([&] {
+    return in_own_tmpfs(dir.path(), [&]() -> std::string {
+      write_state_file(file, previous);
+      if (std::string why = test::remount_read_only(dir.path().string()); !why.empty()) {
+        return "skip: " + why;
+      }
+      return failed_save_outcome(file, previous);
+    });
+  });
+  ASSERT_TRUE(child.finished);
+  if (child.report.rfind("skip: ", 0) == 0) GTEST_SKIP() << child.report;
+  EXPECT_EQ(child.report, file + ": cannot be saved: " + file +
+                              ".tmp: Read-only file system\nkept\nno temporary");
+}
+
+// Anything but a regular file is refused before it is opened: a directory with a one-line
+// error naming it (it once gave the plugin's "line 0"), a FIFO without blocking forever.
+TEST(LearnedState, ADirectoryOrAFifoIsRefusedInOneLineNamingItWithoutBlocking) {
+  const test::TempDir dir;
+  const std::string directory = (dir.path() / "cal_0.csv").string();
+  const std::string fifo = (dir.path() / "cal_1.csv").string();
+  fs::create_directory(directory);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  const test::ChildResult child = test::run_in_child(
+      [&] {
+        std::string report;
+        for (const std::string& path : {directory, fifo}) {
+          std::vector<Learner*> learners;
+          AxisChain chain = chain_of(learners, 1);
+          try {
+            load_learned_state(chain, files_of({path}));
+            report += "loaded\n";
+          } catch (const Error& e) {
+            report += std::string(e.what()) + "\n";
+          }
+        }
+        return report;
+      },
+      std::chrono::seconds(5));
+  ASSERT_TRUE(child.finished) << "reading the calibration file blocked";
+  EXPECT_EQ(child.report, directory + ": cannot be read: a directory, not a regular file\n" + fifo +
+                              ": cannot be read: a FIFO, not a regular file\n");
+  EXPECT_TRUE(fs::is_directory(directory));
+  EXPECT_TRUE(fs::is_fifo(fifo));
 }
 
 // The save a host does when it stops, killed at random moments: the file is always one whole

@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
@@ -76,6 +78,36 @@ TEST(PluginLoader, TextFileIsNotASharedLibrary) {
   const std::string message = open_error(fake.string());
   EXPECT_TRUE(Contains(message, fake.string()));
   EXPECT_TRUE(Contains(message, "shared library"));
+  EXPECT_TRUE(OneLine(message));
+}
+
+// `head -c N plugin.so > t.so`: the program headers promise segments past the end of the
+// file, and dlopen's mmap of them is SIGBUS on first touch. Refused before dlopen instead.
+TEST(PluginLoader, ATruncatedPluginIsRefusedBeforeDlopenNotCrashed) {
+  TempDir dir;
+  std::ifstream in(EDGESTAMP_PLUGIN_PATH, std::ios::binary);
+  const std::string whole((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(whole.size(), 40000u);
+  for (const std::size_t length :
+       {std::size_t{20000}, whole.size() / 2, std::size_t{100}, std::size_t{10}}) {
+    SCOPED_TRACE(length);
+    const std::filesystem::path cut = dir.path() / ("t" + std::to_string(length) + ".so");
+    std::ofstream(cut, std::ios::binary).write(whole.data(), static_cast<std::streamsize>(length));
+    const std::string message = open_error(cut.string());
+    EXPECT_TRUE(Contains(message, cut.string()));
+    EXPECT_TRUE(Contains(message, length < 64 ? "not an ELF file" : "truncated"));
+    EXPECT_TRUE(OneLine(message));
+  }
+}
+
+// dlopen of a FIFO blocks until a writer appears: a plugin path is checked to be a regular
+// file first.
+TEST(PluginLoader, AFifoIsRefusedWithoutWaitingForAWriter) {
+  TempDir dir;
+  const std::filesystem::path fifo = dir.path() / "plugin.so";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string message = open_error(fifo.string());
+  EXPECT_TRUE(Contains(message, "not a regular file"));
   EXPECT_TRUE(OneLine(message));
 }
 

@@ -16,6 +16,7 @@
 
 #include "edgestamp/compare/compare_runner.hpp"
 #include "edgestamp/config/runtime_config.hpp"
+#include "edgestamp/core/host_status.hpp"
 #include "edgestamp/dds/card_node.hpp"
 #include "edgestamp/dds/dds_context.hpp"
 #include "edgestamp/dds/estimate_monitor.hpp"
@@ -83,7 +84,12 @@ inline void expect_same_as_compare(
       ASSERT_EQ(got[k].velocity(), expected[k].velocity) << run.name << " " << k;
       ASSERT_EQ(got[k].acceleration(), expected[k].acceleration) << run.name << " " << k;
       ASSERT_EQ(got[k].position(), expected[k].position) << run.name << " " << k;
-      ASSERT_EQ(got[k].status(), expected[k].status) << run.name << " " << k;
+      // LATE is what timing alone may add (a loaded machine delaying a batch past the stale
+      // threshold): then VALID is cleared and the numbers are the same.
+      const bool late = (got[k].status() & status::kLate) != 0;
+      ASSERT_EQ(got[k].status(),
+                late ? (expected[k].status | status::kLate) & ~status::kValid : expected[k].status)
+          << run.name << " " << k;
     }
   }
 }

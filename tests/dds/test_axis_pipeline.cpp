@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -132,6 +133,130 @@ TEST_F(AxisPipelineTest, ABatchFromAnotherCardRestartsTheEstimators) {
   EXPECT_TRUE(out_[1].status() & status::kAxisReset);
   EXPECT_TRUE(out_[1].status() & status::kWarmingUp);
   EXPECT_EQ(stats_.axis_resets, 1u);
+}
+
+// A card's batches stamped as a card publishing at 1 kHz would: sample k at epoch + k ms,
+// published `card_late_ns` after it, taken by the host `transit_ns` after that.
+struct Timed {
+  long long publish_ns;
+  long long now_ns;
+};
+Timed timed(std::size_t k, long long epoch_ns, long long card_late_ns = 30'000,
+            long long transit_ns = 70'000) {
+  const long long publish = epoch_ns + static_cast<long long>(k) * 1'000'000 + card_late_ns;
+  return {publish, publish + transit_ns};
+}
+
+class AxisPipelineLateTest : public AxisPipelineTest {
+ protected:
+  // Feeds batch k stamped by `t`, and the same batch to a pipeline that does not judge age.
+  std::size_t feed_at(std::size_t k, Timed t) {
+    msg::EncoderEventBatch b = batches_[k];
+    b.publish_time_ns(t.publish_ns);
+    untimed_->process(b, untimed_stats_, expected_);
+    return pipeline_->process(b, stats_, out_, t.now_ns);
+  }
+  // Late, not VALID, and otherwise exactly what the untimed pipeline gave.
+  void expect_late_with_values_kept(std::size_t k) {
+    for (std::size_t i = 0; i < out_.size(); ++i) {
+      EXPECT_NE(out_[i].status() & status::kLate, 0u)
+          << k << ": " << status::describe(out_[i].status());
+      EXPECT_EQ(out_[i].status() & status::kValid, 0u) << k;
+      EXPECT_EQ(out_[i].status(), (expected_[i].status() | status::kLate) & ~status::kValid) << k;
+      EXPECT_EQ(out_[i].velocity(), expected_[i].velocity()) << k;
+      EXPECT_EQ(out_[i].position(), expected_[i].position()) << k;
+    }
+  }
+  void expect_not_late(std::size_t k) {
+    for (std::size_t i = 0; i < out_.size(); ++i) {
+      EXPECT_EQ(out_[i].status(), expected_[i].status())
+          << k << ": " << status::describe(out_[i].status());
+    }
+  }
+  void SetUp() override {
+    AxisPipelineTest::SetUp();
+    pipeline_->flag_late_after(2);  // dds.stale_after_periods: 2 ms at 1 kHz
+    untimed_ = std::make_unique<AxisPipeline>(0, config_.estimators, *plugin_);
+  }
+  std::unique_ptr<AxisPipeline> untimed_;
+  HostStats untimed_stats_;
+  std::vector<msg::Estimate> expected_;
+};
+
+TEST_F(AxisPipelineLateTest, ASampleOlderThanTheStaleThresholdIsLateNotValidWithItsValuesKept) {
+  const long long epoch = 5'000'000'000'000;  // the card's steady clock at its sample 0
+  for (std::size_t k = 0; k < 1000; ++k) {
+    ASSERT_EQ(feed_at(k, timed(k, epoch)), 2u);
+    expect_not_late(k);
+  }
+  EXPECT_EQ(stats_.late, 0u);
+  // The card stalled 5 ms between latching sample 1000 and publishing it: its publish stamp
+  // is fresh, and the sample old all the same.
+  feed_at(1000, timed(1000, epoch, 5'000'000));
+  expect_late_with_values_kept(1000);
+  // The host took sample 1001 3 ms after a timely publication (a repair, a host behind).
+  feed_at(1001, timed(1001, epoch, 30'000, 3'000'000));
+  expect_late_with_values_kept(1001);
+  // 1.9 ms old in all: still fresh.
+  feed_at(1002, timed(1002, epoch, 900'000, 1'000'000));
+  expect_not_late(1002);
+  for (std::size_t k = 1003; k < 1100; ++k) feed_at(k, timed(k, epoch));
+  expect_not_late(1099);
+  EXPECT_EQ(out_[1].status(), status::kValid) << status::describe(out_[1].status());
+  EXPECT_EQ(stats_.late, 2u);
+}
+
+TEST_F(AxisPipelineLateTest, WithoutASharedClockTheExcessOverTheLeastDelayIsTheAge) {
+  // The card's steady clock is 40 s behind the host's (another machine): every transit looks
+  // 40 s long, and only what exceeds the least one counts.
+  const long long epoch = 1'000'000'000'000;
+  const long long offset = 40'000'000'000;
+  for (std::size_t k = 0; k < 800; ++k) {
+    feed_at(k, timed(k, epoch, 30'000, offset + 60'000 + static_cast<long long>(k % 7) * 100'000));
+    expect_not_late(k);
+  }
+  feed_at(800, timed(800, epoch, 30'000, offset + 4'000'000));
+  expect_late_with_values_kept(800);
+  feed_at(801, timed(801, epoch, 30'000, offset + 60'000));
+  expect_not_late(801);
+  // And ahead of it (transit negative): the same.
+  AxisPipeline ahead(0, config_.estimators, *plugin_);
+  ahead.flag_late_after(2);
+  HostStats stats;
+  for (std::size_t k = 0; k < 300; ++k) {
+    const Timed t = timed(k, epoch, 30'000, 60'000 - offset);
+    msg::EncoderEventBatch b = batches_[k];
+    b.publish_time_ns(t.publish_ns);
+    ahead.process(b, stats, out_, t.now_ns);
+  }
+  EXPECT_EQ(stats.late, 0u);
+}
+
+TEST_F(AxisPipelineLateTest, ARestartedCardsNewSampleClockIsLearnedAnew) {
+  const long long epoch = 2'000'000'000'000;
+  for (std::size_t k = 0; k < 600; ++k) feed_at(k, timed(k, epoch));
+  // Started again 10 s later: sample 0 of the new run is not 10 s late.
+  for (std::size_t k = 0; k < 300; ++k) {
+    feed_at(k, timed(k, epoch + 10'000'000'000));
+    expect_not_late(k);
+  }
+  EXPECT_EQ(stats_.late, 0u);
+}
+
+TEST_F(AxisPipelineLateTest, WithoutATimeOrAThresholdNothingIsLate) {
+  pipeline_->flag_late_after(0);  // dds.stale_after_periods: 0, never
+  for (std::size_t k = 0; k < 300; ++k) {
+    feed_at(k, timed(k, 0, k == 150 ? 1'000'000'000 : 30'000));  // sample 150 1 s late
+  }
+  EXPECT_EQ(stats_.late, 0u);
+  AxisPipeline untimed(0, config_.estimators, *plugin_);
+  untimed.flag_late_after(2);
+  for (std::size_t k = 0; k < 300; ++k) {
+    msg::EncoderEventBatch b = batches_[k];
+    b.publish_time_ns(k == 150 ? 1'000'000'000 : 0);
+    untimed.process(b, stats_, out_);  // no time given: not judged
+  }
+  EXPECT_EQ(stats_.late, 0u);
 }
 
 }  // namespace

@@ -112,7 +112,12 @@ TEST_P(PerPeriod, EveryFrameYieldsOneEstimateFrameWithEveryAxisAsCompareComputes
         ASSERT_EQ(got[k].velocity(), estimator.estimates[k].velocity) << k;
         ASSERT_EQ(got[k].acceleration(), estimator.estimates[k].acceleration) << k;
         ASSERT_EQ(got[k].position(), estimator.estimates[k].position) << k;
-        ASSERT_EQ(got[k].status(), estimator.estimates[k].status) << k;
+        // LATE is the one difference timing may make (tests/dds/test_late.cpp).
+        const bool late = (got[k].status() & status::kLate) != 0;
+        ASSERT_EQ(got[k].status(),
+                  late ? (estimator.estimates[k].status | status::kLate) & ~status::kValid
+                       : estimator.estimates[k].status)
+            << k;
         ASSERT_DOUBLE_EQ(got[k].sample_time_s(), static_cast<double>(k) / 1000.0);
       }
     }
@@ -209,6 +214,135 @@ TEST(Injection, TheHostSurvivesBadBatchesFlagsThemAndRecovers) {
   EXPECT_NEAR(last.velocity(), truth[1499].velocity_rad_s, 1.5);
   EXPECT_NEAR(last.position(), truth[1499].position_rad, 0.02);
 }
+
+// A card that stalls and then replays its backlog (as `edgestamp card` did before it skipped
+// stalls): the old samples are flagged LATE by the host, not VALID, and the monitor's table
+// shows their age next to a rate that looks healthy.
+TEST(OldSamples, ABacklogIsFlaggedLateAndTheMonitorShowsItsAge) {
+  test::DdsTestConfig c = config_of("shm");
+  c.estimators = {"naive", "ts3"};
+  const std::string yaml = test::dds_test_yaml(c);
+  const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
+  const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+
+  std::mutex mutex;
+  std::map<std::string, std::vector<msg::Estimate>> received;
+  DdsContext monitor_dds(config.dds, "test_monitor", config.rate_hz);
+  EstimateMonitor monitor(monitor_dds, false, [&](const msg::Estimate& e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if ((e.status() & status::kStale) == 0) received[e.estimator().data()].push_back(e);
+  });
+  DdsContext host_dds(config.dds, "test_host", config.rate_hz);
+  EstimatorHost host(config, plugin, host_dds);
+  DdsContext card_dds(config.dds, "test_replaying_card", config.rate_hz);
+  auto* writer = card_dds.create_writer(TopicKind::kEvents);
+  ASSERT_TRUE(wait_for_matches(writer, 1, 10.0));
+  ASSERT_TRUE(host.wait_for_writers(1, 10.0));
+  ASSERT_TRUE(host.wait_for_estimate_readers(1, 10.0));
+  ASSERT_TRUE(monitor.wait_for_writers(1, 10.0));
+
+  auto card = make_card(config.axes[0].card);
+  RawBatch raw;
+  msg::EncoderEventBatch batch;
+  const auto publish = [&] {
+    ASSERT_TRUE(card->next(raw));
+    to_message(0, raw, card->properties(), batch);
+    batch.publish_time_ns(steady_now_ns());
+    ASSERT_TRUE(writer->write(&batch));
+  };
+  // 1 kHz for 200 periods, a stall of 100 ms, its 100 periods in a burst, 1 kHz again.
+  const auto start = std::chrono::steady_clock::now();
+  const auto period = std::chrono::microseconds(1000);
+  for (int k = 0; k < 400; ++k) {
+    if (k < 200 || k >= 300) std::this_thread::sleep_until(start + period * k);
+    if (k == 200) std::this_thread::sleep_until(start + period * 300);
+    publish();
+  }
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (monitor.received() < 800 && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const std::vector<MonitorRow> rows = monitor.take_window(1.0);
+  const HostStats stats = host.stats();
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_EQ(rows.size(), 2u);
+  for (const MonitorRow& row : rows) {
+    SCOPED_TRACE(row.estimator);
+    const auto& got = received[row.estimator];
+    ASSERT_EQ(got.size(), 400u);
+    // The burst's samples were 100 ms down to 0 ms old: all but the last two (and any other
+    // the machine delayed past 2 ms) LATE, and VALID cleared on every one.
+    std::size_t late_in_burst = 0, late = 0;
+    for (const msg::Estimate& e : got) {
+      if ((e.status() & status::kLate) == 0) continue;
+      ++late;
+      EXPECT_EQ(e.status() & status::kValid, 0u) << e.source_sequence_number();
+      if (e.source_sequence_number() >= 200 && e.source_sequence_number() < 300) ++late_in_burst;
+    }
+    EXPECT_GE(late_in_burst, 90u);
+    EXPECT_EQ(row.late, late);
+    EXPECT_LT(row.late, 400u) << "paced samples are fresh";
+    EXPECT_GE(row.age_max_ms, 90.0);
+    EXPECT_LT(row.age_max_ms, 1000.0);
+    EXPECT_LT(row.age_p50_ms, row.age_max_ms);
+    EXPECT_GE(row.age_newest_ms, 0.0);
+  }
+  EXPECT_EQ(stats.late, rows[0].late);  // counted per batch: one per estimator here
+  const std::string table = format_monitor(rows);
+  EXPECT_NE(table.find("age max"), std::string::npos) << table;
+  EXPECT_NE(table.find("LATE"), std::string::npos) << table;
+}
+
+// Two card nodes configured with the same axis both publish it: the host says so once, on
+// stderr, and counts the axis; a card that is replaced (a restart: a new writer after the old
+// one went quiet) is not two cards.
+class TwoCards : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(TwoCards, PublishingOneAxisGiveOneWarningAndACount) {
+  test::DdsTestConfig c = config_of("shm");
+  c.estimators = {"naive"};
+  c.samples = GetParam();
+  const std::string yaml = test::dds_test_yaml(c);
+  const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
+  const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  DdsContext host_dds(config.dds, "test_host", config.rate_hz);
+  EstimatorHost host(config, plugin, host_dds);
+  DdsContext first_dds(config.dds, "test_card_1", config.rate_hz);
+  CardNode first(config, first_dds);
+  DdsContext second_dds(config.dds, "test_card_2", config.rate_hz);
+  CardNode second(config, second_dds);
+  ASSERT_TRUE(first.wait_for_readers(1, 10.0));
+  ASSERT_TRUE(second.wait_for_readers(1, 10.0));
+  ASSERT_TRUE(host.wait_for_writers(2, 10.0));
+  const std::atomic<bool> never{false};
+
+  ::testing::internal::CaptureStderr();
+  // One after the other: the second takes over from the first, quiet by then.
+  first.run(never, 200, true);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  second.run(never, 200, true);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const HostStats one_after_the_other = host.stats();
+  // Side by side.
+  std::thread side([&] { first.run(never, 300, true); });
+  second.run(never, 300, true);
+  side.join();
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  const HostStats stats = host.stats();
+
+  EXPECT_EQ(one_after_the_other.axes_with_two_cards, 0u);
+  EXPECT_EQ(stats.axes_with_two_cards, 1u);
+  const std::string warning = "edgestamp: warning: axis 0 is published by two cards (writer ";
+  const std::size_t at = err.find(warning);
+  ASSERT_NE(at, std::string::npos) << err;
+  EXPECT_EQ(err.find(warning, at + 1), std::string::npos) << "once per axis: " << err;
+  const std::string line = err.substr(at, err.find('\n', at) - at);
+  EXPECT_NE(line.find("); their batches are counted as out of order"), std::string::npos) << line;
+  EXPECT_GT(stats.duplicates + stats.out_of_order, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Layouts, TwoCards, ::testing::Values("per_axis", "per_period"));
 
 }  // namespace
 }  // namespace edgestamp

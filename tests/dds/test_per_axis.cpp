@@ -17,9 +17,11 @@
 #include "edgestamp/compare/compare_config.hpp"
 #include "edgestamp/compare/compare_runner.hpp"
 #include "edgestamp/config/card_config.hpp"
+#include "edgestamp/config/encoder_identity.hpp"
 #include "edgestamp/config/runtime_config.hpp"
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/core/host_status.hpp"
+#include "edgestamp/core/learned_state.hpp"
 #include "edgestamp/sim/event_log.hpp"
 #include "in_process_nodes.hpp"
 #include "pipeline_fixture.hpp"
@@ -99,7 +101,7 @@ axes:
   EXPECT_FALSE(fs::exists(dir.path() / "cal_0.csv.tmp"));
 
   // A restarted host loads each table into its own axis; a table given to the wrong axis
-  // (another counts_per_rev) is refused at start-up naming the file, and kept.
+  // is refused at start-up naming the file and both axes, and kept.
   fs::rename(dir.path() / "cal_0.csv", dir.path() / "swap");
   fs::rename(dir.path() / "cal_1.csv", dir.path() / "cal_0.csv");
   fs::rename(dir.path() / "swap", dir.path() / "cal_1.csv");
@@ -109,9 +111,79 @@ axes:
   } catch (const Error& e) {
     const std::string message = e.what();
     EXPECT_NE(message.find((dir.path() / "cal_0.csv").string()), std::string::npos) << message;
-    EXPECT_NE(message.find("counts_per_rev 500, this axis has 400"), std::string::npos) << message;
+    EXPECT_NE(message.find(": line 2: written for axis 1, this is axis 0"), std::string::npos)
+        << message;
   }
   EXPECT_EQ(contents(dir.path() / "cal_0.csv"), axis1);
+}
+
+// Axes of the same resolution (the case of issue 14: axis 1 loaded axis 0's table and
+// published wrong numbers flagged VALID|CALIBRATED): the table is bound to the axis and to the
+// encoder's identity from its card section, so only the encoder that learned it loads it.
+TEST(PerAxis, ATableIsLoadedOnlyByTheAxisAndEncoderItWasLearnedOn) {
+  const test::TempDir dir;
+  const auto yaml = [&](const std::string& seed0) {
+    return R"(
+card:
+  lines: 100
+  duration_s: 2
+  errors: {cycle_deg: 5.5, pulse_width_deg: 30, phase_deg: 15, seed: )" +
+           seed0 + R"(}
+  profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}
+estimators:
+  - {name: ts0_cal, type: time_stamping, skip: 0, calibrate: true, calibration_file: ")" +
+           (dir.path() / "cal_{axis}.csv").string() + R"("}
+axes:
+  - {id: 0}
+  - {id: 1, card: {errors: {seed: 4}}}
+)" + dds_section(test::unique_domain_id());
+  };
+  const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml("3"), "a.yaml"));
+  const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  // Axis 0 learns, as the host does: its card, its estimators, its owner.
+  {
+    const AxisEntry& axis = config.axes[0];
+    const auto card = make_card(axis.card);
+    const EstimatorConfig& e = axis.estimators[0];
+    std::vector<std::unique_ptr<Estimator>> estimators;
+    estimators.push_back(plugin->create(e.spec.name, e.spec.strategy,
+                                        estimator_axis(card->properties()), e.spec.parameters));
+    AxisChain chain(card->properties(), std::move(estimators));
+    std::vector<Estimate> estimates(1);
+    RawBatch batch;
+    while (card->next(batch)) chain.update(raw_sample(batch), estimates);
+    ASSERT_EQ(
+        save_learned_state(
+            chain, {{e.calibration_file,
+                     {"0", e.spec.name, e.spec.strategy, 400.0, encoder_identity(axis.card)}}}),
+        1u);
+  }
+  const fs::path table0 = dir.path() / "cal_0.csv";
+  const fs::path table1 = dir.path() / "cal_1.csv";
+  const std::string learned = contents(table0);
+  const auto host_start_error = [&](const RuntimeConfig& c) -> std::string {
+    try {
+      DdsContext dds(c.dds, "binding_host", c.rate_hz);
+      EstimatorHost host(c, plugin, dds);
+      return "";
+    } catch (const Error& e) {
+      return e.what();
+    }
+  };
+  EXPECT_EQ(host_start_error(config), "") << "axis 0 must load its own table";
+  // Axis 1 given axis 0's table: same counts_per_rev, refused at start-up, kept.
+  fs::copy_file(table0, table1);
+  EXPECT_EQ(host_start_error(config),
+            table1.string() + ": line 2: written for axis 0, this is axis 1");
+  EXPECT_EQ(contents(table1), learned);
+  fs::remove(table1);
+  // Axis 0 with another disc (its seed changed in the configuration): refused, kept.
+  const RuntimeConfig reseeded = load_runtime_config(ConfigNode::from_string(yaml("5"), "a.yaml"));
+  const std::string error = host_start_error(reseeded);
+  EXPECT_EQ(error.rfind(table0.string() + ": line 6: encoder fingerprint ", 0), 0u) << error;
+  EXPECT_NE(error.find("(card.errors.seed 3 -> 5)"), std::string::npos) << error;
+  EXPECT_EQ(contents(table0), learned);
+  EXPECT_FALSE(fs::exists(table1));
 }
 
 TEST(PerAxis, AHostThatReceivedNoBatchWritesNoTable) {

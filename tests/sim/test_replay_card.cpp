@@ -1,6 +1,7 @@
 #include "edgestamp/sim/replay_card.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -15,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "edgestamp/core/csv_reader.hpp"
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/core/register_decoder.hpp"
 #include "temp_dir.hpp"
@@ -363,6 +365,76 @@ TEST(ReplayCard, EmptyLogNeedsAnExplicitSampleCount) {
   const std::vector<RawBatch> b = replay(s);
   ASSERT_EQ(b.size(), 3u);
   for (const RawBatch& batch : b) EXPECT_EQ(batch.sample_count_raw, 42u);
+}
+
+// Issue 14, resource limits: a file that is not a regular file is refused before any read
+// (a FIFO without a writer used to block the open forever, /dev/zero to fill the memory), and
+// the result comes at once.
+TEST(ReplayCard, AFifoOrADeviceAsEventLogIsRefusedBeforeAnyRead) {
+  TempDir dir;
+  const std::string fifo = (dir.path() / "events.csv").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_TRUE(Contains(error_of(settings_for(fifo)),
+                       fifo + ": is a FIFO, not a regular file: give a CSV file"));
+  EXPECT_TRUE(Contains(error_of(settings_for("/dev/zero")),
+                       "/dev/zero: is a character device, not a regular file"));
+  ReplaySettings truth = settings_for(dir.write("log.csv", "ticks,count\n3,1\n"));
+  truth.truth_path = fifo;
+  EXPECT_TRUE(Contains(error_of(truth), fifo + ": is a FIFO"));
+}
+
+// The largest amount of memory this process has held (VmHWM), in bytes.
+std::uint64_t peak_rss_bytes() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stoull(line.substr(6)) * 1024;
+  }
+  return 0;
+}
+
+// A 2 GB sparse file took 4.2 GB of memory before its bad header was reported: the first
+// line was read whole. Now the header is checked from the first bytes, and a line is at most
+// kMaxCsvLineBytes, also after a good header.
+TEST(ReplayCard, ASparseTwoGigabyteLogIsRefusedFromItsFirstBytesInBoundedMemory) {
+  TempDir dir;
+  const std::uint64_t before = peak_rss_bytes();
+  const std::string path = dir.write("events.csv", "");
+  ASSERT_EQ(::truncate(path.c_str(), off_t{2} << 30), 0);
+  EXPECT_TRUE(Contains(error_of(settings_for(path)),
+                       path + ":1: header is '\\x00\\x00\\x00\\x00\\x00\\x00\\x00\\x00"));
+  const std::string after_header = dir.write("events2.csv", "ticks,count\n3,1\n");
+  ASSERT_EQ(::truncate(after_header.c_str(), off_t{2} << 30), 0);
+  EXPECT_TRUE(Contains(error_of(settings_for(after_header)),
+                       after_header + ":3: line is longer than 4096 bytes"));
+  EXPECT_LT(peak_rss_bytes() - before, std::uint64_t{64} << 20);
+}
+
+TEST(ReplayCard, ALineLongerThanTheLimitIsRefusedNamingIt) {
+  TempDir dir;
+  const std::string long_field(kMaxCsvLineBytes + 1, '7');
+  ReplaySettings s =
+      settings_for(dir.write("events.csv", "ticks,count\n3,1\n" + long_field + "\n"));
+  EXPECT_TRUE(Contains(error_of(s), s.events_path + ":3: line is longer than 4096 bytes: not a "
+                                                    "line of this file ('777"));
+  // The limit is on the line itself: a longest line ending in \r\n is still read (and then
+  // refused for its content, not its length).
+  const std::string longest = "1," + std::string(kMaxCsvLineBytes - 2, '1');
+  s = settings_for(dir.write("events2.csv", "ticks,count\n" + longest + "\r\n"));
+  EXPECT_TRUE(Contains(error_of(s), ":2: field 'count' = 111"));
+}
+
+TEST(ReplayCard, MoreRowsThanTheLimitAreRefusedAtTheFirstRowBeyond) {
+  TempDir dir;
+  ReplaySettings s = settings_for(dir.write("events.csv", "ticks,count\n3,1\n4,2\n5,3\n6,4\n"));
+  s.max_rows = 3;
+  EXPECT_TRUE(Contains(error_of(s),
+                       s.events_path + ":5: more than 3 rows: a replay reads at most that many"));
+  s.max_rows = 4;
+  s.truth_path = dir.write("truth.csv",
+                           "t,position,velocity,acceleration\n0,0,0,0\n0.01,0,0,0\n"
+                           "0.02,0,0,0\n0.03,0,0,0\n0.04,0,0,0\n");
+  EXPECT_TRUE(Contains(error_of(s), s.truth_path + ":6: more than 4 rows"));
+  EXPECT_EQ(kMaxReplayRows, std::uint64_t{1} << 25);
 }
 
 }  // namespace

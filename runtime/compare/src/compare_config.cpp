@@ -1,10 +1,13 @@
 #include "edgestamp/compare/compare_config.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <set>
 
+#include "compare_limits.hpp"
+#include "edgestamp/config/limits.hpp"
 #include "edgestamp/core/error.hpp"
 
 namespace edgestamp {
@@ -43,6 +46,17 @@ std::vector<std::vector<std::size_t>> combinations(const std::vector<SweepAxis>&
     out = std::move(next);
   }
   return out;
+}
+
+// The number of combinations() of `axes`, counted before the product is built (a sweep of
+// 10^6 points took gigabytes before anything ran); saturates instead of overflowing.
+std::uint64_t points(const std::vector<SweepAxis>& axes) {
+  std::uint64_t n = 1;
+  for (const SweepAxis& axis : axes) {
+    const std::uint64_t values = axis.values.size();
+    n = values != 0 && n > UINT64_MAX / values ? UINT64_MAX : n * values;
+  }
+  return n;
 }
 
 using EstimatorAxes = std::map<std::string, std::vector<SweepAxis>>;
@@ -164,7 +178,14 @@ std::vector<std::string> estimator_groups(const CompareConfig& config) {
 
 std::vector<EstimatorEntry> read_estimators(const ConfigNode& list) {
   std::vector<EstimatorEntry> estimators;
-  for (EstimatorConfig& base : read_estimator_configs(list)) {
+  std::vector<EstimatorConfig> configs = read_estimator_configs(list);
+  const std::vector<ConfigNode> entries = list.elements();
+  for (std::size_t i = 0; i < configs.size(); ++i) {
+    const std::string problem =
+        estimator_name_problem(configs[i].spec.name, limits::kMaxNameLength);
+    if (!problem.empty()) entries[i].fail_at("name", problem);
+  }
+  for (EstimatorConfig& base : configs) {
     EstimatorEntry& e = estimators.emplace_back();
     static_cast<EstimatorConfig&>(e) = std::move(base);
     e.group = e.spec.name;
@@ -213,19 +234,46 @@ CompareConfig load_compare_config(const ConfigNode& root) {
     read_axes(*tune, names, true, card_axes, estimator_axes);
     config.tuned = true;
   }
+  std::uint64_t estimator_count = 0;
+  for (const EstimatorEntry& e : base_estimators) {
+    const auto axes = estimator_axes.find(e.spec.name);
+    const std::uint64_t n = axes == estimator_axes.end() ? 1 : points(axes->second);
+    estimator_count = n > UINT64_MAX - estimator_count ? UINT64_MAX : estimator_count + n;
+  }
+  if (estimator_count > limits::kMaxEstimators) {
+    const std::string where = estimator_axes.empty() ? location(root.file(), root.line())
+                                                     : estimator_axes.begin()->second[0].location;
+    throw ConfigError(where + "the estimators with their sweep and tune variants are " +
+                      count_text(estimator_count) + " estimators: at most " +
+                      std::to_string(limits::kMaxEstimators) + "; sweep fewer values");
+  }
   config.estimators = expand_estimators(base_estimators, estimator_axes);
+  check_estimator_names(config.estimators);
 
   // Scenarios: the listed ones (or one from the card alone), each over the card sweep.
   std::vector<ScenarioEntry> bases;
   if (const auto scenarios = root.optional_child("scenarios")) {
-    std::set<std::string> scenario_names;
-    for (const ConfigNode& entry : scenarios->elements()) {
+    std::map<std::string, std::string> scenario_names;  // folded -> as written
+    const std::vector<ConfigNode> entries = scenarios->elements();
+    if (entries.size() > limits::kMaxScenarios) {
+      scenarios->fail(std::to_string(entries.size()) + " scenarios: at most " +
+                      std::to_string(limits::kMaxScenarios));
+    }
+    for (const ConfigNode& entry : entries) {
       ScenarioEntry s{entry.text("name"), card, {}};
-      if (!scenario_names.insert(s.name).second) {
-        entry.fail_at("name", "scenario '" + s.name + "' is defined twice");
+      const auto [it, added] = scenario_names.emplace(folded(s.name), s.name);
+      if (!added && it->second == s.name) {
+        entry.fail_at("name", "scenario " + in_quotes(s.name) + " is defined twice");
       }
-      if (file_safe(s.name) != s.name) {
-        entry.fail_at("name", "'" + s.name + "' may only use letters, digits and . _ - + =");
+      if (!added) {
+        entry.fail_at("name", "scenario " + in_quotes(s.name) + " and scenario " +
+                                  in_quotes(it->second) +
+                                  " differ only in case: on a case-insensitive file system "
+                                  "their folders would be one");
+      }
+      if (const std::string problem = scenario_name_problem(s.name, limits::kMaxNameLength);
+          !problem.empty()) {
+        entry.fail_at("name", problem);
       }
       if (const auto overrides = entry.optional_child("card")) {
         s.card = ConfigNode(merged_yaml(card.yaml(), overrides->yaml()),
@@ -237,6 +285,22 @@ CompareConfig load_compare_config(const ConfigNode& root) {
     }
   } else {
     bases.push_back({card_axes.empty() ? "default" : "", card, {}});
+  }
+  if (bases.empty()) root.fail_at("scenarios", "list at least one scenario");
+  // Where a message about all scenarios together points: the sweep that multiplies them,
+  // else the list.
+  const std::string scenarios_location =
+      !card_axes.empty() ? card_axes.front().location
+      : root.has("scenarios")
+          ? location(root.file(), root.child("scenarios").line()) + "scenarios: "
+          : location(root.file(), root.line());
+  if (const std::uint64_t n = points(card_axes); n > limits::kMaxScenarios / bases.size()) {
+    const std::string what =
+        std::to_string(bases.size()) + " scenarios " +
+        (card_axes.empty() ? std::string() : "over " + count_text(n) + " card sweep points ") +
+        "make more than " + std::to_string(limits::kMaxScenarios) +
+        " scenarios, the most compare runs: sweep fewer values";
+    throw ConfigError(scenarios_location + what);
   }
   for (const ScenarioEntry& base : bases) {
     for (const auto& combination : combinations(card_axes)) {
@@ -255,10 +319,17 @@ CompareConfig load_compare_config(const ConfigNode& root) {
       if (!combination.empty()) {
         s.card = ConfigNode(node, std::make_shared<const std::string>(root.file()), "card");
         s.name = file_safe(base.name.empty() ? suffix : base.name + "," + suffix);
+        // A name a sweep makes: its values are file_safe, but its length is not bounded.
+        if (const std::string problem =
+                scenario_name_problem(s.name, limits::kMaxGeneratedNameLength);
+            !problem.empty()) {
+          throw ConfigError(card_axes.front().location + "scenario " + problem);
+        }
       }
       config.scenarios.push_back(std::move(s));
     }
   }
+  check_scenarios(config, scenarios_location);
 
   // Each scenario is its own encoder: in `compare`, {axis} in calibration_file is the
   // scenario's name, and no two scenarios or estimators may write one table.

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "edgestamp/compare/output_files.hpp"
 #include "edgestamp/compare/ranking.hpp"
 #include "edgestamp/compare/tuning.hpp"
 #include "edgestamp/core/error.hpp"
@@ -107,7 +108,7 @@ void write_results(const std::string& dir, const CompareConfig& config,
   fs::create_directories(dir, error);
   if (error) throw Error(dir + ": cannot create the output directory: " + error.message());
 
-  File summary(fs::path(dir) / "summary.csv");
+  File summary(fs::path(dir) / output::kSummary);
   summary.line(
       "scenario,estimator,samples,rms_position,rms_velocity,rms_acceleration,max_position,"
       "max_velocity,max_acceleration");
@@ -124,7 +125,7 @@ void write_results(const std::string& dir, const CompareConfig& config,
   }
   summary.close();
 
-  File parameters(fs::path(dir) / "parameters.csv");
+  File parameters(fs::path(dir) / output::kParameters);
   parameters.line("scenario,estimator,key,value");
   for (std::size_t s = 0; s < runs.size(); ++s) {
     for (const auto& [key, value] : config.scenarios[s].parameters) {
@@ -141,7 +142,7 @@ void write_results(const std::string& dir, const CompareConfig& config,
 
   const std::vector<ScenarioRanking> rankings = rank_scenarios(config, runs);
   write_ranking(dir, rankings, overall_ranking(rankings));
-  if (config.tuned) write_tuning(fs::path(dir) / "tuning.csv", config, runs);
+  if (config.tuned) write_tuning(fs::path(dir) / output::kTuning, config, runs);
 
   for (const ScenarioRun& run : runs) {
     const fs::path scenario_dir = fs::path(dir) / run.name;
@@ -151,10 +152,11 @@ void write_results(const std::string& dir, const CompareConfig& config,
     for (std::size_t i = 0; i < run.estimators.size(); ++i) {
       if (!traced(config, choices, i)) continue;
       const EstimatorRun& e = run.estimators[i];
-      write_trace(scenario_dir / (e.name + ".csv"), run.t_s, e.estimates, true);
+      write_trace(scenario_dir / (e.name + std::string(output::kTraceExtension)), run.t_s,
+                  e.estimates, true);
     }
     if (!run.edge_offsets_counts.empty()) {
-      write_edge_errors(scenario_dir / "edge_errors.csv", run.edge_offsets_counts);
+      write_edge_errors(scenario_dir / output::kEdgeErrors, run.edge_offsets_counts);
     }
     if (run.has_reference) {
       std::vector<Estimate> reference;
@@ -162,7 +164,7 @@ void write_results(const std::string& dir, const CompareConfig& config,
       for (const TruthSample& t : run.reference) {
         reference.push_back({t.position_rad, t.velocity_rad_s, t.acceleration_rad_s2, 0, 0, 0, 0});
       }
-      write_trace(scenario_dir / "reference.csv", run.t_s, reference, false);
+      write_trace(scenario_dir / output::kReference, run.t_s, reference, false);
     }
   }
 }

@@ -1,13 +1,19 @@
 #include "edgestamp/compare/compare_runner.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
+#include <optional>
 
+#include "compare_limits.hpp"
 #include "edgestamp/compare/paper_reference.hpp"
 #include "edgestamp/config/card_config.hpp"
+#include "edgestamp/config/encoder_identity.hpp"
+#include "edgestamp/config/limits.hpp"
 #include "edgestamp/core/axis_chain.hpp"
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/core/learned_state.hpp"
+#include "edgestamp/sim/replay_card.hpp"
 #include "edgestamp/sim/simulated_card.hpp"
 
 namespace edgestamp {
@@ -73,6 +79,42 @@ ErrorMetrics error_metrics(const std::vector<Estimate>& estimates,
   return m;
 }
 
+// What a card will deliver, when it says: every card of this tree does; a driver may not.
+std::optional<std::uint64_t> samples_of(const CounterCard& card) {
+  if (const auto* simulated = dynamic_cast<const SimulatedCard*>(&card)) {
+    return simulated->sample_count();
+  }
+  if (const auto* replay = dynamic_cast<const ReplayCard*>(&card)) return replay->sample_count();
+  return std::nullopt;
+}
+
+[[noreturn]] void too_many_samples(const ScenarioEntry& scenario, const std::string& count,
+                                   std::size_t estimators) {
+  char text[200];
+  std::snprintf(text, sizeof text,
+                "compare keeps at most %.3g samples with %zu estimator%s (%llu GiB of traces in "
+                "memory until they are ranked)",
+                max_compare_samples(estimators), estimators, estimators == 1 ? "" : "s",
+                static_cast<unsigned long long>(limits::kMaxCompareTraceBytes >> 30));
+  const bool replay = scenario.card.has("events");
+  scenario.card.fail_at(replay ? "events" : "duration_s",
+                        "scenario " + in_quotes(scenario.name) + ": the card delivers " + count +
+                            " samples; " + text +
+                            (replay ? ": set card.samples or split the log" : ": shorten the run"));
+}
+
+// compare keeps every sample until it has ranked them (edgestamp/config/limits.hpp). Loading
+// the config checked what the keys say; a replay through the last event of its log is known
+// only now, and a card that does not say is stopped when it reaches the limit.
+std::size_t sample_limit(const ScenarioEntry& scenario, const CounterCard& card,
+                         std::size_t estimators) {
+  const double max = max_compare_samples(estimators);
+  if (const auto known = samples_of(card); known && static_cast<double>(*known) > max) {
+    too_many_samples(scenario, std::to_string(*known), estimators);
+  }
+  return static_cast<std::size_t>(max);
+}
+
 }  // namespace
 
 ScenarioRun run_scenario(const ScenarioEntry& scenario, const CompareConfig& config,
@@ -81,10 +123,14 @@ ScenarioRun run_scenario(const ScenarioEntry& scenario, const CompareConfig& con
   const CardProperties& properties = card->properties();
   AxisChain chain(properties, create_estimators(config, plugin, estimator_axis(properties)));
   // Learned state (edge calibration tables) is the host's to keep: loaded before the first
-  // update, saved after the last, one file per estimator and scenario.
-  std::vector<std::string> state_files;
+  // update, saved after the last, one file per estimator and scenario. Each scenario is its
+  // own encoder: a table is bound to the scenario's name and its card's identity.
+  std::vector<LearnedStateFile> state_files;
+  const std::string encoder = encoder_identity(scenario.card);
   for (const EstimatorEntry& entry : config.estimators) {
-    state_files.push_back(calibration_path(entry, scenario.name));
+    state_files.push_back({calibration_path(entry, scenario.name),
+                           {scenario.name, entry.spec.name, entry.spec.strategy,
+                            properties.counts_per_rev, encoder}});
   }
   load_learned_state(chain, state_files);
 
@@ -93,8 +139,15 @@ ScenarioRun run_scenario(const ScenarioEntry& scenario, const CompareConfig& con
   if (const auto* simulated = dynamic_cast<const SimulatedCard*>(card.get())) {
     run.edge_offsets_counts = simulated->encoder().edge_offsets_counts();
   }
+  const std::size_t limit = sample_limit(scenario, *card, config.estimators.size());
   for (const EstimatorEntry& entry : config.estimators) {
     run.estimators.emplace_back().name = entry.spec.name;
+  }
+  // Known counts are reserved: growth by doubling would need up to twice the memory.
+  if (const auto known = samples_of(*card)) {
+    run.t_s.reserve(*known);
+    run.reference.reserve(*known);
+    for (EstimatorRun& e : run.estimators) e.estimates.reserve(*known);
   }
 
   std::vector<Estimate> estimates(chain.size());
@@ -106,6 +159,9 @@ ScenarioRun run_scenario(const ScenarioEntry& scenario, const CompareConfig& con
     const Sample& sample = chain.update(raw_sample(batch), estimates);
     run.events += sample.event_count;
     run.events_lost += sample.overflow_count;
+    if (run.t_s.size() == limit) {
+      too_many_samples(scenario, "more than " + std::to_string(limit), config.estimators.size());
+    }
     run.t_s.push_back(batch.t_s);
     for (std::size_t i = 0; i < estimates.size(); ++i) {
       const Estimate& e = estimates[i];

@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 
+#include "edgestamp/compare/output_files.hpp"
 #include "edgestamp/compare/tuning.hpp"
 #include "report_io.hpp"
 
@@ -170,7 +171,7 @@ void print_ranking(std::FILE* out, const std::vector<ScenarioRanking>& scenarios
 
 void write_ranking(const std::filesystem::path& dir, const std::vector<ScenarioRanking>& scenarios,
                    const std::vector<OverallRanking>& overall) {
-  File ranking(dir / "ranking.csv");
+  File ranking(dir / output::kRanking);
   ranking.line(
       "scenario,rank,estimator,variant,tuned,rms_velocity,rms_acceleration,velocity_ratio,"
       "acceleration_ratio,at_grid_end");
@@ -184,7 +185,7 @@ void write_ranking(const std::filesystem::path& dir, const std::vector<ScenarioR
   }
   ranking.close();
 
-  File totals(dir / "overall_ranking.csv");
+  File totals(dir / output::kOverallRanking);
   totals.line(
       "rank,estimator,scenarios,geomean_velocity_ratio,geomean_acceleration_ratio,mean_rank,wins");
   for (const OverallRanking& o : overall) {

@@ -1,5 +1,7 @@
 #include "edgestamp/config/card_config.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <map>
 #include <string>
 #include <utility>
@@ -158,6 +160,26 @@ CardProperties card_properties(const ConfigNode& card) {
   p.widths = {register_bits(card, "counter_bits"), register_bits(card, "timestamp_bits")};
   p.initial_position_rad = simulated ? 0.0 : card.number("initial_position_rad", 0.0);
   return p;
+}
+
+CardSize card_size(const ConfigNode& card) {
+  CardSize size;
+  char text[96];
+  if (card.choice("type", "simulated", {"simulated", "replay"}) == "simulated") {
+    const double duration_s = card.positive_number("duration_s", 10.0);
+    const double rate_hz = card.positive_number("rate_hz", 1e3);
+    size.samples = std::floor(duration_s * rate_hz);
+    size.key = "duration_s";
+    std::snprintf(text, sizeof text, "%g s at %g Hz", duration_s, rate_hz);
+    size.what = text;
+    const auto lines = static_cast<std::uint64_t>(card.integer("lines", 100, 1, 10'000'000));
+    size.edge_table_bytes = 4 * lines * sizeof(double);
+  } else if (const std::uint64_t samples = card.unsigned_integer("samples", 0); samples > 0) {
+    size.samples = static_cast<double>(samples);
+    size.key = "samples";
+    size.what = "samples " + std::to_string(samples);
+  }
+  return size;
 }
 
 std::unique_ptr<CounterCard> make_card(const ConfigNode& card) {

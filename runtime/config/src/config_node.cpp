@@ -1,16 +1,25 @@
 #include "edgestamp/config/config_node.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <numbers>
+#include <system_error>
 
 #include "edgestamp/core/error.hpp"
 
 namespace edgestamp {
 
 namespace {
+
+// A configuration is a few kilobytes; anything this large is the wrong file.
+constexpr off_t kMaxConfigBytes = off_t{16} * 1024 * 1024;
 
 std::optional<double> parse_plain_number(const std::string& text) {
   if (text.empty()) return std::nullopt;
@@ -114,15 +123,69 @@ YAML::Node with_yaml_value(const YAML::Node& map, const std::vector<std::string>
 
 std::optional<double> parse_config_number(const std::string& text) { return parse_number(text); }
 
+std::string in_quotes(const std::string& text) {
+  constexpr std::size_t kMaxShown = 256;
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out = "'";
+  for (std::size_t i = 0; i < text.size() && i < kMaxShown; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 || c >= 0x7f) {
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 0xf];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  if (text.size() > kMaxShown) out += "...";
+  return out + "'";
+}
+
 std::string location(const std::string& file, int line) {
   return line > 0 ? file + ":" + std::to_string(line) + ": " : file + ": ";
 }
 
+// Read with plain POSIX calls rather than YAML::LoadFile: a directory opens as an empty
+// stream there, a FIFO without a writer blocks forever, and /dev/zero never ends.
+static std::string read_config_text(const std::string& path) {
+  const auto fail = [&](const std::string& what) -> Error { return Error(path + ": " + what); };
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) {
+    throw fail("cannot open the configuration file: " + std::generic_category().message(errno));
+  }
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat info {};
+  if (::fstat(fd, &info) != 0) {
+    throw fail("cannot open the configuration file: " + std::generic_category().message(errno));
+  }
+  if (S_ISDIR(info.st_mode)) throw fail("is a directory, not a configuration file");
+  if (!S_ISREG(info.st_mode)) {
+    throw fail("is not a regular file (a FIFO, device or socket): give a configuration file");
+  }
+  if (info.st_size > kMaxConfigBytes) {
+    throw fail(std::to_string(info.st_size) + " bytes: a configuration file is at most " +
+               std::to_string(kMaxConfigBytes / (1024 * 1024)) + " MiB");
+  }
+  std::string text(static_cast<std::size_t>(info.st_size), '\0');
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::read(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw fail("cannot be read: " + std::generic_category().message(errno));
+    if (n == 0) break;  // shrank while being read: parse what is there
+    done += static_cast<std::size_t>(n);
+  }
+  text.resize(done);
+  return text;
+}
+
 ConfigNode ConfigNode::load_file(const std::string& path) {
+  const std::string text = read_config_text(path);
   try {
-    return ConfigNode(YAML::LoadFile(path), std::make_shared<const std::string>(path), "");
-  } catch (const YAML::BadFile&) {
-    throw Error(path + ": cannot open the configuration file");
+    return ConfigNode(YAML::Load(text), std::make_shared<const std::string>(path), "");
   } catch (const YAML::Exception& e) {
     throw Error(path + ":" + std::to_string(e.mark.line + 1) + ":" +
                 std::to_string(e.mark.column + 1) + ": invalid YAML: " + e.msg);
@@ -221,7 +284,7 @@ double ConfigNode::number(const std::string& key) const {
   if (!has(key)) fail_at(key, "missing (required)");
   const ConfigNode value = at(key);
   const auto parsed = parse_number(value.scalar());
-  if (!parsed) value.fail("'" + value.scalar() + "' is not a finite number");
+  if (!parsed) value.fail(in_quotes(value.scalar()) + " is not a finite number");
   return *parsed;
 }
 
@@ -257,7 +320,7 @@ std::int64_t ConfigNode::integer(const std::string& key, std::int64_t fallback, 
   std::int64_t parsed = 0;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), parsed);
   if (error != std::errc() || end != text.data() + text.size()) {
-    value.fail("'" + text + "' is not an integer");
+    value.fail(in_quotes(text) + " is not an integer");
   }
   if (parsed < min || parsed > max) {
     value.fail(text + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) +
@@ -277,7 +340,7 @@ std::uint64_t ConfigNode::unsigned_integer(const std::string& key, std::uint64_t
   std::uint64_t parsed = 0;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), parsed);
   if (text.empty() || text[0] == '-' || error != std::errc() || end != text.data() + text.size()) {
-    value.fail("'" + text + "' is not an unsigned integer");
+    value.fail(in_quotes(text) + " is not an unsigned integer");
   }
   return parsed;
 }
@@ -305,7 +368,7 @@ std::string ConfigNode::choice(const std::string& key, const std::string& fallba
   }
   std::string list;
   for (const std::string& option : allowed) list += (list.empty() ? "" : ", ") + option;
-  fail_at(key, "'" + value + "' is not one of: " + list);
+  fail_at(key, in_quotes(value) + " is not one of: " + list);
 }
 
 bool ConfigNode::boolean(const std::string& key, bool fallback) const {
@@ -317,7 +380,7 @@ bool ConfigNode::boolean(const std::string& key, bool fallback) const {
   const std::string value = text(key);
   if (value == "true" || value == "yes" || value == "on") return true;
   if (value == "false" || value == "no" || value == "off") return false;
-  fail_at(key, "'" + value + "' is not true or false");
+  fail_at(key, in_quotes(value) + " is not true or false");
 }
 
 std::vector<std::string> ConfigNode::keys() const {

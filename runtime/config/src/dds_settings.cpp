@@ -1,6 +1,12 @@
 #include "edgestamp/config/dds_settings.hpp"
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+
+#include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "edgestamp/core/error.hpp"
 
@@ -31,6 +37,77 @@ TopicQos read_qos(const ConfigNode& dds, const std::string& key) {
   if (qos.lease_s < 0.0) node->fail_at("lease_s", "must be >= 0 (0: infinite)");
   node->reject_unknown();
   return qos;
+}
+
+// The UDPv4 transport takes dotted IPv4 addresses only; anything else (a host name, an
+// interface name, a typo) would be accepted by Fast DDS and match nothing.
+bool is_ipv4(const std::string& text) {
+  in_addr address{};
+  return ::inet_pton(AF_INET, text.c_str(), &address) == 1;
+}
+
+// The IPv4 addresses of this machine's interfaces, as text.
+std::vector<std::string> local_ipv4_addresses() {
+  std::vector<std::string> out;
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) != 0) return out;
+  const std::unique_ptr<ifaddrs, decltype(&::freeifaddrs)> owner(list, &::freeifaddrs);
+  for (const ifaddrs* entry = list; entry != nullptr; entry = entry->ifa_next) {
+    if (entry->ifa_addr == nullptr || entry->ifa_addr->sa_family != AF_INET) continue;
+    char text[INET_ADDRSTRLEN] = {};
+    const auto* address = reinterpret_cast<const sockaddr_in*>(entry->ifa_addr);
+    if (::inet_ntop(AF_INET, &address->sin_addr, text, sizeof text) != nullptr) {
+      out.emplace_back(text);
+    }
+  }
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& item : items) out += (out.empty() ? "" : ", ") + item;
+  return out;
+}
+
+// A whitelisted interface that is not on this machine leaves the participant without a
+// usable locator: it starts, matches nothing and delivers nothing. Refused here instead.
+void check_udp_addresses(const ConfigNode& dds, const DdsSettings& s) {
+  const std::vector<std::string> local = local_ipv4_addresses();
+  for (const std::string& address : s.interfaces) {
+    if (!is_ipv4(address)) {
+      dds.fail_at("interfaces", "'" + address + "' is not an IPv4 address (a.b.c.d)");
+    }
+    if (!local.empty() && std::find(local.begin(), local.end(), address) == local.end()) {
+      dds.fail_at("interfaces",
+                  "'" + address +
+                      "' is not an address of this machine (its addresses: " + joined(local) + ")");
+    }
+  }
+  for (const std::string& address : s.peers) {
+    if (!is_ipv4(address)) {
+      dds.fail_at("peers", "'" + address + "' is not an IPv4 address (a.b.c.d)");
+    }
+  }
+}
+
+// DDS topic names are at most 255 characters (Fast DDS's string_255); the prefix is followed
+// by the longest topic suffix, "estimate_frames".
+constexpr std::size_t kMaxTopicPrefix = 255 - 15;
+
+void check_topic_prefix(const ConfigNode& dds, const std::string& prefix) {
+  if (prefix.size() > kMaxTopicPrefix) {
+    dds.fail_at("topic_prefix", std::to_string(prefix.size()) + " characters: at most " +
+                                    std::to_string(kMaxTopicPrefix) +
+                                    " (DDS topic names are at most 255)");
+  }
+  for (const char c : prefix) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte <= ' ' || byte >= 0x7f) {
+      dds.fail_at("topic_prefix",
+                  "must be printable ASCII without spaces (letters, digits, "
+                  "'_', '/', ...)");
+    }
+  }
 }
 
 template <typename Transports>
@@ -80,6 +157,8 @@ DdsSettings read_dds_settings(const std::optional<ConfigNode>& dds) {
   s.interfaces = text_list(*dds, "interfaces", s.interfaces);
   s.peers = text_list(*dds, "peers", s.peers);
   s.topic_prefix = dds->text("topic_prefix", s.topic_prefix);
+  check_topic_prefix(*dds, s.topic_prefix);
+  if (s.transport == Transport::kUdp) check_udp_addresses(*dds, s);
   s.profiles_file = dds->text("profiles_file", "");
   if (s.transport == Transport::kXml && s.profiles_file.empty()) {
     dds->fail_at("transport", "'xml' needs dds.profiles_file");

@@ -1,8 +1,9 @@
 #include "edgestamp/config/estimator_config.hpp"
 
 #include <filesystem>
-#include <set>
+#include <map>
 
+#include "edgestamp/config/limits.hpp"
 #include "edgestamp/core/error.hpp"
 
 namespace edgestamp {
@@ -15,8 +16,9 @@ EstimatorConfig read_entry(const ConfigNode& entry) {
   e.spec.name = entry.text("name");
   e.spec.strategy = entry.text("type");
   e.location = location(entry.file(), entry.line());
-  if (file_safe(e.spec.name) != e.spec.name) {
-    entry.fail_at("name", "'" + e.spec.name + "' may only use letters, digits and . _ - + =");
+  if (const std::string problem = file_name_problem(e.spec.name, limits::kMaxNameLength);
+      !problem.empty()) {
+    entry.fail_at("name", problem);
   }
   for (const std::string& key : entry.keys()) {
     if (is_estimator_meta_key(key)) continue;
@@ -48,6 +50,30 @@ std::string file_safe(std::string text) {
   return text;
 }
 
+std::string folded(std::string text) {
+  for (char& c : text) {
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  }
+  return text;
+}
+
+std::string file_name_problem(const std::string& name, std::size_t max_length) {
+  if (name.empty()) return "must not be empty: it becomes a file name";
+  if (name == "." || name == "..") {
+    return in_quotes(name) +
+           " is not a file name (it is a folder: the output would land outside "
+           "its own)";
+  }
+  if (name.size() > max_length) {
+    return in_quotes(name) + " is " + std::to_string(name.size()) +
+           " characters long: a name becomes a file name, at most " + std::to_string(max_length);
+  }
+  if (file_safe(name) != name) {
+    return in_quotes(name) + " may only use letters, digits and . _ - + = , [ ]";
+  }
+  return {};
+}
+
 std::string calibration_path(const EstimatorConfig& estimator, const std::string& axis) {
   std::string path = estimator.calibration_file;
   for (const auto& [field, value] : {std::pair<std::string, std::string>{"{axis}", axis},
@@ -70,7 +96,7 @@ void CalibrationFiles::claim(const EstimatorConfig& estimator, const std::string
   const std::string who = "estimator '" + estimator.spec.name + "' of " + axis;
   for (const auto& [claimed, owner] : claimed_) {
     if (claimed == key) {
-      throw ConfigError(estimator.calibration_location + "'" + path + "' for " + who +
+      throw ConfigError(estimator.calibration_location + in_quotes(path) + " for " + who +
                         " is also written by " + owner +
                         ": each estimator and axis needs its own file (use {axis})");
     }
@@ -82,11 +108,24 @@ void CalibrationFiles::claim(const EstimatorConfig& estimator, const std::string
 
 std::vector<EstimatorConfig> read_estimator_configs(const ConfigNode& list) {
   std::vector<EstimatorConfig> estimators;
-  std::set<std::string> names;
-  for (const ConfigNode& entry : list.elements()) {
+  std::map<std::string, std::string> names;  // folded -> as written
+  const std::vector<ConfigNode> entries = list.elements();
+  if (entries.size() > limits::kMaxEstimators) {
+    list.fail(std::to_string(entries.size()) + " estimators: at most " +
+              std::to_string(limits::kMaxEstimators));
+  }
+  for (const ConfigNode& entry : entries) {
     estimators.push_back(read_entry(entry));
-    if (!names.insert(estimators.back().spec.name).second) {
-      entry.fail_at("name", "estimator '" + estimators.back().spec.name + "' is defined twice");
+    const std::string& name = estimators.back().spec.name;
+    const auto [it, added] = names.emplace(folded(name), name);
+    if (!added && it->second == name) {
+      entry.fail_at("name", "estimator " + in_quotes(name) + " is defined twice");
+    }
+    if (!added) {
+      entry.fail_at("name", "estimator " + in_quotes(name) + " and estimator " +
+                                in_quotes(it->second) +
+                                " differ only in case: on a case-insensitive file system their "
+                                "files would be one");
     }
   }
   return estimators;

@@ -2,6 +2,9 @@
 
 #include <set>
 
+#include "edgestamp/config/card_config.hpp"
+#include "edgestamp/config/limits.hpp"
+
 namespace edgestamp {
 
 namespace {
@@ -23,6 +26,16 @@ std::vector<AxisEntry> numbered_axes(const ConfigNode& card, std::int64_t count,
                     {}});
   }
   return axes;
+}
+
+std::string mib(std::uint64_t bytes) {
+  return std::to_string((bytes + (1u << 20) - 1) >> 20) + " MiB";
+}
+
+std::string too_many(std::uint64_t count) {
+  return std::to_string(count) + " axes: at most " + std::to_string(limits::kMaxAxes) +
+         " (an EncoderEventFrame holds " + std::to_string(limits::kMaxAxes) +
+         "; give more card nodes instead)";
 }
 
 }  // namespace
@@ -50,11 +63,17 @@ RuntimeConfig load_runtime_config(const ConfigNode& root) {
 
   if (const auto axes = root.optional_child("axes")) {
     if (axes->yaml().IsScalar()) {
-      const std::int64_t count = root.integer("axes", 1, 1, 4096);
+      // Read with a wide range, so that the message can say where the limit comes from.
+      const std::int64_t count = root.integer("axes", 1, 1, 0xFFFFFFFFLL);
+      if (static_cast<std::uint64_t>(count) > limits::kMaxAxes) {
+        root.fail_at("axes", too_many(static_cast<std::uint64_t>(count)));
+      }
       config.axes = numbered_axes(card, count, root.file());
     } else {
       std::set<std::uint32_t> ids;
-      for (const ConfigNode& entry : axes->elements()) {
+      const std::vector<ConfigNode> entries = axes->elements();
+      if (entries.size() > limits::kMaxAxes) axes->fail(too_many(entries.size()));
+      for (const ConfigNode& entry : entries) {
         const auto id = static_cast<std::uint32_t>(entry.integer("id", 0, 0, 0xFFFFFFFFLL));
         if (!ids.insert(id).second) entry.fail_at("id", "axis " + std::to_string(id) + " twice");
         ConfigNode axis_card = card;
@@ -86,7 +105,34 @@ RuntimeConfig load_runtime_config(const ConfigNode& root) {
       files.claim(e, axis_name(axis.id), e.calibration_file);
     }
   }
+  // A simulated encoder keeps its true edge positions, 32 bytes per line: 10^7 lines on
+  // every one of 1024 axes would be 320 GB.
+  std::uint64_t edge_bytes = 0;
+  for (const AxisEntry& axis : config.axes) edge_bytes += card_size(axis.card).edge_table_bytes;
+  if (edge_bytes > limits::kMaxEdgeTableBytes) {
+    const std::string what = std::to_string(config.axes.size()) + " simulated encoders keep " +
+                             mib(edge_bytes) + " of edge tables (32 bytes per line): at most " +
+                             mib(limits::kMaxEdgeTableBytes) + "; fewer lines or fewer axes";
+    if (root.has("axes")) root.fail_at("axes", what);
+    card.fail_at("lines", what);
+  }
   config.dds = read_dds_settings(root.optional_child("dds"));
+  if (!config.dds.per_period()) {
+    // Every axis and estimator is an instance of the estimates topic; beyond the topic's
+    // limit Fast DDS refuses the writes, and estimates would silently not arrive.
+    std::uint64_t instances = 0;
+    for (const AxisEntry& axis : config.axes) instances += axis.estimators.size();
+    if (instances > limits::kMaxTopicInstances) {
+      const std::string what = std::to_string(config.axes.size()) + " axes with " +
+                               std::to_string(instances) +
+                               " estimators in all are as many instances of the estimates topic "
+                               "(dds.samples: per_axis): at most " +
+                               std::to_string(limits::kMaxTopicInstances) +
+                               "; use dds.samples: per_period, fewer axes or fewer estimators";
+      if (root.has("axes")) root.fail_at("axes", what);
+      root.fail(what);
+    }
+  }
   // Keys of `compare`, which shares this file.
   for (const char* key : {"reference", "warmup_s", "baseline", "scenarios", "sweep"}) {
     root.mark_used(key);

@@ -1,12 +1,14 @@
 #include "edgestamp/core/csv_reader.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <filesystem>
-#include <system_error>
 #include <utility>
 
 namespace edgestamp {
@@ -52,35 +54,95 @@ std::string field_name(std::size_t index) { return "field " + std::to_string(ind
 
 CsvReader::CsvReader(std::string path, std::vector<std::string> header)
     : path_(std::move(path)), header_(std::move(header)) {
-  std::error_code ignored;
-  // A directory opens fine as a stream on Linux and then reads as empty, which would be
-  // reported as "file is empty".
-  if (std::filesystem::is_directory(path_, ignored)) {
-    throw error(0, std::string("cannot open: ") + std::strerror(EISDIR));
+  // O_NONBLOCK: opening a FIFO without a writer returns at once instead of blocking, and
+  // fstat then refuses it. The type is checked on the open descriptor, not the name, so
+  // nothing can be swapped in between.
+  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd_ < 0) throw error(0, std::string("cannot open: ") + std::strerror(errno));
+  struct stat info {};
+  if (::fstat(fd_, &info) != 0) throw error(0, std::string("cannot open: ") + std::strerror(errno));
+  // A directory would read as empty and be reported as "file is empty".
+  if (S_ISDIR(info.st_mode)) throw error(0, std::string("cannot open: ") + std::strerror(EISDIR));
+  if (!S_ISREG(info.st_mode)) {
+    const char* kind = S_ISFIFO(info.st_mode)   ? "a FIFO"
+                       : S_ISCHR(info.st_mode)  ? "a character device"
+                       : S_ISBLK(info.st_mode)  ? "a block device"
+                       : S_ISSOCK(info.st_mode) ? "a socket"
+                                                : "not a plain file";
+    throw error(0, std::string("is ") + kind + ", not a regular file: give a CSV file");
   }
-  errno = 0;
-  in_.open(path_, std::ios::binary);
-  if (!in_.is_open()) {
-    const int code = errno;
-    throw error(
-        0, std::string("cannot open: ") + (code != 0 ? std::strerror(code) : "unknown reason"));
-  }
-  if (!read_line()) throw error(0, "file is empty");
-  if (line_ != joined(header_)) {
+  buffer_.resize(64 * 1024);
+  bool too_long = false;
+  if (!read_line(too_long)) throw error(0, "file is empty");
+  // Compared on the first bytes alone: a file of garbage without newlines (or a sparse
+  // file of NULs) is refused after one buffer, not after reading it into memory.
+  if (too_long || line_ != joined(header_)) {
     throw error(line_number_,
                 "header is " + in_quotes(line_) + ", expected " + in_quotes(joined(header_)));
   }
 }
 
-bool CsvReader::read_line() {
-  if (!std::getline(in_, line_)) {
-    if (in_.bad()) throw error(line_number_ + 1, "read error");
-    return false;
+CsvReader::~CsvReader() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool CsvReader::fill() {
+  for (;;) {
+    const ssize_t n = ::read(fd_, buffer_.data(), buffer_.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw error(line_number_ + 1, std::string("read error: ") + std::strerror(errno));
+    buffer_begin_ = 0;
+    buffer_end_ = static_cast<std::size_t>(n);
+    return n > 0;
   }
-  // getline sets eofbit only when it ran out of input before finding the newline.
-  line_terminated_ = !in_.eof();
+}
+
+bool CsvReader::read_line(bool& too_long) {
+  line_.clear();
+  too_long = false;
+  bool any = false;
+  for (;;) {
+    if (buffer_begin_ == buffer_end_ && !fill()) {
+      if (!any) return false;
+      line_terminated_ = false;
+      break;
+    }
+    any = true;
+    const char* begin = buffer_.data() + buffer_begin_;
+    const char* end = buffer_.data() + buffer_end_;
+    const char* newline = std::find(begin, end, '\n');
+    const auto length = static_cast<std::size_t>(newline - begin);
+    // One byte more than the limit is kept, so that a line of exactly the limit plus its
+    // \r still fits; the check below is on the line without the \r.
+    if (line_.size() + length > kMaxCsvLineBytes + 1) {
+      line_.append(begin, kMaxCsvLineBytes + 1 - line_.size());
+      too_long = true;
+      break;
+    }
+    line_.append(begin, length);
+    buffer_begin_ += length;
+    if (newline != end) {
+      ++buffer_begin_;
+      line_terminated_ = true;
+      break;
+    }
+  }
   ++line_number_;
   if (!line_.empty() && line_.back() == '\r') line_.pop_back();
+  if (line_.size() > kMaxCsvLineBytes) {
+    too_long = true;
+    line_.resize(kMaxCsvLineBytes);
+  }
+  return true;
+}
+
+bool CsvReader::read_line() {
+  bool too_long = false;
+  if (!read_line(too_long)) return false;
+  if (too_long) {
+    throw error(line_number_, "line is longer than " + std::to_string(kMaxCsvLineBytes) +
+                                  " bytes: not a line of this file (" + in_quotes(line_) + ")");
+  }
   return true;
 }
 

@@ -19,7 +19,8 @@ std::string describe(std::uint32_t bits) {
                 {kAxisReset, "AXIS_RESET"},
                 {kInvalidBatch, "INVALID_BATCH"},
                 {kStale, "STALE"},
-                {kStarting, "STARTING"}};
+                {kStarting, "STARTING"},
+                {kLate, "LATE"}};
   std::string text;
   for (const auto& entry : kNames) {
     if ((bits & entry.bit) != 0) text += (text.empty() ? "" : "|") + std::string(entry.name);

@@ -12,6 +12,7 @@
 #include <system_error>
 
 #include "edgestamp/core/error.hpp"
+#include "elf_check.hpp"
 
 namespace edgestamp {
 namespace {
@@ -42,6 +43,9 @@ void check_file(const std::string& path) {
     fail(path, "cannot access: " + std::generic_category().message(error));
   }
   if (S_ISDIR(info.st_mode)) fail(path, "is a directory, not a shared library");
+  if (const std::string problem = elf_shared_object_problem(path); !problem.empty()) {
+    fail(path, "not a loadable shared library: " + problem);
+  }
 }
 
 std::string last_dl_error(const std::string& path) {

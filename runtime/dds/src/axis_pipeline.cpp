@@ -92,9 +92,21 @@ std::unique_ptr<AxisChain> AxisPipeline::build(const CardProperties& card) const
   return std::make_unique<AxisChain>(card, std::move(estimators));
 }
 
-void AxisPipeline::prepare(const CardProperties& card) {
+std::vector<LearnedStateFile> AxisPipeline::learned_state_files(const CardProperties& card,
+                                                                const std::string& encoder) const {
+  std::vector<LearnedStateFile> files;
+  for (std::size_t i = 0; i < specs_.size(); ++i) {
+    files.push_back({state_files_[i],
+                     {std::to_string(axis_), specs_[i].spec.name, specs_[i].spec.strategy,
+                      card.counts_per_rev, encoder}});
+  }
+  return files;
+}
+
+void AxisPipeline::prepare(const CardProperties& card, const std::string& encoder) {
   auto chain = build(card);
-  load_learned_state(*chain, state_files_);
+  load_learned_state(*chain, learned_state_files(card, encoder));
+  configured_encoder_ = encoder;
   prepared_ = std::move(chain);
 }
 
@@ -104,7 +116,11 @@ std::size_t AxisPipeline::save_learned_state() {
   const AxisChain* owner = state_owner_       ? state_owner_.get()
                            : chain_has_state_ ? chain_.get()
                                               : nullptr;
-  return owner != nullptr ? edgestamp::save_learned_state(*owner, state_files_) : 0;
+  if (owner == nullptr) return 0;
+  // After prepare() only its chain can hold the state (a batch's card then never loads it).
+  const std::string encoder =
+      !configured_encoder_.empty() ? configured_encoder_ : describe_card(owner->card());
+  return edgestamp::save_learned_state(*owner, learned_state_files(owner->card(), encoder));
 }
 
 bool AxisPipeline::same_card(const WireBatch& b) const {
@@ -137,7 +153,7 @@ AxisPipeline::Rebuilt AxisPipeline::rebuild(const WireBatch& b, HostStats& stats
         auto built = build(card);
         if (try_state) {
           try {
-            load_learned_state(*built, state_files_);
+            load_learned_state(*built, learned_state_files(card, describe_card(card)));
             *loaded = true;
           } catch (const Error&) {
           }
@@ -169,7 +185,7 @@ AxisPipeline::Rebuilt AxisPipeline::rebuild(const WireBatch& b, HostStats& stats
     }
     if (try_state) {
       try {
-        load_learned_state(*chain, state_files_);
+        load_learned_state(*chain, learned_state_files(card, describe_card(card)));
         has_state = true;
       } catch (const Error&) {
         ++stats.state_refused;
@@ -211,8 +227,8 @@ std::size_t AxisPipeline::stale(std::vector<msg::Estimate>& out) {
 }
 
 std::size_t AxisPipeline::process(const WireBatch& batch, HostStats& stats,
-                                  std::vector<msg::Estimate>& out) {
-  const std::size_t n = check_and_estimate(batch, stats, out);
+                                  std::vector<msg::Estimate>& out, long long now_ns) {
+  const std::size_t n = check_and_estimate(batch, stats, out, now_ns);
   if (n > 0) {
     stale_ = false;
     last_out_.assign(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n));
@@ -220,8 +236,17 @@ std::size_t AxisPipeline::process(const WireBatch& batch, HostStats& stats,
   return n;
 }
 
+std::uint32_t AxisPipeline::lateness(const WireBatch& batch, long long now_ns) noexcept {
+  if (now_ns == 0) return 0;
+  const double age_ns =
+      age_.observe(static_cast<double>(batch.sequence_number) * 1e9 / batch.rate_hz,
+                   batch.publish_time_ns, now_ns);
+  const double limit_ns = late_after_periods_ * 1e9 / batch.rate_hz;
+  return late_after_periods_ > 0.0 && age_ns > limit_ns ? status::kLate : 0;
+}
+
 std::size_t AxisPipeline::check_and_estimate(const WireBatch& batch, HostStats& stats,
-                                             std::vector<msg::Estimate>& out) {
+                                             std::vector<msg::Estimate>& out, long long now_ns) {
   ++stats.batches;
   out.resize(specs_.size());
   // A card that restarts counts from 0 again: a new run of the axis, not a stale batch.
@@ -260,9 +285,11 @@ std::size_t AxisPipeline::check_and_estimate(const WireBatch& batch, HostStats& 
       return specs_.size();
     }
     if (card_restarted) chain_->start(batch.initial_position_rad);
+    age_.restart();  // another card, or its first batch: its sample 0 is learned anew
   } else if (card_restarted) {
     reset = true;
     chain_->start(batch.initial_position_rad);
+    age_.restart();
   } else {
     if (batch.sequence_number > last_sequence_ + 1) {
       const std::uint64_t gap = batch.sequence_number - last_sequence_ - 1;
@@ -287,6 +314,12 @@ std::size_t AxisPipeline::check_and_estimate(const WireBatch& batch, HostStats& 
     ++stats.axis_resets;
     host_status |= status::kAxisReset;
   }
+  // An old sample still goes through the chain (its events are real, and the next fit needs
+  // them), but its estimates must not pass for the present: LATE, VALID cleared.
+  const std::uint32_t late = lateness(batch, now_ns);
+  if (late != 0) ++stats.late;
+  host_status |= late;
+  const std::uint32_t keep = late != 0 ? ~status::kValid : ~0u;
 
   // The wire's events into the chain's raw registers: the one conversion at the DDS edge.
   for (std::size_t i = 0; i < batch.event_count; ++i) {
@@ -306,11 +339,11 @@ std::size_t AxisPipeline::check_and_estimate(const WireBatch& batch, HostStats& 
           std::isfinite(e.acceleration))) {
       // The last line of defence: whatever got past the checks, no inf or NaN goes out.
       fill(batch, rate_hz_, specs_[i].spec.name, last_[i],
-           status::kBadInput | status::kInvalidBatch | host_status, out[i]);
+           (status::kBadInput | status::kInvalidBatch | host_status) & keep, out[i]);
       continue;
     }
     last_[i] = e;
-    fill(batch, rate_hz_, specs_[i].spec.name, e, e.status | host_status, out[i]);
+    fill(batch, rate_hz_, specs_[i].spec.name, e, (e.status | host_status) & keep, out[i]);
   }
   return estimates_.size();
 }

@@ -25,7 +25,11 @@ void to_message(std::uint32_t axis, const RawBatch& batch, const CardProperties&
 }
 
 CardNode::CardNode(const RuntimeConfig& config, DdsContext& dds)
-    : rate_hz_(config.rate_hz), per_period_(config.dds.per_period()), loans_(dds.loans()) {
+    : rate_hz_(config.rate_hz),
+      backlog_periods_(static_cast<std::uint64_t>(std::max(
+          {1.0, static_cast<double>(config.dds.events.depth), config.dds.stale_after_periods}))),
+      per_period_(config.dds.per_period()),
+      loans_(dds.loans()) {
   for (const AxisEntry& entry : config.axes) {
     axes_.push_back({entry.id, make_card(entry.card)});
     if (axes_.back().card->properties().rate_hz != rate_hz_) {
@@ -119,10 +123,22 @@ bool CardNode::publish_frame(std::uint64_t sequence, CardNodeStats& stats) {
   return true;
 }
 
+std::uint64_t CardNode::skip_periods(std::uint64_t periods) {
+  std::uint64_t advanced = 0;
+  for (Axis& axis : axes_) {
+    std::uint64_t i = 0;
+    while (i < periods && axis.card->next(batch_)) ++i;
+    advanced = std::max(advanced, i);
+  }
+  return advanced;
+}
+
 CardNodeStats CardNode::run(const std::atomic<bool>& stop, std::uint64_t max_periods, bool paced) {
   using clock = std::chrono::steady_clock;
-  const auto period =
-      std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(1.0 / rate_hz_));
+  const auto period = std::max(
+      clock::duration(1),
+      std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(1.0 / rate_hz_)));
+  const auto backlog = period * static_cast<long>(backlog_periods_);
   CardNodeStats stats;
   const auto start = clock::now();
   for (std::uint64_t k = 0; !stop.load(std::memory_order_relaxed); ++k) {
@@ -131,7 +147,23 @@ CardNodeStats CardNode::run(const std::atomic<bool>& stop, std::uint64_t max_per
       // Absolute deadlines: a late period does not push the following ones back.
       const auto deadline = start + period * static_cast<long>(k);
       std::this_thread::sleep_until(deadline);
-      if (clock::now() - deadline > period) ++stats.missed_periods;
+      auto late = clock::now() - deadline;
+      if (late > backlog) {
+        // Woken too late for these periods to be of use (stopped, or starved of CPU): every
+        // period more than `backlog` old is skipped, not replayed, as a card that nobody read
+        // in time. The cards still advance over them, so positions and time stay right.
+        auto skip =
+            static_cast<std::uint64_t>((late - backlog + period - clock::duration(1)) / period);
+        if (max_periods != 0) skip = std::min(skip, max_periods - k);
+        const std::uint64_t advanced = skip_periods(skip);
+        stats.missed_periods += advanced;
+        stats.periods += advanced;
+        if (advanced < skip) break;  // every card ran out meanwhile
+        k += skip;
+        if (max_periods != 0 && k >= max_periods) break;
+        late -= period * static_cast<long>(skip);
+      }
+      if (late > period) ++stats.late_periods;
     }
     if (!(per_period_ ? publish_frame(k, stats) : publish_batches(stats))) break;
     ++stats.periods;

@@ -173,6 +173,8 @@ void apply(const TopicQos& t, double rate_hz, bool frame, bool intraprocess, Qos
 
 }  // namespace
 
+OwnShmFiles remove_own_shm_files() { return remove_own_shm_files("/dev/shm", "/proc"); }
+
 long long steady_now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::steady_clock::now().time_since_epoch())

@@ -99,11 +99,20 @@ void EstimateMonitor::on_estimate(const msg::Estimate& e, long long received_ns)
   a.row.estimator = e.estimator().data();
   if ((e.status() & status::kStale) != 0) {
     // A republished last estimate (the card went silent): not a new sample, so not in the
-    // rate, the latency or the error, only in the flags.
+    // rate, the latency, the age or the error, only in the flags.
     ++a.row.not_valid;
     ++a.row.flagged;
+    ++a.row.stale;
     return;
   }
+  if ((e.status() & status::kLate) != 0) ++a.row.late;
+  if (a.row.total == 0 || e.source_sequence_number() < a.last_sequence) a.age.restart();
+  a.last_sequence = e.source_sequence_number();
+  const double age_ms =
+      a.age.observe(e.sample_time_s() * 1e9, e.source_publish_time_ns(), received_ns) / 1e6;
+  a.row.age_newest_ms = age_ms;
+  a.ages_ms.add(age_ms);
+  a.age_max_ms = std::max(a.age_max_ms, age_ms);
   ++received_;
   ++a.row.total;
   ++a.window_count;
@@ -130,7 +139,11 @@ std::vector<MonitorRow> EstimateMonitor::take_window(double window_s) {
     row.rms_acceleration = matched > 0 ? std::sqrt(a.sum_sq_acceleration / matched) : 0.0;
     row.latency_p50_us = a.latencies_us.percentile(0.50);
     row.latency_p99_us = a.latencies_us.percentile(0.99);
+    row.age_p50_ms = a.ages_ms.percentile(0.50);
+    row.age_max_ms = a.age_max_ms;
     rows.push_back(row);
+    a.ages_ms.clear();
+    a.age_max_ms = 0.0;
     a.window_count = 0;
     a.sum_sq_velocity = 0.0;
     a.sum_sq_acceleration = 0.0;
@@ -151,20 +164,28 @@ bool EstimateMonitor::wait_for_writers(int count, double timeout_s) const {
 
 std::string format_monitor(const std::vector<MonitorRow>& rows) {
   std::string out;
-  char line[256];
-  std::snprintf(line, sizeof line, "%-5s %-16s %9s %8s %12s %14s %9s %9s %9s %8s\n", "axis",
-                "estimator", "total", "rate/s", "rms vel", "rms acc", "lat p50", "lat p99",
-                "not valid", "flagged");
+  char line[320];
+  // The age of the sample instant (newest, median and maximum of the window) next to the
+  // rate: a burst of old samples has a fine rate, and only its age (and LATE) gives it away.
+  constexpr const char* kHeader =
+      "%-5s %-16s %9s %8s %12s %14s %9s %9s %9s %9s %9s %9s %8s %7s %7s\n";
+  std::snprintf(line, sizeof line, kHeader, "axis", "estimator", "total", "rate/s", "rms vel",
+                "rms acc", "lat p50", "lat p99", "age", "age p50", "age max", "not valid",
+                "flagged", "LATE", "STALE");
   out += line;
-  std::snprintf(line, sizeof line, "%-5s %-16s %9s %8s %12s %14s %9s %9s %9s %8s\n", "", "", "",
-                "[Hz]", "[rad/s]", "[rad/s2]", "[us]", "[us]", "", "");
+  std::snprintf(line, sizeof line, kHeader, "", "", "", "[Hz]", "[rad/s]", "[rad/s2]", "[us]",
+                "[us]", "[ms]", "[ms]", "[ms]", "", "", "", "");
   out += line;
   for (const MonitorRow& r : rows) {
     std::snprintf(
-        line, sizeof line, "%-5u %-16.16s %9llu %8.0f %12.3e %14.3e %9.1f %9.1f %9llu %8llu\n",
+        line, sizeof line,
+        "%-5u %-16.16s %9llu %8.0f %12.3e %14.3e %9.1f %9.1f %9.3f %9.3f %9.3f %9llu "
+        "%8llu %7llu %7llu\n",
         r.axis, r.estimator.c_str(), static_cast<unsigned long long>(r.total), r.rate_hz,
-        r.rms_velocity, r.rms_acceleration, r.latency_p50_us, r.latency_p99_us,
-        static_cast<unsigned long long>(r.not_valid), static_cast<unsigned long long>(r.flagged));
+        r.rms_velocity, r.rms_acceleration, r.latency_p50_us, r.latency_p99_us, r.age_newest_ms,
+        r.age_p50_ms, r.age_max_ms, static_cast<unsigned long long>(r.not_valid),
+        static_cast<unsigned long long>(r.flagged), static_cast<unsigned long long>(r.late),
+        static_cast<unsigned long long>(r.stale));
     out += line;
   }
   return out;

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "edgestamp/config/card_config.hpp"
+#include "edgestamp/config/encoder_identity.hpp"
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/core/host_status.hpp"
 #include "edgestamp/dds/frames.hpp"
@@ -43,7 +44,7 @@ EstimatorHost::EstimatorHost(const RuntimeConfig& config,
                   axis_name(axis.id) + ")");
     }
     auto pipeline = std::make_unique<AxisPipeline>(axis.id, axis.estimators, *plugin_);
-    pipeline->prepare(card_properties(axis.card));
+    pipeline->prepare(card_properties(axis.card), encoder_identity(axis.card));
     axes_.emplace(axis.id, std::move(pipeline));
   }
   for (const EstimatorConfig& e : config.estimators) frame_names_.push_back(e.spec.name);
@@ -73,6 +74,7 @@ EstimatorHost::EstimatorHost(const RuntimeConfig& config,
   for (auto& [id, pipeline] : axes_) {
     index_frame_names(*pipeline);
     pipeline->use_builder(&builder_);
+    pipeline->flag_late_after(config.dds.stale_after_periods);
   }
   writer_ = dds.create_writer(per_period_ ? TopicKind::kEstimateFrames : TopicKind::kEstimates);
   reader_ = dds.create_reader(per_period_ ? TopicKind::kEventFrames : TopicKind::kEvents, this);
@@ -110,6 +112,7 @@ AxisPipeline& EstimatorHost::pipeline(std::uint32_t axis) {
              .first;
     index_frame_names(*it->second);
     it->second->use_builder(&builder_);
+    it->second->flag_late_after(config_.dds.stale_after_periods);
   }
   return *it->second;
 }
@@ -162,7 +165,7 @@ void EstimatorHost::take_copies(dds::DataReader* reader) {
     if (!info.valid_data) continue;
     const long long taken = steady_now_ns();
     learn_instance(info.instance_handle, batch.axis(), taken);
-    handle(wire_batch(batch), start, taken);
+    handle(wire_batch(batch), info.publication_handle, start, taken);
   }
 }
 
@@ -174,7 +177,7 @@ void EstimatorHost::take_frames(dds::DataReader* reader) {
     if (!info.valid_data) continue;
     const long long taken = steady_now_ns();
     learn_frame_instance(info.instance_handle, frame_, taken);
-    handle_frame(frame_, start, taken);
+    handle_frame(frame_, info.publication_handle, start, taken);
   }
 }
 
@@ -196,7 +199,7 @@ void EstimatorHost::take_loans(dds::DataReader* reader) {
       if (!reader->is_sample_valid(&batches[i], &infos[i])) continue;
       const long long now = steady_now_ns();
       learn_instance(infos[i].instance_handle, batch.axis, now);
-      handle(batch, now, now);  // as with copies: reading the sample is not counted
+      handle(batch, infos[i].publication_handle, now, now);  // as with copies: not counted
     }
     reader->return_loan(batches, infos);
   }
@@ -362,8 +365,13 @@ void EstimatorHost::write_estimates(std::size_t n, std::uint64_t& written) {
   }
 }
 
-void EstimatorHost::handle(const WireBatch& batch, long long take_start_ns, long long taken_ns) {
-  const std::size_t n = pipeline(batch.axis).process(batch, stats_, out_);
+void EstimatorHost::handle(const WireBatch& batch, const dds::InstanceHandle_t& writer,
+                           long long take_start_ns, long long taken_ns) {
+  AxisPipeline& axis_pipeline = pipeline(batch.axis);
+  if (note_writer(batch.axis, writer.value, taken_ns, axis_pipeline.writers)) {
+    ++stats_.axes_with_two_cards;
+  }
+  const std::size_t n = axis_pipeline.process(batch, stats_, out_, taken_ns);
   // Checks, decoding and every estimator of the batch; the writes are not included.
   const long long processed_ns = steady_now_ns();
   const long long processing_ns = processed_ns - taken_ns;
@@ -375,13 +383,18 @@ void EstimatorHost::handle(const WireBatch& batch, long long take_start_ns, long
   }
 }
 
-void EstimatorHost::handle_frame(const msg::EncoderEventFrame& frame, long long take_start_ns,
+void EstimatorHost::handle_frame(const msg::EncoderEventFrame& frame,
+                                 const dds::InstanceHandle_t& writer, long long take_start_ns,
                                  long long taken_ns) {
   msg::EstimateFrame& out = estimate_frame_;
   out.estimates().clear();  // keeps its capacity
   for (const msg::AxisEvents& axis : frame.axes()) {
     AxisPipeline& axis_pipeline = pipeline(axis.axis());
-    const std::size_t n = axis_pipeline.process(wire_batch(frame, axis), stats_, out_);
+    if (note_writer(axis.axis(), writer.value, taken_ns, axis_pipeline.writers)) {
+      ++stats_.axes_with_two_cards;
+    }
+    // One time for the whole frame: when it was taken (its axes' ages differ by nothing else).
+    const std::size_t n = axis_pipeline.process(wire_batch(frame, axis), stats_, out_, taken_ns);
     for (std::size_t i = 0; i < n; ++i) {
       append_estimate(out_[i], axis_pipeline.frame_indices[i], out);
     }

@@ -16,6 +16,8 @@
 #include <cstddef>
 #include <filesystem>
 
+#include "edgestamp/dds/dds_context.hpp"
+
 namespace edgestamp {
 
 struct ShmZombies {
@@ -28,6 +30,22 @@ struct ShmZombies {
 // yet). Port queues are never removed. Never throws; files it cannot remove are left.
 ShmZombies remove_shm_zombies(const std::filesystem::path& dir = "/dev/shm",
                               std::chrono::milliseconds min_age = std::chrono::seconds(1));
+
+// The files of this process's own Fast DDS participants in `dir`, for a process about to end
+// without their teardown (the deadline of a stopping node): what Fast DDS's teardown would
+// have removed. A data segment `fastrtps_<id>` whose `_el` lock this process holds open
+// (`proc`/self/fd) goes with its lock: its name is never reused, and a reader that maps it
+// keeps its mapping. A port queue `fastrtps_port<N>` this process listens on (holds its `_el`
+// or `_sl`) or sends to (maps it) goes, with its locks and `sem.<queue>_mutex`, when this
+// process is its last user, as Fast DDS removes a queue when its last user closes it: no
+// other process maps it (`proc`/<pid>/maps) and its lock files are ours or gone. A survivor
+// that sends to a removed queue would go on writing into it, unseen by the next node on that
+// port (docs/reliability.md, "shared memory"), so such a queue is kept, like a killed node's;
+// and so is one whose unheld lock is not ours (a killed listener's). Never throws. Only for a
+// process about to exit: it closes the descriptors of its port locks.
+// (dds_context.hpp has the one for /dev/shm and /proc.)
+OwnShmFiles remove_own_shm_files(const std::filesystem::path& dir,
+                                 const std::filesystem::path& proc);
 
 // The SHM port numbers of a participant (RTPS 9.6.1.1: 7400 + 250 domain + 10 + 2 id for
 // metatraffic, + 11 + 2 id for user traffic; Fast DDS's defaults).

@@ -35,6 +35,15 @@ void check_positive(const char* key, double value) {
   }
 }
 
+// Called for every row read, before the row is kept.
+void check_rows(const CsvReader& reader, const CsvRow& row, std::uint64_t max_rows) {
+  if (reader.rows() > max_rows) {
+    throw reader.error(row.line, "more than " + std::to_string(max_rows) +
+                                     " rows: a replay reads at most that many (24 bytes each "
+                                     "in memory); split the log");
+  }
+}
+
 void check_fits(const char* key, std::uint64_t value, unsigned bits) {
   if ((value & ~register_mask(bits)) != 0) {
     throw Error(std::string("card.") + key + " = " + std::to_string(value) + " does not fit in " +
@@ -81,7 +90,7 @@ ReplayCard::ReplayCard(const ReplaySettings& settings)
   properties_.counts_per_rev = settings.counts_per_rev;
 
   read_events(settings);
-  if (!settings.truth_path.empty()) read_truth(settings.truth_path);
+  if (!settings.truth_path.empty()) read_truth(settings.truth_path, settings.max_rows);
 
   // The configured position belongs to initial_count, but consumers take it as the position
   // of sample 0's counter reading; walk the counter through sample 0's events to get there.
@@ -112,6 +121,7 @@ void ReplayCard::read_events(const ReplaySettings& settings) {
   std::int64_t offset_ticks = 0;  // unwrapped, relative to sample 0
   std::uint64_t last_sample = 0;
   while (reader.next(row)) {
+    check_rows(reader, row, settings.max_rows);
     const std::uint64_t ticks = reader.parse_uint64(row, 0, bits);
     const std::uint64_t count = reader.parse_uint64(row, 1, settings.counter_bits);
     if (first) {
@@ -157,12 +167,13 @@ void ReplayCard::read_events(const ReplaySettings& settings) {
   }
 }
 
-void ReplayCard::read_truth(const std::string& path) {
+void ReplayCard::read_truth(const std::string& path, std::uint64_t max_rows) {
   CsvReader reader(path, {"t", "position", "velocity", "acceleration"});
   const double rate_hz = properties_.rate_hz;
   CsvRow row;
   std::uint64_t k = 0;
   while (reader.next(row)) {
+    check_rows(reader, row, max_rows);
     const double t_s = reader.parse_double(row, 0);
     const TruthSample truth{reader.parse_double(row, 1), reader.parse_double(row, 2),
                             reader.parse_double(row, 3)};

@@ -38,6 +38,31 @@ std::int64_t ticks_per_sample(const SimulatedCardSettings& s) {
   return static_cast<std::int64_t>(whole);
 }
 
+// duration_s * rate_hz checked before it becomes an integer: 1e300 s overflowed the
+// conversion (undefined; it gave 0 samples), and the int64 tick clock of the last sample must
+// not overflow. 2^62 ticks leave room for the latch rounding; at 20 MHz they are 7000 years,
+// so any real run fits (a live card's memory does not grow with its duration).
+std::uint64_t checked_sample_count(const SimulatedCardSettings& s, std::int64_t ticks_per_sample) {
+  const double samples = std::floor(s.duration_s * s.rate_hz);
+  constexpr double kMaxTicks = 4611686018427387904.0;  // 2^62
+  char text[160];
+  if (!(samples * static_cast<double>(ticks_per_sample) <= kMaxTicks)) {
+    std::snprintf(text, sizeof text,
+                  "card.duration_s = %g s at %g Hz is %g samples of %lld clock ticks: the card's "
+                  "clock counts at most 2^62 ticks (%g s)",
+                  s.duration_s, s.rate_hz, samples, static_cast<long long>(ticks_per_sample),
+                  kMaxTicks / s.clock_hz);
+    throw Error(text);
+  }
+  if (samples < 1.0) {
+    std::snprintf(text, sizeof text,
+                  "card.duration_s = %g s at %g Hz is less than one controller sample",
+                  s.duration_s, s.rate_hz);
+    throw Error(text);
+  }
+  return static_cast<std::uint64_t>(samples);
+}
+
 }  // namespace
 
 SimulatedCard::~SimulatedCard() = default;
@@ -65,7 +90,7 @@ SimulatedCard::SimulatedCard(const SimulatedCardSettings& settings,
     registers_->configure(settings_.hardware_skip_registers, settings_.hardware_skip);
   }
   count_before_ = simulator_.count();
-  samples_ = static_cast<std::uint64_t>(std::floor(settings_.duration_s * settings_.rate_hz));
+  samples_ = checked_sample_count(settings_, ticks_per_sample_);
   properties_.clock_hz = settings_.clock_hz;
   properties_.rate_hz = settings_.rate_hz;
   properties_.counts_per_rev = static_cast<double>(encoder_.counts_per_rev());

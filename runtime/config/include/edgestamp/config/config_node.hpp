@@ -14,6 +14,10 @@
 
 namespace edgestamp {
 
+// `text` in single quotes for a one-line message: control and non-ASCII bytes as \xNN, so a
+// name with a NUL or a newline neither cuts nor splits the line; clipped after 256 bytes.
+std::string in_quotes(const std::string& text);
+
 class ConfigNode {
  public:
   // Parses `path`; YAML syntax errors become Error("FILE:LINE:COL: ...").

@@ -2,6 +2,7 @@
 // with the place it was written, for messages.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <utility>
 #include <vector>
@@ -35,8 +36,8 @@ class CalibrationFiles {
   std::vector<std::pair<std::string, std::string>> claimed_;
 };
 
-// {name, type, <strategy parameters>} each; duplicate names refused. Names become file and
-// label names, so they may only use letters, digits and . _ - + =.
+// {name, type, <strategy parameters>} each. Names become file and label names: each must be
+// a safe file name (file_name_problem), and no two may differ only in case.
 std::vector<EstimatorConfig> read_estimator_configs(const ConfigNode& list);
 
 // Keys of an estimator entry that are the host's, not the strategy's.
@@ -45,5 +46,15 @@ bool is_estimator_meta_key(const std::string& key);
 // `text` with every character that is not a letter, digit or one of . _ - = + , [ ] replaced
 // by '_': names of estimators and scenarios become file names.
 std::string file_safe(std::string text);
+
+// Why `name` cannot be a file or folder name of its own (a trace, a scenario's folder, a
+// calibration file through {axis} or {estimator}), or empty when it can: it must not be empty,
+// "." or "..", longer than `max_length` bytes, or use a character file_safe would replace
+// (so no '/', NUL, newline or other control character). The name is shown escaped.
+std::string file_name_problem(const std::string& name, std::size_t max_length);
+
+// `text` in lower case (ASCII): names that differ only in case are one file on a
+// case-insensitive file system (a USB stick, macOS, Windows shares).
+std::string folded(std::string text);
 
 }  // namespace edgestamp

@@ -2,6 +2,15 @@
 // batch per axis per controller period (or one frame of all axes: dds.samples: per_period),
 // paced by the steady clock with absolute deadlines (no drift), plus the simulator's ground
 // truth.
+//
+// A card never replays a backlog. One that wakes up more than `backlog` periods after a
+// sample instant (stopped, starved of CPU) skips those periods as a counter card keeps
+// counting while nobody reads it: their samples are computed (the simulation's time and
+// position move on, cheaply: no DDS) but not published, its sequence numbers jump, so the host
+// sees SEQUENCE_GAP, and `missed_periods` counts them. `backlog` is the larger of the events
+// history depth (a keep-last reader never gets more of a burst anyway) and
+// dds.stale_after_periods (what the host still counts as fresh); the late periods it does
+// publish are flagged LATE by the host when older than stale_after_periods.
 #pragma once
 
 #include <atomic>
@@ -18,10 +27,12 @@
 namespace edgestamp {
 
 struct CardNodeStats {
-  std::uint64_t periods = 0;         // controller periods run
-  std::uint64_t batches = 0;         // axis batches written (all axes, also inside frames)
-  std::uint64_t frames = 0;          // per_period: frames written
-  std::uint64_t missed_periods = 0;  // periods that started more than one period late
+  std::uint64_t periods = 0;  // controller periods run, published or skipped (missed_periods)
+  std::uint64_t batches = 0;  // axis batches written (all axes, also inside frames)
+  std::uint64_t frames = 0;   // per_period: frames written
+  // Periods skipped, not published: the card woke more than `backlog` periods after them.
+  std::uint64_t missed_periods = 0;
+  std::uint64_t late_periods = 0;  // published more than one period after their instant
   std::uint64_t events = 0;
   std::uint64_t events_lost = 0;  // FIFO overflow, reported in the batches
   std::uint64_t write_failures = 0;
@@ -48,6 +59,9 @@ class CardNode {
   // One period of every axis; false when every card is exhausted.
   bool publish_batches(CardNodeStats& stats);
   bool publish_frame(std::uint64_t sequence, CardNodeStats& stats);
+  // Advances every card over `periods` periods without publishing; returns how many periods
+  // the longest-lived card advanced (fewer when every card ran out).
+  std::uint64_t skip_periods(std::uint64_t periods);
 
   struct Axis {
     std::uint32_t id;
@@ -55,6 +69,7 @@ class CardNode {
   };
   std::vector<Axis> axes_;
   double rate_hz_;
+  std::uint64_t backlog_periods_;  // the most periods late a sample is still published
   bool per_period_;
   bool loans_;
   eprosima::fastdds::dds::DataWriter* events_writer_;

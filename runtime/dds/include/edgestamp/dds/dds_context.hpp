@@ -84,6 +84,17 @@ bool write_sample(eprosima::fastdds::dds::DataWriter* writer, bool loan, T& scra
   return writer->write(&scratch);
 }
 
+// What remove_own_shm_files did.
+struct OwnShmFiles {
+  std::size_t removed = 0;  // files removed: data segments, port queues, their locks
+  std::size_t kept = 0;     // port queues of ours that another process still has mapped
+};
+
+// This process's own Fast DDS files in /dev/shm, removed, for a process about to end without
+// its participants' teardown (runtime/dds/src/shm_zombies.hpp has which, and why). Never
+// throws; it closes the descriptors of the port locks it checks, so only for the end.
+OwnShmFiles remove_own_shm_files();
+
 // Nanoseconds of the steady clock: the time base of publish stamps and latencies.
 long long steady_now_ns();
 

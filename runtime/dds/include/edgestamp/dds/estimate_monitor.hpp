@@ -1,5 +1,6 @@
 // Subscribes to estimates and ground truth and keeps, per axis and estimator, what a control
-// engineer watches: rate, RMS error against the truth, latency percentiles, flagged samples.
+// engineer watches: rate, RMS error against the truth, latency percentiles, flagged samples,
+// and how old the samples are when they arrive (a burst of old data shows, whatever its rate).
 #pragma once
 
 #include <cstdint>
@@ -12,6 +13,7 @@
 
 #include "edgestamp/dds/dds_context.hpp"
 #include "edgestamp/dds/latency_window.hpp"
+#include "edgestamp/dds/sample_age.hpp"
 #include "edgestamp/msg/edgestamp_types.h"
 
 namespace edgestamp {
@@ -26,8 +28,15 @@ struct MonitorRow {
   double latency_p50_us = 0.0;  // batch publish -> estimate receive, last window
   double latency_p99_us = 0.0;
   std::uint64_t not_valid = 0;   // since start
-  std::uint64_t flagged = 0;     // any host bit (gap, reset, invalid, STALE) since start
+  std::uint64_t flagged = 0;     // any host bit (gap, reset, invalid, STALE, LATE) since start
   std::uint64_t with_truth = 0;  // estimates of the window matched to a truth sample
+  // Age of the sample instant at receipt (now - instant, sample_age.hpp): of the newest
+  // estimate, and the median and maximum of the window. STALE republications not included.
+  double age_newest_ms = 0.0;
+  double age_p50_ms = 0.0;
+  double age_max_ms = 0.0;
+  std::uint64_t late = 0;   // flagged LATE by the host, since start
+  std::uint64_t stale = 0;  // STALE republications, since start
 };
 
 class EstimateMonitor final : public eprosima::fastdds::dds::DataReaderListener {
@@ -59,6 +68,10 @@ class EstimateMonitor final : public eprosima::fastdds::dds::DataReaderListener 
     double sum_sq_velocity = 0.0;
     double sum_sq_acceleration = 0.0;
     LatencyWindow latencies_us;
+    SampleAge age;
+    std::uint64_t last_sequence = 0;  // a smaller one is a new run of the card
+    LatencyWindow ages_ms;
+    double age_max_ms = 0.0;  // of the window: every sample, not only those ages_ms kept
   };
   struct Truth {
     double velocity;

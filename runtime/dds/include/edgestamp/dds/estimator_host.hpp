@@ -79,10 +79,13 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
 
  private:
   AxisPipeline& pipeline(std::uint32_t axis);
-  // Runs one batch through its axis's pipeline and writes the estimates; mutex_ held.
-  void handle(const WireBatch& batch, long long take_start_ns, long long taken_ns);
+  // Runs one batch (of the card writer `writer`) through its axis's pipeline and writes the
+  // estimates; mutex_ held.
+  void handle(const WireBatch& batch, const eprosima::fastdds::dds::InstanceHandle_t& writer,
+              long long take_start_ns, long long taken_ns);
   // Runs every axis of a frame and writes one estimate frame; mutex_ held.
-  void handle_frame(const msg::EncoderEventFrame& frame, long long take_start_ns,
+  void handle_frame(const msg::EncoderEventFrame& frame,
+                    const eprosima::fastdds::dds::InstanceHandle_t& writer, long long take_start_ns,
                     long long taken_ns);
   void take_copies(eprosima::fastdds::dds::DataReader* reader);
   void take_loans(eprosima::fastdds::dds::DataReader* reader);

@@ -27,6 +27,12 @@
 
 namespace edgestamp {
 
+// Rows of an event log or a truth file a replay reads. The card keeps every event it
+// replays (24 bytes each) and a truth row per sample (24 bytes), so this bounds its memory
+// at about 800 MB per file whatever the file holds: 2^25 events is an hour of a 100-line
+// encoder turning at 20 rev/s. A longer log is refused with this number in the message.
+inline constexpr std::uint64_t kMaxReplayRows = std::uint64_t{1} << 25;
+
 struct ReplaySettings {
   std::string events_path;  // event CSV `ticks,count`
   std::string truth_path;   // optional truth CSV `t,position,velocity,acceleration`
@@ -39,12 +45,14 @@ struct ReplaySettings {
   double initial_position_rad = 0;       // position of initial_count
   std::uint64_t samples = 0;   // samples to replay; 0 = through the sample of the last event
   std::size_t fifo_depth = 0;  // events a sample can hold, newest kept; 0 = unlimited
+  std::uint64_t max_rows = kMaxReplayRows;  // per file; a longer one is refused
 };
 
 class ReplayCard final : public CounterCard {
  public:
   // Reads and validates both files completely, so a bad row fails at startup rather than
-  // in the middle of a run. Throws Error naming the key, or the file and line.
+  // in the middle of a run. Throws Error naming the key, or the file and line; a file of
+  // more than kMaxReplayRows rows is refused at the first row beyond.
   explicit ReplayCard(const ReplaySettings& settings);
 
   // initial_position_rad here is the position of sample 0's counter reading, which differs
@@ -58,7 +66,7 @@ class ReplayCard final : public CounterCard {
 
  private:
   void read_events(const ReplaySettings& settings);
-  void read_truth(const std::string& path);
+  void read_truth(const std::string& path, std::uint64_t max_rows);
 
   CardProperties properties_;
   std::uint64_t ticks_per_sample_ = 0;

@@ -1,0 +1,56 @@
+#include "edgestamp/config/encoder_identity.hpp"
+
+#include <cstdio>
+
+#include "edgestamp/core/learned_state.hpp"
+#include "edgestamp/sim/simulated_card.hpp"
+
+namespace edgestamp {
+
+namespace {
+
+std::string number_text(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", value);
+  return text;
+}
+
+// As card_config.cpp reads them (the same keys, defaults and ranges), so that writing a
+// default out does not change the identity.
+std::string bits(const ConfigNode& card, const std::string& key) {
+  return card.choice(key, "32", {"16", "32", "64"});
+}
+
+}  // namespace
+
+std::string encoder_identity(const ConfigNode& card) {
+  const std::string type = card.choice("type", "simulated", {"simulated", "replay"});
+  if (type == "replay") {
+    return "type=replay counts_per_rev=" + number_text(card.positive_number("counts_per_rev")) +
+           " clock_hz=" + number_text(card.positive_number("clock_hz")) +
+           " counter_bits=" + bits(card, "counter_bits") +
+           " timestamp_bits=" + bits(card, "timestamp_bits") +
+           " events=" + escaped_word(card.text("events", ""));
+  }
+  const SimulatedCardSettings defaults;
+  sim::EncoderErrors errors = defaults.errors;
+  if (const auto e = card.optional_child("errors")) {
+    errors.cycle_deg = e->number("cycle_deg", errors.cycle_deg);
+    errors.pulse_width_deg = e->number("pulse_width_deg", errors.pulse_width_deg);
+    errors.phase_deg = e->number("phase_deg", errors.phase_deg);
+    errors.eccentricity_arcmin = e->number("eccentricity_arcmin", errors.eccentricity_arcmin);
+    errors.seed = e->unsigned_integer("seed", errors.seed);
+  }
+  return "type=simulated lines=" +
+         std::to_string(card.integer("lines", defaults.lines, 1, 10'000'000)) +
+         " clock_hz=" + number_text(card.positive_number("clock_hz", defaults.clock_hz)) +
+         " counter_bits=" + bits(card, "counter_bits") +
+         " timestamp_bits=" + bits(card, "timestamp_bits") +
+         " errors.cycle_deg=" + number_text(errors.cycle_deg) +
+         " errors.pulse_width_deg=" + number_text(errors.pulse_width_deg) +
+         " errors.phase_deg=" + number_text(errors.phase_deg) +
+         " errors.eccentricity_arcmin=" + number_text(errors.eccentricity_arcmin) +
+         " errors.seed=" + std::to_string(errors.seed);
+}
+
+}  // namespace edgestamp
