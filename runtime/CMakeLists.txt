@@ -30,6 +30,7 @@ edgestamp_add_layer(core
     core/src/learned_state.cpp
     core/src/csv_reader.cpp
     core/src/elf_check.cpp
+    core/src/file_access.cpp
     core/src/estimator_spec.cpp
     core/src/host_status.cpp
     core/src/percentile.cpp

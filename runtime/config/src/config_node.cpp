@@ -1,25 +1,21 @@
 #include "edgestamp/config/config_node.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <numbers>
-#include <system_error>
 
 #include "edgestamp/core/error.hpp"
+#include "edgestamp/core/file_access.hpp"
 
 namespace edgestamp {
 
 namespace {
 
 // A configuration is a few kilobytes; anything this large is the wrong file.
-constexpr off_t kMaxConfigBytes = off_t{16} * 1024 * 1024;
+constexpr std::uint64_t kMaxConfigBytes = std::uint64_t{16} * 1024 * 1024;
 
 std::optional<double> parse_plain_number(const std::string& text) {
   if (text.empty()) return std::nullopt;
@@ -149,36 +145,27 @@ std::string location(const std::string& file, int line) {
 // stream there, a FIFO without a writer blocks forever, and /dev/zero never ends.
 static std::string read_config_text(const std::string& path) {
   const auto fail = [&](const std::string& what) -> Error { return Error(path + ": " + what); };
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-  if (fd < 0) {
-    throw fail("cannot open the configuration file: " + std::generic_category().message(errno));
+  const OpenedFile file = open_for_reading(path);
+  if (file.error != 0) {
+    throw fail("cannot open the configuration file: " + error_text(file.error));
   }
-  struct Closer {
-    int fd;
-    ~Closer() { ::close(fd); }
-  } closer{fd};
-  struct stat info {};
-  if (::fstat(fd, &info) != 0) {
-    throw fail("cannot open the configuration file: " + std::generic_category().message(errno));
-  }
-  if (S_ISDIR(info.st_mode)) throw fail("is a directory, not a configuration file");
-  if (!S_ISREG(info.st_mode)) {
+  if (S_ISDIR(file.info.st_mode)) throw fail("is a directory, not a configuration file");
+  if (!file.regular()) {
     throw fail("is not a regular file (a FIFO, device or socket): give a configuration file");
   }
-  if (info.st_size > kMaxConfigBytes) {
-    throw fail(std::to_string(info.st_size) + " bytes: a configuration file is at most " +
+  if (file.size() > kMaxConfigBytes) {
+    throw fail(std::to_string(file.size()) + " bytes: a configuration file is at most " +
                std::to_string(kMaxConfigBytes / (1024 * 1024)) + " MiB");
   }
-  std::string text(static_cast<std::size_t>(info.st_size), '\0');
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::read(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw fail("cannot be read: " + std::generic_category().message(errno));
-    if (n == 0) break;  // shrank while being read: parse what is there
-    done += static_cast<std::size_t>(n);
+  std::string text;
+  text.reserve(static_cast<std::size_t>(file.size()));
+  // A file that grows while it is read is read up to the limit and refused there.
+  if (const int error = read_to_end(file.fd.get(), text, kMaxConfigBytes); error == EFBIG) {
+    throw fail("grew beyond " + std::to_string(kMaxConfigBytes / (1024 * 1024)) +
+               " MiB while it was read");
+  } else if (error != 0) {
+    throw fail("cannot be read: " + error_text(error));
   }
-  text.resize(done);
   return text;
 }
 

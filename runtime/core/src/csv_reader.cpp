@@ -1,7 +1,5 @@
 #include "edgestamp/core/csv_reader.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -57,20 +55,15 @@ CsvReader::CsvReader(std::string path, std::vector<std::string> header)
   // O_NONBLOCK: opening a FIFO without a writer returns at once instead of blocking, and
   // fstat then refuses it. The type is checked on the open descriptor, not the name, so
   // nothing can be swapped in between.
-  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-  if (fd_ < 0) throw error(0, std::string("cannot open: ") + std::strerror(errno));
-  struct stat info {};
-  if (::fstat(fd_, &info) != 0) throw error(0, std::string("cannot open: ") + std::strerror(errno));
+  OpenedFile file = open_for_reading(path_);
+  if (file.error != 0) throw error(0, "cannot open: " + error_text(file.error));
   // A directory would read as empty and be reported as "file is empty".
-  if (S_ISDIR(info.st_mode)) throw error(0, std::string("cannot open: ") + std::strerror(EISDIR));
-  if (!S_ISREG(info.st_mode)) {
-    const char* kind = S_ISFIFO(info.st_mode)   ? "a FIFO"
-                       : S_ISCHR(info.st_mode)  ? "a character device"
-                       : S_ISBLK(info.st_mode)  ? "a block device"
-                       : S_ISSOCK(info.st_mode) ? "a socket"
-                                                : "not a plain file";
-    throw error(0, std::string("is ") + kind + ", not a regular file: give a CSV file");
+  if (S_ISDIR(file.info.st_mode)) throw error(0, "cannot open: " + error_text(EISDIR));
+  if (!file.regular()) {
+    throw error(0, std::string("is ") + file_kind(file.info.st_mode) +
+                       ", not a regular file: give a CSV file");
   }
+  fd_ = std::move(file.fd);
   buffer_.resize(64 * 1024);
   bool too_long = false;
   if (!read_line(too_long)) throw error(0, "file is empty");
@@ -82,13 +75,9 @@ CsvReader::CsvReader(std::string path, std::vector<std::string> header)
   }
 }
 
-CsvReader::~CsvReader() {
-  if (fd_ >= 0) ::close(fd_);
-}
-
 bool CsvReader::fill() {
   for (;;) {
-    const ssize_t n = ::read(fd_, buffer_.data(), buffer_.size());
+    const ssize_t n = ::read(fd_.get(), buffer_.data(), buffer_.size());
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) throw error(line_number_ + 1, std::string("read error: ") + std::strerror(errno));
     buffer_begin_ = 0;

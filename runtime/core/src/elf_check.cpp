@@ -2,14 +2,14 @@
 
 #include <elf.h>
 #include <fcntl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
-#include <system_error>
 #include <vector>
+
+#include "edgestamp/core/file_access.hpp"
 
 namespace edgestamp {
 namespace {
@@ -30,20 +30,6 @@ constexpr unsigned char kHostByteOrder = ELFDATA2LSB;
 constexpr unsigned char kHostByteOrder = ELFDATA2MSB;
 #endif
 
-class Fd {
- public:
-  explicit Fd(int fd) : fd_(fd) {}
-  ~Fd() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  Fd(const Fd&) = delete;
-  Fd& operator=(const Fd&) = delete;
-  int get() const { return fd_; }
-
- private:
-  int fd_;
-};
-
 // Reads exactly `size` bytes at `offset`; false on a short read or an error.
 bool read_at(int fd, void* out, std::size_t size, std::uint64_t offset) {
   auto* bytes = static_cast<char*>(out);
@@ -63,7 +49,7 @@ bool read_at(int fd, void* out, std::size_t size, std::uint64_t offset) {
 std::uint16_t host_machine() {
   static const std::uint16_t machine = [] {
     ElfHeader self{};
-    Fd fd(::open("/proc/self/exe", O_RDONLY | O_CLOEXEC));
+    const FileDescriptor fd(::open("/proc/self/exe", O_RDONLY | O_CLOEXEC));
     if (fd.get() < 0 || !read_at(fd.get(), &self, sizeof self, 0)) return std::uint16_t{EM_NONE};
     return static_cast<std::uint16_t>(self.e_machine);
   }();
@@ -75,15 +61,12 @@ std::string bytes(std::uint64_t n) { return std::to_string(n) + " bytes"; }
 }  // namespace
 
 std::string elf_shared_object_problem(const std::string& path) {
-  // O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer forever.
-  Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK));
-  if (fd.get() < 0) return "cannot open: " + std::generic_category().message(errno);
-  struct stat info {};
-  if (::fstat(fd.get(), &info) != 0) {
-    return "cannot access: " + std::generic_category().message(errno);
-  }
-  if (!S_ISREG(info.st_mode)) return "not a regular file (a FIFO, device or socket)";
-  const auto file_size = static_cast<std::uint64_t>(info.st_size);
+  // Non-blocking: opening a FIFO for reading would otherwise wait for a writer for ever.
+  const OpenedFile file = open_for_reading(path);
+  if (file.error != 0) return "cannot open: " + error_text(file.error);
+  if (!file.regular()) return "not a regular file (a FIFO, device or socket)";
+  const FileDescriptor& fd = file.fd;
+  const std::uint64_t file_size = file.size();
 
   ElfHeader header{};
   if (file_size < EI_NIDENT || !read_at(fd.get(), &header, EI_NIDENT, 0) ||

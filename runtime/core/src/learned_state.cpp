@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "edgestamp/core/error.hpp"
+#include "edgestamp/core/file_access.hpp"
 
 namespace edgestamp {
 
@@ -28,22 +29,6 @@ constexpr const char* kRelearn = "; delete it to relearn";
 
 std::string why(int error) { return std::generic_category().message(error); }
 
-// A file descriptor closed on every path out.
-class Fd {
- public:
-  explicit Fd(int fd) : fd_(fd) {}
-  ~Fd() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  Fd(const Fd&) = delete;
-  Fd& operator=(const Fd&) = delete;
-  int get() const { return fd_; }
-  int release() { return std::exchange(fd_, -1); }
-
- private:
-  int fd_;
-};
-
 // Returns 0 or the errno of the first failure.
 int write_all(int fd, const std::string& text) {
   const char* data = text.data();
@@ -56,15 +41,6 @@ int write_all(int fd, const std::string& text) {
     left -= static_cast<std::size_t>(n);
   }
   return ::fsync(fd) == 0 ? 0 : errno;
-}
-
-const char* file_kind(mode_t mode) {
-  if (S_ISDIR(mode)) return "a directory";
-  if (S_ISFIFO(mode)) return "a FIFO";
-  if (S_ISSOCK(mode)) return "a socket";
-  if (S_ISCHR(mode)) return "a character device";
-  if (S_ISBLK(mode)) return "a block device";
-  return "not a regular file";
 }
 
 std::string number_text(double value) {
@@ -251,40 +227,22 @@ std::optional<std::string> read_state_file(const std::string& path, std::uint64_
   const auto fail = [&](const std::string& what) {
     return Error(path + ": cannot be read: " + what);
   };
-  // stat() first: opening a FIFO would block until a writer comes, and a device may do
-  // anything on open.
-  struct stat info {};
-  if (::stat(path.c_str(), &info) != 0) {
-    const int error = errno;
-    if (error == ENOENT) return std::nullopt;  // nothing learned yet
-    throw fail(why(error));
+  OpenedFile file = open_for_reading(path);
+  if (file.error == ENOENT) return std::nullopt;  // nothing learned yet
+  if (file.error != 0) throw fail(why(file.error));
+  if (!file.regular()) {
+    throw fail(std::string(file_kind(file.info.st_mode)) + ", not a regular file");
   }
-  if (!S_ISREG(info.st_mode)) {
-    throw fail(std::string(file_kind(info.st_mode)) + ", not a regular file");
-  }
-  // O_NONBLOCK: should the path be replaced by a FIFO since, open() still returns at once,
-  // and fstat() below refuses it.
-  Fd fd(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC));
-  if (fd.get() < 0) throw fail(why(errno));
-  if (::fstat(fd.get(), &info) != 0) throw fail(why(errno));
-  if (!S_ISREG(info.st_mode)) {
-    throw fail(std::string(file_kind(info.st_mode)) + ", not a regular file");
-  }
-  const auto size = static_cast<std::uint64_t>(info.st_size);
-  if (size > max_bytes) {
-    throw fail(std::to_string(size) + " bytes, more than a table of this axis can have (" +
+  if (file.size() > max_bytes) {
+    throw fail(std::to_string(file.size()) + " bytes, more than a table of this axis can have (" +
                std::to_string(max_bytes) + ")");
   }
   std::string text;
-  text.reserve(static_cast<std::size_t>(size));
-  char buffer[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(fd.get(), buffer, sizeof buffer);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw fail(why(errno));
-    if (n == 0) break;
-    text.append(buffer, static_cast<std::size_t>(n));
-    if (text.size() > max_bytes) throw fail("grew while it was read");
+  text.reserve(static_cast<std::size_t>(file.size()));
+  if (const int error = read_to_end(file.fd.get(), text, max_bytes); error == EFBIG) {
+    throw fail("grew while it was read");
+  } else if (error != 0) {
+    throw fail(why(error));
   }
   return text;
 }
@@ -295,7 +253,7 @@ void write_state_file(const std::string& path, const std::string& text) {
     ::unlink(temporary.c_str());
     throw Error(path + ": cannot be saved: " + what + (error != 0 ? ": " + why(error) : ""));
   };
-  Fd fd(::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
+  FileDescriptor fd(::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
   if (fd.get() < 0) {
     const int error = errno;
     throw Error(path + ": cannot be saved: " + temporary + ": " + why(error));
@@ -305,7 +263,8 @@ void write_state_file(const std::string& path, const std::string& text) {
   if (::rename(temporary.c_str(), path.c_str()) != 0) fail("rename", errno);
   // The rename itself is durable only once the directory is.
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  Fd dir(::open(parent.empty() ? "." : parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+  FileDescriptor dir(
+      ::open(parent.empty() ? "." : parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
   if (dir.get() >= 0) ::fsync(dir.get());
 }
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "edgestamp/core/error.hpp"
+#include "edgestamp/core/file_access.hpp"
 
 namespace edgestamp {
 
@@ -33,7 +34,6 @@ class CsvReader {
   // Throws Error if the file cannot be opened, is not a regular file (checked before any
   // read, so a FIFO cannot block), is empty or has another header.
   CsvReader(std::string path, std::vector<std::string> header);
-  ~CsvReader();
   CsvReader(const CsvReader&) = delete;
   CsvReader& operator=(const CsvReader&) = delete;
 
@@ -70,7 +70,7 @@ class CsvReader {
 
   std::string path_;
   std::vector<std::string> header_;
-  int fd_ = -1;
+  FileDescriptor fd_;
   std::vector<char> buffer_;
   std::size_t buffer_begin_ = 0, buffer_end_ = 0;
   std::string line_;
