@@ -134,9 +134,12 @@ TEST(CardStopped, ItSkipsItsBacklogAsAGapAndNothingOldIsPublishedUnflagged) {
     if ((r.status & status::kSequenceGap) != 0) ++gaps[r.estimator];
     if ((r.status & status::kLate) != 0) ++flagged_late[r.estimator];
     if ((r.status & status::kStale) != 0) continue;  // a republication: old by definition
-    // Published this long after its instant: the host took it at least that old.
+    // Published this long after its instant: the host took it at least that old, less what
+    // its own estimate of the card's sample 0 may lag this one (it knows only the batches
+    // so far, and forgives 100 ppm of drift): 5 ms covers a slow first batch on a loaded
+    // machine.
     const double late_ns = static_cast<double>(r.publish_ns) - epoch_ns - r.instant_ns;
-    if (late_ns <= stale_ns) continue;
+    if (late_ns <= stale_ns + 5e6) continue;
     ++late_on_card[r.estimator];
     EXPECT_NE(r.status & status::kLate, 0u)
         << r.estimator << " seq " << r.sequence << " published " << late_ns / 1e6

@@ -119,23 +119,7 @@ YAML::Node with_yaml_value(const YAML::Node& map, const std::vector<std::string>
 
 std::optional<double> parse_config_number(const std::string& text) { return parse_number(text); }
 
-std::string in_quotes(const std::string& text) {
-  constexpr std::size_t kMaxShown = 256;
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string out = "'";
-  for (std::size_t i = 0; i < text.size() && i < kMaxShown; ++i) {
-    const auto c = static_cast<unsigned char>(text[i]);
-    if (c < 0x20 || c >= 0x7f) {
-      out += "\\x";
-      out += kHex[c >> 4];
-      out += kHex[c & 0xf];
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  if (text.size() > kMaxShown) out += "...";
-  return out + "'";
-}
+std::string in_quotes(const std::string& text) { return "'" + escaped(text, 256) + "'"; }
 
 std::string location(const std::string& file, int line) {
   return line > 0 ? file + ":" + std::to_string(line) + ": " : file + ": ";

@@ -16,23 +16,7 @@ namespace {
 // File text goes into a one-line message: control and non-ASCII bytes (a stray \r, NULs
 // from a log cut off by a power loss, a UTF-8 byte order mark before the header) are shown
 // escaped, and a long binary line is clipped.
-std::string shown(const std::string& text) {
-  constexpr std::size_t kMaxShown = 40;
-  std::string out;
-  for (std::size_t i = 0; i < text.size() && i < kMaxShown; ++i) {
-    const auto c = static_cast<unsigned char>(text[i]);
-    if (c < 0x20 || c >= 0x7f) {
-      static constexpr char kHex[] = "0123456789abcdef";
-      out += "\\x";
-      out += kHex[c >> 4];
-      out += kHex[c & 0xf];
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  if (text.size() > kMaxShown) out += "...";
-  return out;
-}
+std::string shown(const std::string& text) { return escaped(text, 40); }
 
 std::string in_quotes(const std::string& text) { return "'" + shown(text) + "'"; }
 

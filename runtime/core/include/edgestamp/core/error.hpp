@@ -3,6 +3,7 @@
 // key or value, and the command line turns it into "edgestamp: error: ..." and exit code 2.
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
@@ -20,5 +21,25 @@ class ConfigError : public Error {
  public:
   using Error::Error;
 };
+
+// `text` for a one-line message: control and non-ASCII bytes as \xNN (a NUL or a newline
+// in a name or a file would cut or split the line; a UTF-8 byte order mark is shown as
+// such), clipped after `max_shown` bytes with "...".
+inline std::string escaped(const std::string& text, std::size_t max_shown) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (std::size_t i = 0; i < text.size() && i < max_shown; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 || c >= 0x7f) {
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 0xf];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  if (text.size() > max_shown) out += "...";
+  return out;
+}
 
 }  // namespace edgestamp
