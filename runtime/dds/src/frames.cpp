@@ -5,7 +5,13 @@
 #include <cstdint>
 #include <cstring>
 
+#include "edgestamp/config/limits.hpp"
+
 namespace edgestamp {
+
+// The configuration refuses what the wire types cannot carry; the two must not drift apart.
+static_assert(limits::kMaxAxes == msg::MAX_FRAME_AXES);
+static_assert(limits::kMaxFrameEstimators == msg::MAX_FRAME_ESTIMATORS);
 
 void to_axis_events(std::uint32_t axis, const RawBatch& batch, const CardProperties& properties,
                     msg::AxisEvents& out) {
