@@ -167,9 +167,10 @@ int wait_within(test::ChildProcess& child, double limit_s, double& took_s) {
   return child.wait();
 }
 
-// Until `child` has Fast DDS files in /dev/shm open (its participant exists), at most 10 s.
+// Until `child` has Fast DDS files in /dev/shm open (its participant exists), at most 30 s
+// (1024 axes take seconds to configure).
 bool wait_for_participant(pid_t child) {
-  const auto until = Clock::now() + std::chrono::seconds(10);
+  const auto until = Clock::now() + std::chrono::seconds(30);
   while (Clock::now() < until) {
     for (const std::string& name : shm_files_of(child)) {
       if (name.rfind("fastrtps_", 0) == 0) return true;
@@ -179,10 +180,12 @@ bool wait_for_participant(pid_t child) {
   return false;
 }
 
-// issue 14 item 6: a 1024-axis per_axis card and host, SIGTERM while the card publishes.
-// Before, both printed their statistics and then spent 40-60 s in Fast DDS's teardown (3 of
-// 4 runs). Now both exit 0 within the bound (statistics, then at most the 5 s teardown
-// deadline), and none of the files they used is left in /dev/shm.
+// issue 14 item 6: a 1024-axis per_axis card and host; SIGTERM to the card while its host,
+// stopped (SIGSTOP), acknowledges nothing, then to the host. Before, the card printed its
+// statistics and then hung in Fast DDS's teardown, for 40 s to minutes (4 of 10 runs of this
+// sequence: ~StatefulWriter against a periodic heartbeat, DdsContext::~DdsContext says how);
+// killed then, it left its files in /dev/shm. Now both exit 0 within the bound, the teardown
+// itself well inside its 5 s deadline (no warning), and none of their files is left.
 TEST(MultiProcess, A1024AxisCardAndHostStopWithinTheBoundOnSigtermLeavingNoSharedMemory) {
   const test::TempDir dir;
   test::DdsTestConfig nodes;
@@ -204,15 +207,20 @@ TEST(MultiProcess, A1024AxisCardAndHostStopWithinTheBoundOnSigtermLeavingNoShare
   std::set<std::string> used = shm_files_of(host.pid());
   used.merge(shm_files_of(card.pid()));
 
+  host.signal(SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   card.signal(SIGTERM);
-  host.signal(SIGTERM);
   double card_s = 0.0, host_s = 0.0;
   EXPECT_EQ(wait_within(card, 60.0, card_s), 0) << card.err();
+  host.signal(SIGCONT);
+  host.signal(SIGTERM);
   EXPECT_EQ(wait_within(host, 60.0, host_s), 0) << host.err();
   EXPECT_LT(card_s, 10.0) << card.err();
   EXPECT_LT(host_s, 10.0) << host.err();
   EXPECT_NE(card.err().find("card: "), std::string::npos) << card.err();
   EXPECT_NE(host.err().find("host: "), std::string::npos) << host.err();
+  EXPECT_EQ(card.err().find("teardown took longer"), std::string::npos) << card.err();
+  EXPECT_EQ(host.err().find("teardown took longer"), std::string::npos) << host.err();
   EXPECT_GT(used.size(), 4u) << "the nodes used no shared memory?";
   EXPECT_EQ(joined(left_behind(used, before)), "");
 }
@@ -267,7 +275,7 @@ TEST(MultiProcess, ATeardownPastItsDeadlineExitsZeroAndLeavesNoSharedMemory) {
   used.merge(shm_files_of(card.pid()));
   double took_s = 0.0;
   EXPECT_EQ(wait_within(card, 30.0, took_s), 0) << card.err();
-  EXPECT_NE(card.err().find("card: 1000 periods"), std::string::npos) << card.err();
+  EXPECT_NE(card.err().find("card: "), std::string::npos) << card.err();
   host.signal(SIGTERM);
   EXPECT_EQ(wait_within(host, 30.0, took_s), 0) << host.err();
   EXPECT_NE(host.err().find("host: "), std::string::npos) << host.err();

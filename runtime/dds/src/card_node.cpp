@@ -123,9 +123,14 @@ bool CardNode::publish_frame(std::uint64_t sequence, CardNodeStats& stats) {
   return true;
 }
 
-std::uint64_t CardNode::skip_periods(std::uint64_t periods) {
+namespace {
+constexpr std::uint64_t kMaxSkippedPerWake = 1000;
+}  // namespace
+
+std::uint64_t CardNode::skip_periods(std::uint64_t periods, const std::atomic<bool>& stop) {
   std::uint64_t advanced = 0;
   for (Axis& axis : axes_) {
+    if (stop.load(std::memory_order_relaxed)) break;
     std::uint64_t i = 0;
     while (i < periods && axis.card->next(batch_)) ++i;
     advanced = std::max(advanced, i);
@@ -154,8 +159,13 @@ CardNodeStats CardNode::run(const std::atomic<bool>& stop, std::uint64_t max_per
         // in time. The cards still advance over them, so positions and time stay right.
         auto skip =
             static_cast<std::uint64_t>((late - backlog + period - clock::duration(1)) / period);
+        // Bounded per wake-up: a card whose simulation is slower than real time (too many
+        // axes for one core) would otherwise simulate ever longer skips and never publish
+        // or see a stop again. It publishes at least once per kMaxSkippedPerWake periods.
+        skip = std::min(skip, kMaxSkippedPerWake);
         if (max_periods != 0) skip = std::min(skip, max_periods - k);
-        const std::uint64_t advanced = skip_periods(skip);
+        const std::uint64_t advanced = skip_periods(skip, stop);
+        if (stop.load(std::memory_order_relaxed)) break;
         stats.missed_periods += advanced;
         stats.periods += advanced;
         if (advanced < skip) break;  // every card ran out meanwhile

@@ -296,6 +296,21 @@ DdsContext::DdsContext(const DdsSettings& settings, const std::string& participa
 
 DdsContext::~DdsContext() {
   if (participant_ == nullptr) return;
+  // Fast DDS 2.9.1 can hang deleting a reliable writer that a reader has not acknowledged
+  // (issue 14: SIGTERM to a 1024-axis node, 40 s to minutes after its statistics, 1 in 4
+  // runs). ~StatefulWriter releases the history's samples one by one (deinit), which resets
+  // each one's sequence number to 0 while it stays in the history, and only then stops the
+  // periodic heartbeat. A heartbeat in between (every 100 ms here, apply_writer_timing)
+  // finds an unacknowledged reader and sends GAPs for the "holes" between the history's
+  // sequence numbers, now 0, 0, ..., N: a loop of 2^64 steps holding the writer's mutex,
+  // which deinit waits for (seen in gdb: RTPSGapBuilder::add in
+  // add_gaps_for_holes_in_history_ against RTPSWriter::release_change). No reader, no
+  // heartbeat: moving the publisher to a partition no reader has unmatches every reader at
+  // once (EDP::pairingWriter, in this call), before any writer is deleted.
+  dds::PublisherQos stopping = publisher_->get_qos();
+  stopping.partition().clear();
+  stopping.partition().push_back("edgestamp: stopping");
+  publisher_->set_qos(stopping);
   participant_->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }

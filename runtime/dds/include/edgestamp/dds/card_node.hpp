@@ -60,8 +60,8 @@ class CardNode {
   bool publish_batches(CardNodeStats& stats);
   bool publish_frame(std::uint64_t sequence, CardNodeStats& stats);
   // Advances every card over `periods` periods without publishing; returns how many periods
-  // the longest-lived card advanced (fewer when every card ran out).
-  std::uint64_t skip_periods(std::uint64_t periods);
+  // the longest-lived card advanced (fewer when every card ran out, or a stop came).
+  std::uint64_t skip_periods(std::uint64_t periods, const std::atomic<bool>& stop);
 
   struct Axis {
     std::uint32_t id;
