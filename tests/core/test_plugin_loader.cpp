@@ -88,8 +88,10 @@ TEST(PluginLoader, ATruncatedPluginIsRefusedBeforeDlopenNotCrashed) {
   std::ifstream in(EDGESTAMP_PLUGIN_PATH, std::ios::binary);
   const std::string whole((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_GT(whole.size(), 40000u);
+  // Cut inside the loadable segments (the text is past 40 000 bytes in every build type): a
+  // cut only through the debug sections at the end is still a loadable library.
   for (const std::size_t length :
-       {std::size_t{20000}, whole.size() / 2, std::size_t{100}, std::size_t{10}}) {
+       {std::size_t{20000}, std::size_t{40000}, std::size_t{100}, std::size_t{10}}) {
     SCOPED_TRACE(length);
     const std::filesystem::path cut = dir.path() / ("t" + std::to_string(length) + ".so");
     std::ofstream(cut, std::ios::binary).write(whole.data(), static_cast<std::streamsize>(length));

@@ -131,7 +131,12 @@ INSTANTIATE_TEST_SUITE_P(Transports, PerPeriod, ::testing::Values("shm", "udp", 
 
 // Batches a faulty or foreign card might publish, injected on the events topic itself.
 TEST(Injection, TheHostSurvivesBadBatchesFlagsThemAndRecovers) {
-  const std::string yaml = test::dds_test_yaml(config_of("shm"));
+  // About bad batches, not time: the injector writes 1500 batches as fast as it can, and a
+  // host slowed by a sanitizer may take the last one more than 2 periods after it was
+  // published (LATE, legitimately). No watchdog and no LATE here.
+  test::DdsTestConfig c = config_of("shm");
+  c.stale_after_periods = 0.0;
+  const std::string yaml = test::dds_test_yaml(c);
   const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
   const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
 

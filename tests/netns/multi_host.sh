@@ -128,6 +128,11 @@ for node in "${nodes[@]}"; do
   setup ip -n "$ns" link set lo up
 done
 
+# The test asserts every batch and every estimate, so the histories are deep enough that a
+# node slowed by a sanitizer or a loaded machine still has each sample repaired (the default
+# keep-last 16 repairs only the last 16 ms at 1 kHz, and a card stalled longer skips).
+histories="events: {depth: 1000}, estimates: {depth: 1000}"
+
 # Each node's configuration: its own address as the only interface, the other two as peers.
 # Pairs not listed as a peer still meet: a participant that is contacted answers.
 config() {
@@ -135,9 +140,9 @@ config() {
   for other in "${nodes[@]}"; do [ "$other" = "$node" ] || others+=("${address[$other]}"); done
   local dds
   if [ "$discovery" = peers ]; then
-    dds="{domain_id: $domain, transport: udp, interfaces: [${address[$node]}], peers: [${others[0]}, ${others[1]}]}"
+    dds="{domain_id: $domain, transport: udp, interfaces: [${address[$node]}], peers: [${others[0]}, ${others[1]}], $histories}"
   else
-    dds="{domain_id: $domain, transport: xml, profiles_file: '$profile'}"
+    dds="{domain_id: $domain, transport: xml, profiles_file: '$profile', $histories}"
   fi
   cat >"$work/$node.yaml" <<EOF
 card:
