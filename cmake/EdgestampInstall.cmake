@@ -40,10 +40,14 @@ install(TARGETS edgestamp_interface edgestamp_core edgestamp_sim edgestamp_confi
         EXPORT edgestampTargets
         ARCHIVE DESTINATION ${edgestamp_install_libdir})
 
-install(FILES
-          ${PROJECT_SOURCE_DIR}/plugin/include/edgestamp/plugin_abi.h
-          ${PROJECT_SOURCE_DIR}/plugin/include/edgestamp/estimator.hpp
-        DESTINATION ${edgestamp_install_includedir}/edgestamp)
+# The C ABIs (estimator plugins, and card drivers once card_abi.h exists) and the C++ view.
+set(edgestamp_public_abi_headers
+    ${PROJECT_SOURCE_DIR}/plugin/include/edgestamp/plugin_abi.h
+    ${PROJECT_SOURCE_DIR}/plugin/include/edgestamp/estimator.hpp)
+if(EXISTS ${PROJECT_SOURCE_DIR}/plugin/include/edgestamp/card_abi.h)
+  list(APPEND edgestamp_public_abi_headers ${PROJECT_SOURCE_DIR}/plugin/include/edgestamp/card_abi.h)
+endif()
+install(FILES ${edgestamp_public_abi_headers} DESTINATION ${edgestamp_install_includedir}/edgestamp)
 foreach(layer core sim config)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/runtime/${layer}/include/edgestamp/${layer}
           DESTINATION ${edgestamp_install_includedir}/edgestamp
@@ -73,4 +77,12 @@ write_basic_package_version_file(
   COMPATIBILITY SameMajorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/cmake/edgestampConfig.cmake
               ${PROJECT_BINARY_DIR}/cmake/edgestampConfigVersion.cmake
+              ${PROJECT_SOURCE_DIR}/cmake/EdgestampPluginKit.cmake
         DESTINATION ${edgestamp_install_cmakedir})
+
+# For builds without CMake: a plugin or driver needs only the headers (pkg-config --cflags
+# edgestamp); the .pc file finds the prefix relative to itself, as the CMake package does.
+configure_file(${PROJECT_SOURCE_DIR}/cmake/edgestamp.pc.in ${PROJECT_BINARY_DIR}/edgestamp.pc
+               @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/edgestamp.pc
+        DESTINATION ${edgestamp_install_libdir}/pkgconfig)

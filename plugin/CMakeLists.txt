@@ -36,16 +36,14 @@ target_include_directories(edgestamp_interface INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-# The plugin. A version script makes the entry point the only exported symbol, whatever
-# template instantiations the standard library would otherwise export.
-add_library(edgestamp_estimators MODULE src/plugin_entry.cpp)
+# The plugin, built by the kit third-party plugins use (cmake/EdgestampPluginKit.cmake): hidden
+# visibility, a version script that makes the entry point the only exported symbol (whatever
+# template instantiations the standard library would otherwise export), --no-undefined, and
+# the post-build check of its dynamic symbols.
+include(${PROJECT_SOURCE_DIR}/cmake/EdgestampPluginKit.cmake)
+edgestamp_add_estimator_plugin(edgestamp_estimators SOURCES src/plugin_entry.cpp)
 target_link_libraries(edgestamp_estimators PRIVATE edgestamp_strategies)
 target_include_directories(edgestamp_estimators PRIVATE src)
 target_compile_definitions(edgestamp_estimators PRIVATE
   EDGESTAMP_PLUGIN_VERSION="${PROJECT_VERSION}")
-set_target_properties(edgestamp_estimators PROPERTIES
-  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
-  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/plugin_exports.map)
-target_link_options(edgestamp_estimators PRIVATE
-  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/plugin_exports.map -Wl,--no-undefined)
 edgestamp_set_warnings(edgestamp_estimators)

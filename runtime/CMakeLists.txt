@@ -27,6 +27,10 @@ endfunction()
 edgestamp_add_layer(core
   SOURCES
     core/src/axis_chain.cpp
+    core/src/card_driver_library.cpp
+    core/src/card_session.cpp
+    core/src/in_tree_driver.cpp
+    core/src/shared_library.cpp
     core/src/learned_state.cpp
     core/src/csv_reader.cpp
     core/src/elf_check.cpp
@@ -58,6 +62,7 @@ edgestamp_add_layer(config
     config/src/card_config.cpp
     config/src/config_node.cpp
     config/src/dds_settings.cpp
+    config/src/driver_card_config.cpp
     config/src/encoder_identity.cpp
     config/src/estimator_config.cpp
     config/src/runtime_config.cpp
@@ -86,8 +91,14 @@ edgestamp_add_layer(dds
     dds/src/estimate_monitor.cpp
     dds/src/estimator_host.cpp
     dds/src/frames.cpp
+    dds/src/recorder.cpp
+    dds/src/recorder_metadata.cpp
+    dds/src/recorder_writer.cpp
     dds/src/shm_zombies.cpp
   PUBLIC_LINK edgestamp::config edgestamp::idl)
+
+# Card drivers (MODULE libraries of card_abi.h, loaded by path): interface headers only.
+add_subdirectory(drivers)
 
 # The cli layer: the executable, after the benchmarks' DDS tools it runs as subcommands.
 add_executable(edgestamp
@@ -98,6 +109,7 @@ add_executable(edgestamp
   cli/node_commands.cpp
   cli/plugins_command.cpp
   cli/real_time.cpp
+  cli/record_command.cpp
   cli/scale_command.cpp
   cli/stop_signal.cpp
 )

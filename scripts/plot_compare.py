@@ -51,6 +51,8 @@ PROG = "plot_compare.py"
 SUMMARY_COLUMNS = ["scenario", "estimator", "samples", "rms_position", "rms_velocity",
                    "rms_acceleration", "max_position", "max_velocity", "max_acceleration"]
 PARAMETER_COLUMNS = ["scenario", "estimator", "key", "value"]
+# Since issue 15 parameters.csv ends with the estimator's plugin (empty on scenario rows).
+PARAMETER_COLUMNS_PLUGIN = PARAMETER_COLUMNS + ["plugin"]
 TRACE_COLUMNS = ["sample", "t", "position", "velocity", "acceleration", "status"]
 # Since issue 7 a trace ends with the skip in effect (empty for the reference); older output
 # directories have the six columns above.
@@ -188,7 +190,10 @@ class Results:
 
     def _read_parameters(self):
         path = os.path.join(self.directory, "parameters.csv")
-        for line, row in read_rows(path, PARAMETER_COLUMNS):
+        with_plugin = plot_suite.read_csv(path)[:1] == [PARAMETER_COLUMNS_PLUGIN]
+        for line, row in read_rows(path, PARAMETER_COLUMNS, PARAMETER_COLUMNS_PLUGIN):
+            if with_plugin:
+                row = row[:-1]  # the plugin's path: quoted when it holds a comma
             if len(row) < len(PARAMETER_COLUMNS):
                 raise InputError(f"{path}:{line}: {len(row)} fields, expected "
                                  f"{len(PARAMETER_COLUMNS)}")

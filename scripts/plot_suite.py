@@ -43,6 +43,8 @@ RANKING_COLUMNS = ["scenario", "rank", "estimator", "variant", "tuned", "rms_vel
 OVERALL_COLUMNS = ["rank", "estimator", "scenarios", "geomean_velocity_ratio",
                    "geomean_acceleration_ratio", "mean_rank", "wins"]
 PARAMETER_COLUMNS = ["scenario", "estimator", "key", "value"]
+# Since issue 15 parameters.csv ends with the estimator's plugin (empty on scenario rows).
+PARAMETER_COLUMNS_PLUGIN = PARAMETER_COLUMNS + ["plugin"]
 EDGE_COLUMNS = ["edge", "true_offset_counts"]
 COLOURS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown",
            "tab:pink", "tab:olive", "tab:cyan", "tab:gray"]
@@ -170,7 +172,9 @@ def read_trace_columns(path, wanted):
 def plot_auto_skip(directory, out_dir):
     path = os.path.join(directory, "parameters.csv")
     parameters = {}
-    for _, r in read_table(path, PARAMETER_COLUMNS):
+    columns = PARAMETER_COLUMNS_PLUGIN if read_csv(path)[:1] == [PARAMETER_COLUMNS_PLUGIN] \
+        else PARAMETER_COLUMNS
+    for _, r in read_table(path, columns):
         parameters.setdefault((r["scenario"], r["estimator"]), {})[r["key"]] = r["value"]
     scenarios, rows, _ = read_ranking(directory)
     panels = []

@@ -6,7 +6,17 @@ add_library(edgestamp_test_not_a_plugin MODULE fixtures/not_a_plugin.cpp)
 add_library(edgestamp_test_wrong_abi MODULE fixtures/wrong_abi_plugin.cpp)
 add_library(edgestamp_test_abi1 MODULE fixtures/abi1_plugin.cpp)
 target_link_libraries(edgestamp_test_wrong_abi PRIVATE edgestamp::interface)
-foreach(fixture edgestamp_test_not_a_plugin edgestamp_test_wrong_abi edgestamp_test_abi1)
+# Card drivers for the host's checks: one with every misbehaviour behind a `mode` parameter,
+# and the same built for another card ABI.
+add_library(edgestamp_test_card_driver MODULE fixtures/card_fixture_driver.cpp)
+add_library(edgestamp_test_card_abi99 MODULE fixtures/card_fixture_driver.cpp)
+target_compile_definitions(edgestamp_test_card_abi99 PRIVATE FIXTURE_CARD_ABI=99u)
+foreach(fixture edgestamp_test_card_driver edgestamp_test_card_abi99)
+  target_link_libraries(${fixture} PRIVATE edgestamp::interface)
+  set_target_properties(${fixture} PROPERTIES CXX_VISIBILITY_PRESET hidden)
+endforeach()
+foreach(fixture edgestamp_test_not_a_plugin edgestamp_test_wrong_abi edgestamp_test_abi1
+        edgestamp_test_card_driver edgestamp_test_card_abi99)
   set_target_properties(${fixture} PROPERTIES
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
 endforeach()
@@ -37,10 +47,14 @@ function(edgestamp_add_test name)
     EDGESTAMP_TEST_NOT_A_PLUGIN="$<TARGET_FILE:edgestamp_test_not_a_plugin>"
     EDGESTAMP_TEST_WRONG_ABI="$<TARGET_FILE:edgestamp_test_wrong_abi>"
     EDGESTAMP_TEST_ABI1="$<TARGET_FILE:edgestamp_test_abi1>"
+    EDGESTAMP_TEST_CARD_DRIVER="$<TARGET_FILE:edgestamp_test_card_driver>"
+    EDGESTAMP_TEST_CARD_ABI99="$<TARGET_FILE:edgestamp_test_card_abi99>"
+    EDGESTAMP_CARD_LINUX_COUNTER="$<TARGET_FILE:edgestamp_card_linux_counter>"
     EDGESTAMP_CLI_PATH="$<TARGET_FILE:edgestamp>"
     EDGESTAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} edgestamp_estimators edgestamp_test_not_a_plugin
-                   edgestamp_test_wrong_abi edgestamp_test_abi1 edgestamp)
+                   edgestamp_test_wrong_abi edgestamp_test_abi1 edgestamp_test_card_driver
+                   edgestamp_test_card_abi99 edgestamp_card_linux_counter edgestamp)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   edgestamp_set_warnings(${name})
   # A hang (a Fast DDS deadlock) fails its test in 5 min instead of ctest's default 25.
@@ -68,6 +82,7 @@ edgestamp_add_test(test_plugin
 edgestamp_add_test(test_realtime plugin/test_no_allocation.cpp
   LIBS edgestamp::sim edgestamp_allocation_counter)
 edgestamp_add_test(test_core
+  core/test_card_driver.cpp
   core/test_estimator_spec.cpp
   core/test_learned_state.cpp
   core/test_learned_state_envelope.cpp
@@ -82,10 +97,11 @@ edgestamp_add_test(test_sim
   sim/test_replay_card.cpp
   LIBS edgestamp::sim)
 edgestamp_add_test(test_config config/test_axis_estimators.cpp config/test_bad_input_events.cpp
-  config/test_config_files.cpp config/test_names_and_limits.cpp
+  config/test_config_files.cpp config/test_driver_card_config.cpp config/test_names_and_limits.cpp
   LIBS edgestamp::compare)
 edgestamp_add_test(test_compare
   compare/test_compare.cpp
+  compare/test_estimator_plugins.cpp
   compare/test_golden.cpp
   compare/test_learned_tables.cpp
   compare/test_paper_experiment.cpp
@@ -95,6 +111,7 @@ edgestamp_add_test(test_compare
   LIBS edgestamp::compare)
 edgestamp_add_test(test_dds
   dds/test_axis_pipeline.cpp
+  dds/test_driver_cards.cpp
   dds/test_bad_input_batches.cpp
   dds/test_dds_nodes.cpp
   dds/test_frames.cpp
@@ -105,8 +122,8 @@ edgestamp_add_test(test_dds
   LIBS edgestamp::dds edgestamp::compare)
 # Real-time runs that want the machine to themselves.
 edgestamp_add_test(test_node_processes SERIAL dds/test_node_processes.cpp dds/test_faults.cpp
-  dds/test_late.cpp
-  LIBS edgestamp::dds)
+  dds/test_late.cpp dds/test_record.cpp
+  LIBS edgestamp::dds edgestamp::compare)
 edgestamp_add_test(test_benchmarks benchmarks/test_latency_bench.cpp
   LIBS edgestamp::dds_benchmarks)
 edgestamp_add_test(test_benchmarks_scale SERIAL benchmarks/test_scale_bench.cpp
@@ -114,10 +131,35 @@ edgestamp_add_test(test_benchmarks_scale SERIAL benchmarks/test_scale_bench.cpp
 edgestamp_add_test(test_cli cli/test_cli.cpp cli/test_bad_input_config.cpp
   cli/test_learned_state_cli.cpp)
 
+# Card drivers, through their C entry point only (dlopen of the built module, as the card node
+# loads them): they link no layer, so this binary builds without the rest of the project.
+add_executable(test_drivers
+  drivers/test_linux_counter_driver.cpp
+  drivers/test_linux_counter_live.cpp
+  drivers/test_linux_counter_streams.cpp
+)
+# The allocation counter replaces malloc in the whole binary: read() must not allocate.
+target_link_libraries(test_drivers PRIVATE edgestamp::interface edgestamp_allocation_counter
+                      GTest::gtest_main ${CMAKE_DL_LIBS})
+target_compile_definitions(test_drivers PRIVATE
+  EDGESTAMP_CARD_LINUX_COUNTER="$<TARGET_FILE:edgestamp_card_linux_counter>")
+add_dependencies(test_drivers edgestamp_card_linux_counter)
+set_target_properties(test_drivers PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+edgestamp_set_warnings(test_drivers)
+gtest_discover_tests(test_drivers DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
 # The plugin's dynamic symbol table holds the entry point and nothing else of ours.
 add_test(NAME PluginExportsOnlyTheEntryPoint
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-plugin-symbols
                  $<TARGET_FILE:edgestamp_estimators>)
+# The package's post-build check (cmake/EdgestampPluginKit.cmake run as a script) refuses a
+# library whose exports are not exactly the entry point: the ABI 1 fixture exports another.
+add_test(NAME PluginKit.TheSymbolCheckRefusesALibraryExportingAnotherSymbol
+         COMMAND ${CMAKE_COMMAND} -DEDGESTAMP_CHECK_LIBRARY=$<TARGET_FILE:edgestamp_test_abi1>
+                 -DEDGESTAMP_CHECK_ENTRY_POINT=edgestamp_plugin_v2 -DEDGESTAMP_NM=${CMAKE_NM}
+                 -P ${PROJECT_SOURCE_DIR}/cmake/EdgestampPluginKit.cmake)
+set_tests_properties(PluginKit.TheSymbolCheckRefusesALibraryExportingAnotherSymbol PROPERTIES
+  PASS_REGULAR_EXPRESSION "exactly[ \n]+edgestamp_plugin_v2,[ \n]+it[ \n]+exports:[ \n]+edgestamp_plugin_v1")
 
 # The installed package, used as a third party would: install, then build examples/ against it.
 add_test(NAME InstalledPackageBuildsEmbedExample

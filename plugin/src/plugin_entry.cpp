@@ -114,8 +114,7 @@ edgestamp_plugin_descriptor make_descriptor() {
 }  // namespace
 }  // namespace edgestamp
 
-extern "C" __attribute__((visibility("default"))) const edgestamp_plugin_descriptor*
-edgestamp_plugin_v2(void) {
+EDGESTAMP_PLUGIN_EXPORT const edgestamp_plugin_descriptor* edgestamp_plugin_v2(void) {
   static const edgestamp_plugin_descriptor descriptor = edgestamp::make_descriptor();
   return &descriptor;
 }

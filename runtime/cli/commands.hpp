@@ -15,7 +15,18 @@ class ReportedFailure : public std::exception {
  public:
   const char* what() const noexcept override { return "reported"; }
 };
+
+// A failure while a command ran (not its configuration), already reported on stderr (one
+// error line): main exits 1.
+class ReportedRuntimeFailure : public std::exception {
+ public:
+  const char* what() const noexcept override { return "reported (run time)"; }
+};
 }  // namespace edgestamp
+
+// `edgestamp record CONFIG --out DIR`: a live card's batches as replay logs and a compare
+// configuration.
+void add_record_command(CLI::App& app);
 
 // `edgestamp plugins [PATH]`: what a plugin file offers.
 void add_plugins_command(CLI::App& app);

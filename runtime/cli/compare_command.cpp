@@ -79,7 +79,7 @@ void run_compare(const CompareOptions& options) {
   const CompareConfig config = load_compare_config(ConfigNode::load_file(options.config));
   std::shared_ptr<PluginLibrary> plugin;
   try {
-    plugin = PluginLibrary::open(resolve_plugin_path(options.plugin, config.plugin));
+    plugin = PluginLibrary::open_shared(resolve_plugin_path(options.plugin, config.plugin));
   } catch (const Error& e) {
     // A path from the config is the config's mistake: say where it was written.
     const bool from_config = options.plugin.empty() && !config.plugin.empty();

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   add_demo_command(app);
   add_latency_command(app);
   add_scale_command(app);
+  add_record_command(app);
 
   try {
     app.parse(argc, argv);
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const edgestamp::ReportedFailure&) {
     return 2;
+  } catch (const edgestamp::ReportedRuntimeFailure&) {
+    return 1;
   } catch (const edgestamp::Error& e) {
     print_error(e.what());
     return 2;

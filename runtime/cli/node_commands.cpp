@@ -50,7 +50,19 @@ RuntimeConfig load(const NodeOptions& options) {
 
 std::shared_ptr<const PluginLibrary> open_plugin(const NodeOptions& options,
                                                  const RuntimeConfig& config) {
-  return PluginLibrary::open(resolve_plugin_path(options.plugin, config.plugin));
+  return PluginLibrary::open_shared(resolve_plugin_path(options.plugin, config.plugin));
+}
+
+// Which plugin made which estimator (a config may give an estimator its own `plugin:`).
+void report_plugins(const RuntimeConfig& config, const PluginLibrary& plugin) {
+  std::vector<const EstimatorConfig*> estimators;
+  for (const EstimatorConfig& e : config.estimators) estimators.push_back(&e);
+  for (const AxisEntry& axis : config.axes) {
+    for (const EstimatorConfig& e : axis.estimators) estimators.push_back(&e);
+  }
+  for (const std::string& line : plugin_lines(estimators, plugin)) {
+    std::fprintf(stderr, "host: plugin %s\n", line.c_str());
+  }
 }
 
 std::uint64_t periods_of(const NodeOptions& options, const RuntimeConfig& config) {
@@ -73,16 +85,20 @@ void apply_real_time(const NodeOptions& options, Threads threads) {
   if (options.fifo > 0) make_real_time(options.fifo, threads);
 }
 
-void report(const CardNodeStats& s) {
+void report(const CardNodeStats& s, const CardNode& card) {
   std::fprintf(
       stderr,
       "card: %llu periods, %llu batches, %llu missed periods, %llu late periods, %llu events, "
-      "%llu lost in the FIFO, %llu write failures\n",
+      "%llu lost in the FIFO, %llu write failures, %llu stalled reads\n",
       static_cast<unsigned long long>(s.periods), static_cast<unsigned long long>(s.batches),
       static_cast<unsigned long long>(s.missed_periods),
       static_cast<unsigned long long>(s.late_periods), static_cast<unsigned long long>(s.events),
       static_cast<unsigned long long>(s.events_lost),
-      static_cast<unsigned long long>(s.write_failures));
+      static_cast<unsigned long long>(s.write_failures),
+      static_cast<unsigned long long>(s.stalls));
+  for (const std::string& line : card.driver_statistics()) {
+    std::fprintf(stderr, "card driver: %s\n", line.c_str());
+  }
 }
 
 void report(const HostStats& s) {
@@ -159,7 +175,7 @@ void run_card(const NodeOptions& options) {
   const TeardownDeadline deadline(options.teardown_s);  // after the entities: ends before them
   if (options.wait_for_readers > 0) wait_for_hosts(card, options, stop);
   apply_real_time(options, Threads::kCaller);
-  report(card.run(stop, periods_of(options, config), true));
+  report(card.run(stop, periods_of(options, config), true), card);
 }
 
 void run_host(const NodeOptions& options) {
@@ -169,10 +185,12 @@ void run_host(const NodeOptions& options) {
   apply_real_time(options, Threads::kProcess);
   DdsContext dds(config.dds, "edgestamp_host", config.rate_hz);
   EstimatorHost host(config, plugin, dds);
+  report_plugins(config, *plugin);
   const TeardownDeadline deadline(options.teardown_s);
   wait_for_stop(options.seconds);
   host.flush(1.0);
   report(host.stats());
+  report_plugins(config, *plugin);
   report_now([&] { save_learned_state(host); });
 }
 
@@ -200,6 +218,7 @@ void run_both(const NodeOptions& options) {
   apply_real_time(options, Threads::kProcess);
   DdsContext host_dds(config.dds, "edgestamp_host", config.rate_hz);
   EstimatorHost host(config, plugin, host_dds);
+  report_plugins(config, *plugin);
   DdsContext card_dds(config.dds, "edgestamp_card", config.rate_hz);
   CardNode card(config, card_dds);
   std::unique_ptr<DdsContext> monitor_dds;
@@ -223,8 +242,9 @@ void run_both(const NodeOptions& options) {
   std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last estimates
   done = true;
   if (printer.joinable()) printer.join();
-  report(card_stats);
+  report(card_stats, card);
   report(host.stats());
+  report_plugins(config, *plugin);
   report_now([&] { save_learned_state(host); });
 }
 

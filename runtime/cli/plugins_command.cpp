@@ -40,7 +40,9 @@ void print_plugin(std::ostream& out, const edgestamp::PluginLibrary& library) {
       << "    name              required  [A-Za-z0-9._+=-]  the estimator's own name\n"
       << "    type              required  a strategy above\n"
       << "    calibration_file  none      path              a learning estimator's table, "
-         "one per axis: {axis}, {estimator} (docs/runtime.md)\n";
+         "one per axis: {axis}, {estimator} (docs/runtime.md)\n"
+      << "    plugin            --plugin  path              this estimator's own plugin, "
+         "relative to the config's folder (docs/plugins.md)\n";
 }
 
 }  // namespace

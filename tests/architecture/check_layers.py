@@ -16,7 +16,7 @@ from pathlib import Path
 # Public header folders (edgestamp/<folder>/...) and the layer that owns each.
 HEADER_LAYER = {"core": "core", "sim": "sim", "config": "config", "compare": "compare",
                 "dds": "dds", "benchmarks": "benchmarks", "msg": "idl", "internal": "internal"}
-INTERFACE_HEADERS = {"edgestamp/plugin_abi.h", "edgestamp/estimator.hpp"}
+INTERFACE_HEADERS = {"edgestamp/plugin_abi.h", "edgestamp/card_abi.h", "edgestamp/estimator.hpp"}
 
 
 def read_table(markdown):

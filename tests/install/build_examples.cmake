@@ -61,3 +61,89 @@ run_step("run installed edgestamp plugins" ${prefix}/bin/edgestamp plugins)
 if(EXISTS ${SOURCE_DIR}/examples/controller/CMakeLists.txt)
   build_example(controller)
 endif()
+
+# examples/my_estimator: a third-party estimator plugin, built by the package's
+# edgestamp_add_estimator_plugin() (its post-build symbol check included), listed and ranked
+# beside the built-in strategies by the installed CLI. Its compare.yaml is copied verbatim and
+# run from another directory: `plugin: build/libmy_estimator.so` resolves against the config's
+# folder, not the working directory.
+set(my ${WORK_DIR}/my_estimator)
+file(COPY ${SOURCE_DIR}/examples/my_estimator/compare.yaml DESTINATION ${my})
+run_step("configure examples/my_estimator" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/my_estimator
+         -B ${my}/build ${forwarded} -DCMAKE_PREFIX_PATH=${prefix})
+run_step("build examples/my_estimator" ${CMAKE_COMMAND} --build ${my}/build)
+set(my_plugin ${my}/build/libmy_estimator.so)
+
+function(expect_in what text pattern)
+  if(NOT text MATCHES "${pattern}")
+    message(FATAL_ERROR "${what}: expected to match '${pattern}' in:\n${text}")
+  endif()
+endfunction()
+
+run_step("run installed edgestamp plugins libmy_estimator.so" ${prefix}/bin/edgestamp plugins
+         ${my_plugin})
+expect_in("edgestamp plugins" "${step_output}" "plugin  my_estimator 1\\.0\\.0")
+expect_in("edgestamp plugins" "${step_output}" "moving_average: ")
+
+run_step("run installed edgestamp compare examples/my_estimator/compare.yaml"
+         ${CMAKE_COMMAND} -E chdir ${WORK_DIR} ${prefix}/bin/edgestamp compare ${my}/compare.yaml
+         --no-plots --out ${my}/out)
+message("${step_output}")
+# The report names each estimator's plugin: ours from the prefix, the user's from its build.
+expect_in("compare" "${step_output}"
+          "${prefix}/lib/libedgestamp_estimators.so \\(edgestamp_estimators [^)]*\\): naive, ts")
+expect_in("compare" "${step_output}" "${my_plugin} \\(my_estimator 1\\.0\\.0\\): ma8")
+file(READ ${my}/out/parameters.csv parameters)
+expect_in("parameters.csv" "${parameters}" "^scenario,estimator,key,value,plugin\n")
+expect_in("parameters.csv" "${parameters}" "\nsine_pi_2,ma8,window,8,${my_plugin}\n")
+# Both ranked overall, time stamping above the moving average (what the run gives: a window
+# of 8 samples lags a 1 Hz sine by 3.5 ms, and a 5 Hz one more).
+file(STRINGS ${my}/out/overall_ranking.csv overall)
+set(rank_ts "")
+set(rank_ma8 "")
+foreach(row IN LISTS overall)
+  if(row MATCHES "^([0-9]+),(ts|ma8),")
+    set(rank_${CMAKE_MATCH_2} ${CMAKE_MATCH_1})
+  endif()
+endforeach()
+if(rank_ts STREQUAL "" OR rank_ma8 STREQUAL "" OR NOT rank_ts LESS rank_ma8)
+  message(FATAL_ERROR "overall_ranking.csv: expected ts ranked above ma8 (ts '${rank_ts}', "
+                      "ma8 '${rank_ma8}'):\n${overall}")
+endif()
+message(STATUS "overall ranking: ts ${rank_ts}, ma8 ${rank_ma8}: ok")
+
+# Without CMake: one compiler command with pkg-config's flags; the plugin needs only the
+# headers. The installed CLI must load it like the CMake-built one.
+find_program(pkg_config NAMES pkg-config pkgconf)
+if(NOT pkg_config)
+  message(FATAL_ERROR "pkg-config not found: the package's edgestamp.pc cannot be checked")
+endif()
+set(ENV{PKG_CONFIG_PATH} ${prefix}/lib/pkgconfig)
+run_step("pkg-config --cflags edgestamp" ${pkg_config} --cflags edgestamp)
+separate_arguments(pc_cflags UNIX_COMMAND "${step_output}")
+file(STRINGS ${BUILD_DIR}/CMakeCache.txt cxx REGEX "^CMAKE_CXX_COMPILER:[A-Z]+=")
+string(REGEX REPLACE "^[^=]*=" "" cxx "${cxx}")
+separate_arguments(env_flags UNIX_COMMAND "$ENV{CXXFLAGS} $ENV{LDFLAGS}")
+run_step("build examples/my_estimator with pkg-config" ${cxx} -std=c++17 -O2 -shared -fPIC
+         -fvisibility=hidden ${pc_cflags} ${env_flags} -Wall -Wextra -Werror -Wl,--no-undefined
+         ${SOURCE_DIR}/examples/my_estimator/my_estimator.cpp -o ${my}/libmy_estimator_pc.so)
+run_step("run installed edgestamp plugins (pkg-config build)" ${prefix}/bin/edgestamp plugins
+         ${my}/libmy_estimator_pc.so)
+expect_in("edgestamp plugins" "${step_output}" "moving_average: ")
+
+# The installed header declares the entry point: a definition with another signature is a
+# compile error in the plugin's build, not a crash in the host's.
+file(WRITE ${my}/wrong_signature.cpp
+     "#include <edgestamp/plugin_abi.h>\n"
+     "EDGESTAMP_PLUGIN_EXPORT const void* edgestamp_plugin_v2(void) { return nullptr; }\n")
+execute_process(COMMAND ${cxx} -std=c++17 -fsyntax-only ${pc_cflags} ${my}/wrong_signature.cpp
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+if(rc EQUAL 0 OR NOT out MATCHES "edgestamp_plugin_v2")
+  message(FATAL_ERROR "an entry point with the wrong signature compiled (${rc}):\n${out}")
+endif()
+message(STATUS "an entry point with the wrong signature does not compile: ok")
+
+# The card driver example (the card node runs it in its own test step, once it exists).
+if(EXISTS ${SOURCE_DIR}/examples/card_driver/CMakeLists.txt)
+  build_example(card_driver)
+endif()

@@ -58,15 +58,21 @@ struct DdsTestConfig {
   int depth = 0;  // dds.events and dds.estimates depth; 0: the default
   std::optional<double> stale_after_periods;
   std::string topic_prefix;  // dds.topic_prefix; "": the default
+  // The keys of the card section, indented two spaces, instead of the simulated card's.
+  std::string card;
 };
 
 // The configuration as YAML, for ConfigNode::from_string or a file for the CLI.
 inline std::string dds_test_yaml(const DdsTestConfig& c) {
   if (c.domain_id < 0) ADD_FAILURE() << "DdsTestConfig::domain_id not set: unique_domain_id()";
   std::ostringstream y;
-  y << "card:\n  lines: 100\n  duration_s: " << c.duration_s << "\n";
-  if (c.seed) y << "  errors: {seed: " << *c.seed << "}\n";
-  y << "  profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}\n";
+  if (!c.card.empty()) {
+    y << "card:\n" << c.card;
+  } else {
+    y << "card:\n  lines: 100\n  duration_s: " << c.duration_s << "\n";
+    if (c.seed) y << "  errors: {seed: " << *c.seed << "}\n";
+    y << "  profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}\n";
+  }
   if (!c.axes.empty()) y << "axes: " << c.axes << "\n";
   y << "estimators:\n";
   for (const std::string& name : c.estimators) {

@@ -143,6 +143,20 @@ typedef struct edgestamp_plugin_descriptor {
 
 typedef const edgestamp_plugin_descriptor* (*edgestamp_plugin_entry_fn)(void);
 
+/* For plugin authors: the entry point, exported with C linkage and default visibility
+ * whatever -fvisibility the plugin is built with. Declared here so that a definition with
+ * another name or signature fails to compile instead of failing to load:
+ *
+ *   EDGESTAMP_PLUGIN_EXPORT const edgestamp_plugin_descriptor* edgestamp_plugin_v2(void) {...}
+ *
+ * The CMake package's edgestamp_add_estimator_plugin() adds the rest (docs/plugins.md). */
+#ifdef __cplusplus
+#define EDGESTAMP_PLUGIN_EXPORT extern "C" __attribute__((visibility("default")))
+#else
+#define EDGESTAMP_PLUGIN_EXPORT __attribute__((visibility("default")))
+#endif
+EDGESTAMP_PLUGIN_EXPORT const edgestamp_plugin_descriptor* edgestamp_plugin_v2(void);
+
 #ifdef __cplusplus
 }
 #endif

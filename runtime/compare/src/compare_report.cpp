@@ -86,6 +86,18 @@ void print_table(std::FILE* out, const CompareConfig& config,
   print_aligned(out, rows, 2);
 }
 
+void print_plugins(std::FILE* out, const CompareConfig& config,
+                   const std::vector<ScenarioRun>& runs) {
+  if (runs.empty()) return;
+  // Every scenario creates its estimators from the same plugins: the first run says which.
+  std::vector<std::pair<std::string, const PluginLibrary*>> uses;
+  for (std::size_t i = 0; i < config.estimators.size() && i < runs[0].estimators.size(); ++i) {
+    uses.emplace_back(config.estimators[i].group, runs[0].estimators[i].plugin);
+  }
+  std::fprintf(out, "Estimators by plugin\n");
+  for (const std::string& line : plugin_lines(uses)) std::fprintf(out, "  %s\n", line.c_str());
+}
+
 void print_report(std::FILE* out, const CompareConfig& config,
                   const std::vector<ScenarioRun>& runs) {
   // A tune grid would make the full table mostly grid points: summary.csv has them all.
@@ -93,6 +105,8 @@ void print_report(std::FILE* out, const CompareConfig& config,
     print_table(out, config, runs);
     std::fprintf(out, "\n");
   }
+  print_plugins(out, config, runs);
+  std::fprintf(out, "\n");
   const std::vector<ScenarioRanking> rankings = rank_scenarios(config, runs);
   if (rankings.empty()) {
     std::fprintf(out, "no ranking: no scenario has a reference to measure errors against\n");
@@ -126,15 +140,20 @@ void write_results(const std::string& dir, const CompareConfig& config,
   summary.close();
 
   File parameters(fs::path(dir) / output::kParameters);
-  parameters.line("scenario,estimator,key,value");
+  // `plugin` was added last (issue 15): readers of the first four columns keep working.
+  parameters.line("scenario,estimator,key,value,plugin");
   for (std::size_t s = 0; s < runs.size(); ++s) {
     for (const auto& [key, value] : config.scenarios[s].parameters) {
-      parameters.line(field(runs[s].name) + ",," + field(key) + "," + field(value));
+      parameters.line(field(runs[s].name) + ",," + field(key) + "," + field(value) + ",");
     }
-    for (const EstimatorEntry& e : config.estimators) {
+    for (std::size_t i = 0; i < config.estimators.size(); ++i) {
+      const EstimatorEntry& e = config.estimators[i];
+      const PluginLibrary* plugin =
+          i < runs[s].estimators.size() ? runs[s].estimators[i].plugin : nullptr;
+      const std::string plugin_field = plugin != nullptr ? field(plugin->path()) : "";
       for (const auto& [key, value] : e.parameters) {
         parameters.line(field(runs[s].name) + "," + field(e.spec.name) + "," + field(key) + "," +
-                        field(value));
+                        field(value) + "," + plugin_field);
       }
     }
   }

@@ -36,7 +36,8 @@ std::vector<std::unique_ptr<Estimator>> create_estimators(const CompareConfig& c
   for (const EstimatorEntry& entry : config.estimators) {
     try {
       estimators.push_back(
-          plugin.create(entry.spec.name, entry.spec.strategy, axis, entry.spec.parameters));
+          plugin_of(entry, plugin)
+              .create(entry.spec.name, entry.spec.strategy, axis, entry.spec.parameters));
     } catch (const Error& e) {
       throw Error(where_written(entry, e.what()) + e.what());
     }
@@ -80,13 +81,7 @@ ErrorMetrics error_metrics(const std::vector<Estimate>& estimates,
 }
 
 // What a card will deliver, when it says: every card of this tree does; a driver may not.
-std::optional<std::uint64_t> samples_of(const CounterCard& card) {
-  if (const auto* simulated = dynamic_cast<const SimulatedCard*>(&card)) {
-    return simulated->sample_count();
-  }
-  if (const auto* replay = dynamic_cast<const ReplayCard*>(&card)) return replay->sample_count();
-  return std::nullopt;
-}
+std::optional<std::uint64_t> samples_of(const CounterCard& card) { return card.total_samples(); }
 
 [[noreturn]] void too_many_samples(const ScenarioEntry& scenario, const std::string& count,
                                    std::size_t estimators) {
@@ -136,12 +131,14 @@ ScenarioRun run_scenario(const ScenarioEntry& scenario, const CompareConfig& con
 
   ScenarioRun run;
   run.name = scenario.name;
-  if (const auto* simulated = dynamic_cast<const SimulatedCard*>(card.get())) {
+  if (const auto* simulated = dynamic_cast<const SimulatedCard*>(&card->underlying())) {
     run.edge_offsets_counts = simulated->encoder().edge_offsets_counts();
   }
   const std::size_t limit = sample_limit(scenario, *card, config.estimators.size());
   for (const EstimatorEntry& entry : config.estimators) {
-    run.estimators.emplace_back().name = entry.spec.name;
+    EstimatorRun& out = run.estimators.emplace_back();
+    out.name = entry.spec.name;
+    out.plugin = &plugin_of(entry, plugin);
   }
   // Known counts are reserved: growth by doubling would need up to twice the memory.
   if (const auto known = samples_of(*card)) {

@@ -7,6 +7,8 @@
 #include <utility>
 #include <vector>
 
+#include "driver_card_config.hpp"
+#include "edgestamp/core/card_driver.hpp"
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/sim/replay_card.hpp"
 #include "edgestamp/sim/simulated_card.hpp"
@@ -148,8 +150,13 @@ std::shared_ptr<const sim::MotionProfile> make_profile(const ConfigNode& p) {
   return profile;
 }
 
+std::string card_type(const ConfigNode& card) {
+  return card.choice("type", "simulated", {"simulated", "replay", "driver"});
+}
+
 CardProperties card_properties(const ConfigNode& card) {
-  const bool simulated = card.choice("type", "simulated", {"simulated", "replay"}) == "simulated";
+  if (card_type(card) == "driver") return driver_card_properties(card);
+  const bool simulated = card_type(card) == "simulated";
   CardProperties p;
   p.clock_hz =
       simulated ? card.positive_number("clock_hz", 20e6) : card.positive_number("clock_hz");
@@ -165,7 +172,14 @@ CardProperties card_properties(const ConfigNode& card) {
 CardSize card_size(const ConfigNode& card) {
   CardSize size;
   char text[96];
-  if (card.choice("type", "simulated", {"simulated", "replay"}) == "simulated") {
+  const std::string type = card_type(card);
+  if (type == "driver") {
+    if (card.has("duration_s")) {
+      size.key = "duration_s";
+      size.what = "duration_s " + card.text("duration_s") + " of a driver card";
+      // The rate is the driver's; compare checks the samples it delivers as they come.
+    }
+  } else if (type == "simulated") {
     const double duration_s = card.positive_number("duration_s", 10.0);
     const double rate_hz = card.positive_number("rate_hz", 1e3);
     size.samples = std::floor(duration_s * rate_hz);
@@ -183,8 +197,10 @@ CardSize card_size(const ConfigNode& card) {
 }
 
 std::unique_ptr<CounterCard> make_card(const ConfigNode& card) {
-  const std::string type = card.choice("type", "simulated", {"simulated", "replay"});
-  return type == "simulated" ? make_simulated(card) : make_replay(card);
+  const std::string type = card_type(card);
+  if (type == "driver") return make_driver_card(card);
+  // One path for every card: the in-tree ones are read through the driver ABI too.
+  return as_driver_card(type == "simulated" ? make_simulated(card) : make_replay(card));
 }
 
 }  // namespace edgestamp

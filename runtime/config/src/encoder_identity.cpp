@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "driver_card_config.hpp"
+#include "edgestamp/config/card_config.hpp"
 #include "edgestamp/core/learned_state.hpp"
 #include "edgestamp/sim/simulated_card.hpp"
 
@@ -24,7 +26,8 @@ std::string bits(const ConfigNode& card, const std::string& key) {
 }  // namespace
 
 std::string encoder_identity(const ConfigNode& card) {
-  const std::string type = card.choice("type", "simulated", {"simulated", "replay"});
+  const std::string type = card_type(card);
+  if (type == "driver") return "type=driver " + driver_card_identity(card);
   if (type == "replay") {
     return "type=replay counts_per_rev=" + number_text(card.positive_number("counts_per_rev")) +
            " clock_hz=" + number_text(card.positive_number("clock_hz")) +

@@ -1,5 +1,6 @@
 #include "edgestamp/config/estimator_config.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 
@@ -9,6 +10,39 @@
 namespace edgestamp {
 
 namespace {
+
+// `plugin: PATH` of an entry: opened now, so that a missing file, a library that is not a
+// plugin, one of another ABI or one without the entry's strategy is the config's error,
+// named at its key, before anything runs.
+void read_plugin(const ConfigNode& entry, EstimatorConfig& e) {
+  const std::string written = entry.text("plugin");
+  const ConfigNode value = entry.child("plugin");
+  e.plugin_location = location(entry.file(), value.line()) + value.path() + ": ";
+  if (written.empty()) {
+    entry.fail_at("plugin", "must not be empty (leave the key out for the command's plugin)");
+  }
+  // Relative to the config, not to the working directory: a config and the plugin beside it
+  // move together. (The top-level `plugin:` keeps its documented working-directory rule.)
+  std::filesystem::path path = written;
+  if (path.is_relative()) path = std::filesystem::path(entry.file()).parent_path() / path;
+  std::error_code ignored;
+  path = std::filesystem::absolute(path, ignored).lexically_normal();
+  try {
+    e.plugin = PluginLibrary::open_shared(path.string());
+  } catch (const Error& error) {
+    throw ConfigError(e.plugin_location + error.what());
+  }
+  if (!e.plugin->has_strategy(e.spec.strategy)) {
+    std::string offers;
+    for (const std::string& name : e.plugin->strategy_names()) {
+      offers += (offers.empty() ? "" : ", ") + escaped(name, 64);
+    }
+    entry.fail_at("plugin", in_quotes(path.string()) + " has no strategy " +
+                                in_quotes(e.spec.strategy) + " (the type of estimator " +
+                                in_quotes(e.spec.name) +
+                                "; it offers: " + (offers.empty() ? "none" : offers) + ")");
+  }
+}
 
 EstimatorConfig read_entry(const ConfigNode& entry) {
   if (!entry.is_map()) entry.fail("an estimator is a map with at least 'name' and 'type'");
@@ -30,6 +64,7 @@ EstimatorConfig read_entry(const ConfigNode& entry) {
     e.calibration_location = location(entry.file(), value.line()) + value.path() + ": ";
     if (e.calibration_file.empty()) entry.fail_at("calibration_file", "must not be empty");
   }
+  if (entry.has("plugin")) read_plugin(entry, e);
   entry.reject_unknown();
   return e;
 }
@@ -37,7 +72,43 @@ EstimatorConfig read_entry(const ConfigNode& entry) {
 }  // namespace
 
 bool is_estimator_meta_key(const std::string& key) {
-  return key == "name" || key == "type" || key == "calibration_file";
+  return key == "name" || key == "type" || key == "calibration_file" || key == "plugin";
+}
+
+const PluginLibrary& plugin_of(const EstimatorConfig& estimator, const PluginLibrary& fallback) {
+  return estimator.plugin ? *estimator.plugin : fallback;
+}
+
+std::vector<std::string> plugin_lines(const std::vector<const EstimatorConfig*>& estimators,
+                                      const PluginLibrary& fallback) {
+  std::vector<std::pair<std::string, const PluginLibrary*>> pairs;
+  for (const EstimatorConfig* e : estimators)
+    pairs.emplace_back(e->spec.name, &plugin_of(*e, fallback));
+  return plugin_lines(pairs);
+}
+
+std::vector<std::string> plugin_lines(
+    const std::vector<std::pair<std::string, const PluginLibrary*>>& estimators) {
+  std::vector<std::pair<const PluginLibrary*, std::vector<std::string>>> uses;
+  for (const auto& [name, library] : estimators) {
+    if (library == nullptr) continue;
+    auto use =
+        std::find_if(uses.begin(), uses.end(), [&](const auto& u) { return u.first == library; });
+    if (use == uses.end()) use = uses.insert(uses.end(), {library, {}});
+    // An axis's list repeats the top-level names, a tune grid one group: each name once.
+    if (std::find(use->second.begin(), use->second.end(), name) == use->second.end()) {
+      use->second.push_back(name);
+    }
+  }
+  std::vector<std::string> lines;
+  for (const auto& [library, names] : uses) {
+    const edgestamp_plugin_descriptor& d = library->descriptor();
+    std::string line = escaped(library->path(), 512) + " (" + escaped(d.plugin_name, 64) + " " +
+                       escaped(d.plugin_version, 64) + "):";
+    for (std::size_t i = 0; i < names.size(); ++i) line += (i == 0 ? " " : ", ") + names[i];
+    lines.push_back(std::move(line));
+  }
+  return lines;
 }
 
 std::string file_safe(std::string text) {

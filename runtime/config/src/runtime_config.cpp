@@ -4,6 +4,7 @@
 
 #include "edgestamp/config/card_config.hpp"
 #include "edgestamp/config/limits.hpp"
+#include "edgestamp/core/card_driver.hpp"
 
 namespace edgestamp {
 
@@ -14,6 +15,18 @@ namespace {
 std::vector<AxisEntry> numbered_axes(const ConfigNode& card, std::int64_t count,
                                      const std::string& file) {
   std::vector<AxisEntry> axes;
+  if (card_type(card) == "driver") {
+    // Axis i of the node is axis (card.axis + i) of one card: the axes share it.
+    const std::int64_t first = card.integer("axis", 0, 0, kMaxDriverAxes - 1);
+    for (std::int64_t id = 0; id < count; ++id) {
+      const YAML::Node node =
+          with_yaml_value(card.yaml(), {"axis"}, YAML::Node(std::to_string(first + id)));
+      axes.push_back({static_cast<std::uint32_t>(id),
+                      ConfigNode(node, std::make_shared<const std::string>(file), "card"),
+                      {}});
+    }
+    return axes;
+  }
   std::uint64_t base_seed = 1;
   if (card.has("errors") && card.child("errors").has("seed")) {
     base_seed = card.child("errors").unsigned_integer("seed", 1);
@@ -59,7 +72,9 @@ RuntimeConfig load_runtime_config(const ConfigNode& root) {
   config.plugin = root.text("plugin", "");
   const ConfigNode card = root.child("card");
   if (!card.is_map()) card.fail("expected a map of keys");
-  config.rate_hz = card.positive_number("rate_hz", 1e3);
+  // A driver's card says its rate itself (describe(): from its parameters, nothing opened).
+  config.rate_hz = card_type(card) == "driver" ? card_properties(card).rate_hz
+                                               : card.positive_number("rate_hz", 1e3);
 
   if (const auto axes = root.optional_child("axes")) {
     if (axes->yaml().IsScalar()) {

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 #include <system_error>
 
 #include "edgestamp/core/error.hpp"
@@ -188,6 +189,29 @@ std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
   // The constructor is private, which rules out make_shared.
   std::shared_ptr<PluginLibrary> library{new PluginLibrary(path, handle.get(), descriptor)};
   handle.release();
+  return library;
+}
+
+std::shared_ptr<PluginLibrary> PluginLibrary::open_shared(const std::string& path) {
+  // Keyed by the file, not the text of its path: "./lib.so", a symlink and the absolute path
+  // are one library. Weak: a plugin nobody uses any more is closed as before.
+  struct Entry {
+    dev_t device;
+    ino_t inode;
+    std::weak_ptr<PluginLibrary> library;
+  };
+  static std::mutex mutex;
+  static std::vector<Entry> opened;
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0) return open(path);  // open() names the problem
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::erase_if(opened, [](const Entry& e) { return e.library.expired(); });
+  for (const Entry& e : opened) {
+    if (e.device != info.st_dev || e.inode != info.st_ino) continue;
+    if (auto library = e.library.lock()) return library;
+  }
+  std::shared_ptr<PluginLibrary> library = open(path);
+  opened.push_back({info.st_dev, info.st_ino, library});
   return library;
 }
 

@@ -84,7 +84,8 @@ std::unique_ptr<AxisChain> AxisPipeline::build(const CardProperties& card) const
   for (const EstimatorConfig& e : specs_) {
     try {
       estimators.push_back(
-          plugin_.create(e.spec.name, e.spec.strategy, estimator_axis(card), e.spec.parameters));
+          plugin_of(e, plugin_)
+              .create(e.spec.name, e.spec.strategy, estimator_axis(card), e.spec.parameters));
     } catch (const Error& error) {
       throw Error(e.location + error.what());
     }

@@ -31,6 +31,12 @@ CardNode::CardNode(const RuntimeConfig& config, DdsContext& dds)
       per_period_(config.dds.per_period()),
       loans_(dds.loans()) {
   for (const AxisEntry& entry : config.axes) {
+    const bool by_driver = card_type(entry.card) == "driver" &&
+                           entry.card.choice("paced_by", "host", {"host", "driver"}) == "driver";
+    if (&entry != &config.axes.front() && by_driver != paced_by_driver_) {
+      entry.card.fail_at("paced_by", "every axis of a card node is paced the same way");
+    }
+    paced_by_driver_ = by_driver;
     axes_.push_back({entry.id, make_card(entry.card)});
     if (axes_.back().card->properties().rate_hz != rate_hz_) {
       entry.card.fail_at("rate_hz", "every axis of a card node runs at the same rate");
@@ -48,14 +54,28 @@ CardNode::CardNode(const RuntimeConfig& config, DdsContext& dds)
   truth_frame_.card(card);
 }
 
+std::vector<std::string> CardNode::driver_statistics() const {
+  std::vector<std::string> lines;
+  for (const Axis& axis : axes_) {
+    if (std::string line = axis.card->statistics(); !line.empty()) {
+      lines.push_back("axis " + std::to_string(axis.id) + ": " + line);
+    }
+  }
+  return lines;
+}
+
 bool CardNode::wait_for_readers(int count, double timeout_s) const {
   return wait_for_matches(events_writer_, count, timeout_s);
 }
 
-bool CardNode::publish_batches(CardNodeStats& stats) {
+CardNode::Period CardNode::publish_batches(CardNodeStats& stats) {
   bool any = false;
+  bool stalled = false;
   for (Axis& axis : axes_) {
-    if (!axis.card->next(batch_)) continue;
+    if (!axis.card->next(batch_)) {
+      stalled = stalled || axis.card->stalled();
+      continue;
+    }
     any = true;
     std::uint32_t events = 0;
     std::uint32_t lost = 0;
@@ -80,16 +100,20 @@ bool CardNode::publish_batches(CardNodeStats& stats) {
       });
     }
   }
-  return any;
+  return any ? Period::kPublished : stalled ? Period::kStalled : Period::kEnded;
 }
 
-bool CardNode::publish_frame(std::uint64_t sequence, CardNodeStats& stats) {
+CardNode::Period CardNode::publish_frame(std::uint64_t sequence, CardNodeStats& stats) {
   frame_.axes().resize(axes_.size());  // the entries keep their events' storage
   truth_frame_.axes().resize(axes_.size());
   std::size_t n = 0, truths = 0;
   std::uint64_t events = 0, lost = 0;
+  bool stalled = false;
   for (Axis& axis : axes_) {
-    if (!axis.card->next(batch_)) continue;
+    if (!axis.card->next(batch_)) {
+      stalled = stalled || axis.card->stalled();
+      continue;
+    }
     msg::AxisEvents& entry = frame_.axes()[n++];
     to_axis_events(axis.id, batch_, axis.card->properties(), entry);
     events += entry.events().size();
@@ -103,7 +127,7 @@ bool CardNode::publish_frame(std::uint64_t sequence, CardNodeStats& stats) {
       t.acceleration(batch_.truth->acceleration_rad_s2);
     }
   }
-  if (n == 0) return false;
+  if (n == 0) return stalled ? Period::kStalled : Period::kEnded;
   frame_.axes().resize(n);
   frame_.sequence_number(sequence);
   frame_.publish_time_ns(steady_now_ns());
@@ -120,7 +144,7 @@ bool CardNode::publish_frame(std::uint64_t sequence, CardNodeStats& stats) {
     truth_frame_.sequence_number(sequence);
     truth_writer_->write(&truth_frame_);
   }
-  return true;
+  return Period::kPublished;
 }
 
 namespace {
@@ -148,7 +172,7 @@ CardNodeStats CardNode::run(const std::atomic<bool>& stop, std::uint64_t max_per
   const auto start = clock::now();
   for (std::uint64_t k = 0; !stop.load(std::memory_order_relaxed); ++k) {
     if (max_periods != 0 && k >= max_periods) break;
-    if (paced) {
+    if (paced && !paced_by_driver_) {
       // Absolute deadlines: a late period does not push the following ones back.
       const auto deadline = start + period * static_cast<long>(k);
       std::this_thread::sleep_until(deadline);
@@ -175,7 +199,15 @@ CardNodeStats CardNode::run(const std::atomic<bool>& stop, std::uint64_t max_per
       }
       if (late > period) ++stats.late_periods;
     }
-    if (!(per_period_ ? publish_frame(k, stats) : publish_batches(stats))) break;
+    const Period period_result = per_period_ ? publish_frame(k, stats) : publish_batches(stats);
+    if (period_result == Period::kEnded) break;
+    if (period_result == Period::kStalled) {
+      // A driver that had no sample in time: nothing is published for it (the host flags
+      // its axes STALE) and the node keeps trying, stoppable between reads.
+      ++stats.stalls;
+      if (paced_by_driver_) --k;  // the period is the card's: it has not come yet
+      continue;
+    }
     ++stats.periods;
   }
   // A reliable reader gets the last batches too, even when the node exits right away.

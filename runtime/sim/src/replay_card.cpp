@@ -106,6 +106,14 @@ ReplayCard::ReplayCard(const ReplaySettings& settings)
       settings.initial_position_rad + static_cast<double>(static_cast<std::int64_t>(counts_moved)) *
                                           2.0 * std::numbers::pi / settings.counts_per_rev;
   count_raw_ = settings.initial_count;
+  // Unlimited (fifo_depth 0) still has a bound, the busiest sample of the log, which sizes
+  // the buffers of whoever reads this card (a driver's host).
+  std::size_t busiest = 0;
+  for (std::size_t i = 0, run = 0; i < events_.size(); ++i) {
+    run = i > 0 && event_sample_[i] == event_sample_[i - 1] ? run + 1 : 1;
+    busiest = std::max(busiest, run);
+  }
+  properties_.fifo_depth = fifo_depth_ > 0 ? fifo_depth_ : std::max<std::size_t>(busiest, 1);
 }
 
 void ReplayCard::read_events(const ReplaySettings& settings) {

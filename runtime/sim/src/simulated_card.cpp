@@ -95,6 +95,8 @@ SimulatedCard::SimulatedCard(const SimulatedCardSettings& settings,
   properties_.rate_hz = settings_.rate_hz;
   properties_.counts_per_rev = static_cast<double>(encoder_.counts_per_rev());
   properties_.widths = settings_.widths;
+  properties_.fifo_depth = registers_ ? settings_.hardware_skip_registers : settings_.fifo_depth;
+  properties_.delivers_register_file = registers_ != nullptr;
   // The counter reads `count` while the axis is at or beyond edge `count`: its nominal
   // position is count * rad_per_count.
   properties_.initial_position_rad =

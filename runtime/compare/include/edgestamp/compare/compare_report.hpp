@@ -15,8 +15,13 @@ namespace edgestamp {
 
 void print_table(std::FILE* out, const CompareConfig& config, const std::vector<ScenarioRun>& runs);
 
-// What the CLI prints: the table (unless the config tunes: then summary.csv holds it), then the
-// ranking per scenario and overall.
+// "Estimators by plugin": each plugin the run used, its file, name and version, and the
+// estimators (tuned groups once) it made.
+void print_plugins(std::FILE* out, const CompareConfig& config,
+                   const std::vector<ScenarioRun>& runs);
+
+// What the CLI prints: the table (unless the config tunes: then summary.csv holds it), the
+// plugins, then the ranking per scenario and overall.
 void print_report(std::FILE* out, const CompareConfig& config,
                   const std::vector<ScenarioRun>& runs);
 

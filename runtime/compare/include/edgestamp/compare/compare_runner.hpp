@@ -24,6 +24,9 @@ struct ErrorMetrics {
 
 struct EstimatorRun {
   std::string name;
+  // The plugin that made it: its own `plugin:` or the command's. Alive as long as the
+  // config and the command's library are.
+  const PluginLibrary* plugin = nullptr;
   std::vector<Estimate> estimates;  // positions in the card's frame (initial_position_rad)
   ErrorMetrics metrics;
   std::size_t not_valid = 0;  // samples without the VALID bit

@@ -13,7 +13,12 @@
 
 namespace edgestamp {
 
-// Reads every key of `card` (unknown keys are errors) and builds the card.
+// card.type: simulated (the default), replay or driver.
+std::string card_type(const ConfigNode& card);
+
+// Reads every key of `card` (unknown keys are errors) and builds the card. Every card is read
+// through the card-driver ABI (core/card_driver.hpp): a driver library's, or an in-tree
+// simulated or replayed card adapted to it.
 std::unique_ptr<CounterCard> make_card(const ConfigNode& card);
 
 // The properties a card built from `card` reports (clock, rate, resolution, register widths),

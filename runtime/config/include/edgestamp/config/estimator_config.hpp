@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,7 +21,23 @@ struct EstimatorConfig {
   // Empty: nothing is kept.
   std::string calibration_file;
   std::string calibration_location;  // "FILE:LINE: KEY PATH: " of calibration_file
+  // `plugin: PATH`: the estimator's own plugin, opened (once per file, shared) when the
+  // config is read; a relative PATH is relative to the config file's folder. Null: the
+  // command's plugin (--plugin, else the config's top-level `plugin:`, else the default).
+  std::shared_ptr<const PluginLibrary> plugin;
+  std::string plugin_location;  // "FILE:LINE: KEY PATH: " of `plugin`, when it is given
 };
+
+// The plugin that creates `estimator`: its own, else `fallback` (the command's).
+const PluginLibrary& plugin_of(const EstimatorConfig& estimator, const PluginLibrary& fallback);
+
+// The plugins `estimators` use, each once in order of first use, as one line each:
+// "PATH (NAME VERSION): estimator, estimator". Names a plugin gives are escaped.
+std::vector<std::string> plugin_lines(const std::vector<const EstimatorConfig*>& estimators,
+                                      const PluginLibrary& fallback);
+// The same from (name, its plugin) pairs.
+std::vector<std::string> plugin_lines(
+    const std::vector<std::pair<std::string, const PluginLibrary*>>& estimators);
 
 // calibration_file with {axis} and {estimator} replaced; empty when there is none.
 std::string calibration_path(const EstimatorConfig& estimator, const std::string& axis);
@@ -36,8 +53,9 @@ class CalibrationFiles {
   std::vector<std::pair<std::string, std::string>> claimed_;
 };
 
-// {name, type, <strategy parameters>} each. Names become file and label names: each must be
-// a safe file name (file_name_problem), and no two may differ only in case.
+// {name, type, [plugin], [calibration_file], <strategy parameters>} each. Names become file and
+// label names: each must be a safe file name (file_name_problem), and no two may differ only in
+// case.
 std::vector<EstimatorConfig> read_estimator_configs(const ConfigNode& list);
 
 // Keys of an estimator entry that are the host's, not the strategy's.

@@ -1,10 +1,13 @@
 // What a counter card delivers once per controller sample: raw, wrapping registers, exactly
-// as hardware latches them. Simulated cards, replayed logs and (later) real drivers all
-// produce RawBatch; RegisterDecoder turns it into the unwrapped Sample estimators take.
+// as hardware latches them. Simulated cards, replayed logs and card drivers (card_abi.h,
+// core/card_driver.hpp) all produce RawBatch; RegisterDecoder turns it into the unwrapped
+// Sample estimators take.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "edgestamp/core/register_decoder.hpp"
@@ -37,14 +40,28 @@ struct CardProperties {
   double counts_per_rev = 400.0;
   RegisterWidths widths;
   double initial_position_rad = 0.0;  // position of the first sample's (decoded) count
+  // Most events one batch holds (the card's FIFO or register file); 0: not bounded by the
+  // card (a replay delivering every event of its log).
+  std::size_t fifo_depth = 0;
+  // The card applies skip itself and delivers its register file (EDGESTAMP_SAMPLE_*).
+  bool delivers_register_file = false;
 };
 
 class CounterCard {
  public:
   virtual ~CounterCard() = default;
   virtual const CardProperties& properties() const = 0;
-  // Fills the next batch (reusing its storage); false when the source is exhausted.
+  // Fills the next batch (reusing its storage); false when the source is exhausted, or, if
+  // stalled() then says so, when it had no sample in time (a driver-paced card).
   virtual bool next(RawBatch& batch) = 0;
+  // After next() returned false: the card is not exhausted but had no sample in time.
+  virtual bool stalled() const { return false; }
+  // Samples the card delivers in all, where it knows (a simulation's duration, a log).
+  virtual std::optional<std::uint64_t> total_samples() const { return std::nullopt; }
+  // The card object behind an adapter (an in-tree card run as a driver), else this.
+  virtual const CounterCard& underlying() const { return *this; }
+  // One line of the card's own counters (a driver's statistics()), empty if it keeps none.
+  virtual std::string statistics() const { return {}; }
 
  protected:
   CounterCard() = default;

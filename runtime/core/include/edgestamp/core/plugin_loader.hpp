@@ -48,6 +48,10 @@ class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
   // without EDGESTAMP_PLUGIN_ENTRY_POINT, a null descriptor, an ABI version or struct size
   // that differs from this host's (both versions in the message).
   static std::shared_ptr<PluginLibrary> open(const std::string& path);
+  // open(), but a file this process already holds open (the same file by device and inode,
+  // whatever the spelling of its path) is the same library: one command can name a plugin
+  // for its default and again for single estimators and load it once. Not real-time.
+  static std::shared_ptr<PluginLibrary> open_shared(const std::string& path);
 
   ~PluginLibrary();
   PluginLibrary(const PluginLibrary&) = delete;

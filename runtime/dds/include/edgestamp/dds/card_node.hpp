@@ -16,6 +16,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "edgestamp/config/runtime_config.hpp"
@@ -36,6 +37,8 @@ struct CardNodeStats {
   std::uint64_t events = 0;
   std::uint64_t events_lost = 0;  // FIFO overflow, reported in the batches
   std::uint64_t write_failures = 0;
+  // Reads where no card had a sample in time (a stalled driver); nothing was published.
+  std::uint64_t stalls = 0;
 };
 
 // RawBatch -> wire type: at most MAX_BATCH_EVENTS events, the newest; the rest is counted
@@ -49,16 +52,22 @@ class CardNode {
   CardNode(const RuntimeConfig& config, DdsContext& dds);
 
   // Publishes until `stop`, `max_periods` periods (0: until the cards run out), or every
-  // card is exhausted. `paced` false: as fast as possible (tests, benchmarks).
+  // card is exhausted. `paced` false: as fast as possible (tests, benchmarks); with
+  // card.paced_by: driver the drivers' blocking reads set the pace instead of the clock.
   CardNodeStats run(const std::atomic<bool>& stop, std::uint64_t max_periods, bool paced);
 
   // Waits up to `timeout_s` for `count` matched readers of the events topic.
   bool wait_for_readers(int count, double timeout_s) const;
 
+  // One line per card whose driver keeps counters of its own (card_abi.h statistics()).
+  std::vector<std::string> driver_statistics() const;
+
  private:
-  // One period of every axis; false when every card is exhausted.
-  bool publish_batches(CardNodeStats& stats);
-  bool publish_frame(std::uint64_t sequence, CardNodeStats& stats);
+  enum class Period { kPublished, kStalled, kEnded };
+  // One period of every axis: published (some card had a sample), stalled (none had, and a
+  // card is stalled), or ended (every card is exhausted).
+  Period publish_batches(CardNodeStats& stats);
+  Period publish_frame(std::uint64_t sequence, CardNodeStats& stats);
   // Advances every card over `periods` periods without publishing; returns how many periods
   // the longest-lived card advanced (fewer when every card ran out, or a stop came).
   std::uint64_t skip_periods(std::uint64_t periods, const std::atomic<bool>& stop);
@@ -71,6 +80,7 @@ class CardNode {
   double rate_hz_;
   std::uint64_t backlog_periods_;  // the most periods late a sample is still published
   bool per_period_;
+  bool paced_by_driver_ = false;  // card.paced_by: driver: the cards' reads set the pace
   bool loans_;
   eprosima::fastdds::dds::DataWriter* events_writer_;
   eprosima::fastdds::dds::DataWriter* truth_writer_;

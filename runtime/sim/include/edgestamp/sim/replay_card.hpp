@@ -20,6 +20,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,7 @@ class ReplayCard final : public CounterCard {
   const CardProperties& properties() const override { return properties_; }
 
   bool next(RawBatch& batch) override;
+  std::optional<std::uint64_t> total_samples() const override { return samples_; }
 
   // The number of batches next() delivers in all.
   std::uint64_t sample_count() const { return samples_; }

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "edgestamp/core/counter_card.hpp"
@@ -45,6 +46,7 @@ class SimulatedCard final : public CounterCard {
 
   const CardProperties& properties() const override { return properties_; }
   bool next(RawBatch& batch) override;
+  std::optional<std::uint64_t> total_samples() const override { return samples_; }
 
  private:
   std::int64_t latch_ticks(double t_s, std::int64_t sample_ticks) const;
