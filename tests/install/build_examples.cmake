@@ -143,7 +143,29 @@ if(rc EQUAL 0 OR NOT out MATCHES "edgestamp_plugin_v2")
 endif()
 message(STATUS "an entry point with the wrong signature does not compile: ok")
 
-# The card driver example (the card node runs it in its own test step, once it exists).
-if(EXISTS ${SOURCE_DIR}/examples/card_driver/CMakeLists.txt)
-  build_example(card_driver)
+# The card driver example, built against the installed package, feeds the installed card
+# node and host: its estimates arrive at a subscriber (the run's monitor) and the host counts
+# one valid estimate per batch and estimator. Intraprocess: no other test sees this domain.
+build_example(card_driver)
+set(driver ${WORK_DIR}/card_driver-build/libconstant_speed_card.so)
+file(WRITE ${WORK_DIR}/card_driver.yaml
+     "card:\n  type: driver\n  driver: ${driver}\n"
+     "  parameters: {lines: 500, velocity_rad_s: 3.0, rate_hz: 1000}\n"
+     "estimators:\n  - {name: naive, type: naive_difference}\n"
+     "  - {name: ts, type: time_stamping, events: 5, order: 2}\n"
+     "dds: {transport: intraprocess}\n")
+run_step("installed edgestamp run with the example card driver" ${prefix}/bin/edgestamp run
+         ${WORK_DIR}/card_driver.yaml --seconds 2 --monitor)
+message("${step_output}")
+if(NOT step_output MATCHES "host: ([0-9]+) batches, ([0-9]+) estimates, 0 invalid")
+  message(FATAL_ERROR "edgestamp run: no host statistics line with 0 invalid batches")
 endif()
+set(batches ${CMAKE_MATCH_1})
+set(estimates ${CMAKE_MATCH_2})
+math(EXPR expected "2 * ${batches}")
+if(batches LESS 500 OR NOT estimates EQUAL expected)
+  message(FATAL_ERROR "edgestamp run: ${batches} batches, ${estimates} estimates "
+                      "(expected >= 500 batches and 2 estimates each)")
+endif()
+expect_in("edgestamp run --monitor" "${step_output}" "ts")
+message(STATUS "example card driver: ${batches} batches, ${estimates} estimates: ok")

@@ -13,63 +13,13 @@
 #include <system_error>
 
 #include "edgestamp/core/error.hpp"
-#include "elf_check.hpp"
+#include "shared_library.hpp"
 
 namespace edgestamp {
 namespace {
 
-std::string quoted(const std::string& text) { return "'" + text + "'"; }
-
-// Messages end up on one line of stderr or in a log; a multi-line dlerror or plugin message
-// would break that promise.
-std::string one_line(std::string text) {
-  for (char& c : text) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  while (!text.empty() && text.back() == ' ') text.pop_back();
-  return text;
-}
-
 [[noreturn]] void fail(const std::string& path, const std::string& what) {
   throw Error("plugin " + quoted(path) + ": " + what);
-}
-
-// stat first: dlopen's message for a missing file is a generic "cannot open shared object
-// file", and for a directory it is misleading.
-void check_file(const std::string& path) {
-  struct stat info {};
-  if (::stat(path.c_str(), &info) != 0) {
-    const int error = errno;
-    if (error == ENOENT || error == ENOTDIR) fail(path, "no such file");
-    fail(path, "cannot access: " + std::generic_category().message(error));
-  }
-  if (S_ISDIR(info.st_mode)) fail(path, "is a directory, not a shared library");
-  if (const std::string problem = elf_shared_object_problem(path); !problem.empty()) {
-    fail(path, "not a loadable shared library: " + problem);
-  }
-}
-
-std::string last_dl_error(const std::string& path) {
-  const char* raw = ::dlerror();
-  std::string text = raw != nullptr ? raw : "unknown dlopen error";
-  // dlerror usually repeats the path as "PATH: ..."; it is already at the front of the message.
-  const std::string prefix = path + ": ";
-  if (text.starts_with(prefix)) text.erase(0, prefix.size());
-  return one_line(text);
-}
-
-struct DlCloser {
-  void operator()(void* handle) const { ::dlclose(handle); }
-};
-using DlHandle = std::unique_ptr<void, DlCloser>;
-
-DlHandle load(const std::string& path) {
-  // Without a slash dlopen searches LD_LIBRARY_PATH and the system directories instead of
-  // opening the file that stat just found.
-  const std::string dl_path = path.find('/') == std::string::npos ? "./" + path : path;
-  DlHandle handle{::dlopen(dl_path.c_str(), RTLD_NOW | RTLD_LOCAL)};
-  if (!handle) fail(path, "not a loadable shared library: " + last_dl_error(dl_path));
-  return handle;
 }
 
 const edgestamp_plugin_descriptor* call_entry_point(const std::string& path, void* handle) {
@@ -182,8 +132,7 @@ std::string PluginEstimator::restore_state(const std::string& state) {
 }
 
 std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
-  check_file(path);
-  DlHandle handle = load(path);
+  DlHandle handle = open_shared_library("plugin", path);
   const edgestamp_plugin_descriptor* descriptor = call_entry_point(path, handle.get());
   validate(path, *descriptor);
   // The constructor is private, which rules out make_shared.
