@@ -117,6 +117,7 @@ edgestamp_add_test(test_dds
   dds/test_frames.cpp
   dds/test_latency_window.cpp
   dds/test_per_axis.cpp
+  dds/test_recording_writer.cpp
   dds/test_shm_zombies.cpp
   dds/test_stale.cpp
   LIBS edgestamp::dds edgestamp::compare)

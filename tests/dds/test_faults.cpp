@@ -30,10 +30,13 @@
 #include "edgestamp/core/host_status.hpp"
 #include "edgestamp/dds/estimate_monitor.hpp"
 #include "edgestamp/estimator.hpp"
+#include "polling.hpp"
 #include "temp_dir.hpp"
 
 namespace edgestamp {
 namespace {
+
+using test::wait_until;
 
 namespace dds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
@@ -108,15 +111,6 @@ class Arrivals {
   mutable std::mutex mutex_;
   std::vector<Arrival> all_;
 };
-
-bool wait_until(double timeout_s, const std::function<bool()>& done) {
-  const auto until = Clock::now() + std::chrono::duration<double>(timeout_s);
-  while (Clock::now() < until) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return done();
-}
 
 // A number from the host's stats line, e.g. "3 axis resets".
 // (No std::regex: g++ 12 warns falsely inside it under ASan, and the builds use -Werror.)

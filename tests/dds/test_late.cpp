@@ -25,10 +25,14 @@
 #include "edgestamp/config/runtime_config.hpp"
 #include "edgestamp/core/host_status.hpp"
 #include "edgestamp/dds/estimate_monitor.hpp"
+#include "polling.hpp"
 #include "temp_dir.hpp"
 
 namespace edgestamp {
 namespace {
+
+using test::slurp;
+using test::wait_until;
 
 using Clock = std::chrono::steady_clock;
 
@@ -49,21 +53,6 @@ long long number_before(const std::string& text, const std::string& what) {
     if (begin < at) return std::stoll(text.substr(begin, at - begin));
   }
   return -1;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-bool wait_until(double timeout_s, const std::function<bool()>& done) {
-  const auto until = Clock::now() + std::chrono::duration<double>(timeout_s);
-  while (Clock::now() < until && !done()) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return done();
 }
 
 TEST(CardStopped, ItSkipsItsBacklogAsAGapAndNothingOldIsPublishedUnflagged) {

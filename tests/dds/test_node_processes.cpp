@@ -17,17 +17,13 @@
 
 #include "child_process.hpp"
 #include "dds_test_config.hpp"
+#include "polling.hpp"
 #include "temp_dir.hpp"
 
 namespace edgestamp {
 namespace {
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using test::slurp;
 
 // Shared-memory port segments of one domain (RTPS ports 7400 + 250 domain ...): they exist
 // while any participant of the domain runs, so none may be left once all have exited.
