@@ -5,6 +5,9 @@
 #include <string_view>
 
 #include "commands.hpp"
+#include "edgestamp/card_abi.h"
+#include "edgestamp/core/card_driver.hpp"
+#include "edgestamp/core/error.hpp"
 #include "edgestamp/core/plugin_loader.hpp"
 
 namespace {
@@ -45,16 +48,57 @@ void print_plugin(std::ostream& out, const edgestamp::PluginLibrary& library) {
          "relative to the config's folder (docs/plugins.md)\n";
 }
 
+void print_card_driver(std::ostream& out, const edgestamp::CardDriverLibrary& library) {
+  const edgestamp_card_descriptor& d = library.descriptor();
+  out << library.path() << '\n'
+      << "  card driver  " << d.driver_name << ' ' << d.driver_version << '\n'
+      << "  card ABI     " << d.abi_version << '\n'
+      << "\nparameters (card.parameters):\n";
+  if (*d.parameters == '\0') {
+    out << "    (no parameters)\n";
+  } else {
+    print_indented(out, d.parameters, "    ");
+  }
+  out << "\nthe host's keys of a driver card (docs/plugins.md):\n"
+      << "    type             required  driver\n"
+      << "    driver           required  path of this file\n"
+      << "    axis             0         which axis of the card (axes: N takes 0..N-1)\n"
+      << "    paced_by         host      host | driver (the driver's read sets the pace)\n"
+      << "    stall_timeout_s  0.1       paced_by driver: the longest wait for a sample\n"
+      << "    duration_s       none      end after this long; default: when the card ends\n";
+}
+
+// A file that is a card driver, not an estimator plugin, is listed as one.
+bool is_card_driver(const std::string& path) {
+  try {
+    edgestamp::PluginLibrary::open(path);
+    return false;
+  } catch (const edgestamp::Error&) {
+    try {
+      edgestamp::CardDriverLibrary::open(path);
+      return true;
+    } catch (const edgestamp::Error&) {
+      return false;  // neither: the plugin's message is the one shown
+    }
+  }
+}
+
 }  // namespace
 
 void add_plugins_command(CLI::App& app) {
-  CLI::App* sub = app.add_subcommand("plugins", "List the strategies a plugin offers");
+  CLI::App* sub = app.add_subcommand(
+      "plugins", "List the strategies a plugin offers, or the parameters of a card driver");
   // Owned by the callback: the option writes into it during parse, the callback reads it after.
   auto path = std::make_shared<std::string>();
   sub->add_option("path", *path,
-                  "Plugin file (default: $EDGESTAMP_PLUGIN, else "
+                  "Plugin or card driver file (default: $EDGESTAMP_PLUGIN, else "
                   "../lib/libedgestamp_estimators.so next to edgestamp)");
   sub->callback([path] {
-    print_plugin(std::cout, *edgestamp::PluginLibrary::open(edgestamp::resolve_plugin_path(*path)));
+    const std::string file = edgestamp::resolve_plugin_path(*path);
+    if (is_card_driver(file)) {
+      print_card_driver(std::cout, *edgestamp::CardDriverLibrary::open(file));
+      return;
+    }
+    print_plugin(std::cout, *edgestamp::PluginLibrary::open(file));
   });
 }

@@ -46,6 +46,18 @@ TEST(Cli, PluginsListsTheStrategies) {
   EXPECT_EQ(run.err, "");
 }
 
+TEST(Cli, PluginsListsACardDriversParametersAndTheHostsKeys) {
+  const CliResult run = run_cli("plugins " + shell_quoted(EDGESTAMP_CARD_LINUX_COUNTER));
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("card driver  linux_counter"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("counts_per_rev"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("paced_by"), std::string::npos) << run.out;
+  // A file that is neither: the estimator plugin's refusal, one line.
+  const CliResult neither = run_cli("plugins " + shell_quoted(EDGESTAMP_TEST_NOT_A_PLUGIN));
+  EXPECT_EQ(neither.exit_code, 2);
+  EXPECT_NE(neither.err.find("not an edgestamp plugin"), std::string::npos) << neither.err;
+}
+
 TEST(Cli, PluginsFindsThePluginNextToItself) {
   ::unsetenv("EDGESTAMP_PLUGIN");  // popen's shell inherits this process's environment
   const CliResult run = run_cli("plugins");

@@ -42,6 +42,12 @@ void build_card(const edgestamp::ConfigNode& card) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
+  // The loaders dlopen what an estimator's `plugin:` or a card's `driver:` names, which the
+  // input could point at any file on this machine (the loaders' checks of such files have
+  // their own tests): inputs that could name one are left out.
+  if (text.find("plugin") != std::string::npos || text.find("driver") != std::string::npos) {
+    return 0;
+  }
   try {
     const edgestamp::RuntimeConfig runtime =
         edgestamp::load_runtime_config(edgestamp::ConfigNode::from_string(text, "fuzz.yaml"));
