@@ -10,6 +10,7 @@
 
 #include "allocation_counter.hpp"
 #include "edgestamp/core/axis_chain.hpp"
+#include "edgestamp/core/card_driver.hpp"
 #include "edgestamp/core/plugin_loader.hpp"
 #include "edgestamp/core/register_decoder.hpp"
 #include "edgestamp/sim/encoder_simulator.hpp"
@@ -215,6 +216,31 @@ TEST(NoAllocation, RegisterDecoderAndAxisChainOnRawRegisters) {
   });
   EXPECT_TRUE(sink == sink);
   EXPECT_EQ(n, 0u);
+}
+
+// The card node's read of a card, through the driver ABI: a driver library's and an in-tree
+// card's. Buffers are sized at the first sample; no sample after it allocates.
+TEST(NoAllocation, CardReadsThroughTheDriverAbi) {
+  EDGESTAMP_SKIP_UNDER_SANITIZER();
+  SimulatedCardSettings settings;
+  settings.duration_s = 2.0;
+  settings.errors.seed = 3;
+  const auto in_tree = as_driver_card(
+      std::make_unique<SimulatedCard>(settings, std::make_shared<sim::SineProfile>(6.0, 2.0, 0.0)));
+  const auto library = open_driver_card(EDGESTAMP_TEST_CARD_DRIVER, {{"axes", "1"}}, {});
+  for (CounterCard* card : {in_tree.get(), library.get()}) {
+    RawBatch batch;
+    std::size_t events = 0;
+    for (int k = 0; k < 100; ++k) ASSERT_TRUE(card->next(batch));  // storage grows here
+    const std::uint64_t n = allocations_during([&] {
+      for (int k = 0; k < 1800; ++k) {
+        if (!card->next(batch)) break;
+        events += batch.events.size();
+      }
+    });
+    EXPECT_GT(events, 1000u);
+    EXPECT_EQ(n, 0u);
+  }
 }
 
 }  // namespace
