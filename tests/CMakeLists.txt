@@ -123,7 +123,7 @@ edgestamp_add_test(test_dds
   LIBS edgestamp::dds edgestamp::compare)
 # Real-time runs that want the machine to themselves.
 edgestamp_add_test(test_node_processes SERIAL dds/test_node_processes.cpp dds/test_faults.cpp
-  dds/test_late.cpp dds/test_record.cpp
+  dds/test_late.cpp dds/test_driver_hang.cpp dds/test_record.cpp
   LIBS edgestamp::dds edgestamp::compare)
 edgestamp_add_test(test_benchmarks benchmarks/test_latency_bench.cpp
   LIBS edgestamp::dds_benchmarks)

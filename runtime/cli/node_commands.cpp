@@ -94,8 +94,7 @@ void report(const CardNodeStats& s, const CardNode& card) {
       static_cast<unsigned long long>(s.missed_periods),
       static_cast<unsigned long long>(s.late_periods), static_cast<unsigned long long>(s.events),
       static_cast<unsigned long long>(s.events_lost),
-      static_cast<unsigned long long>(s.write_failures),
-      static_cast<unsigned long long>(s.stalls));
+      static_cast<unsigned long long>(s.write_failures), static_cast<unsigned long long>(s.stalls));
   for (const std::string& line : card.driver_statistics()) {
     std::fprintf(stderr, "card driver: %s\n", line.c_str());
   }
@@ -175,7 +174,11 @@ void run_card(const NodeOptions& options) {
   const TeardownDeadline deadline(options.teardown_s);  // after the entities: ends before them
   if (options.wait_for_readers > 0) wait_for_hosts(card, options, stop);
   apply_real_time(options, Threads::kCaller);
-  report(card.run(stop, periods_of(options, config), true), card);
+  const CardNodeStats stats = [&] {
+    const StopDeadline bounded(options.teardown_s);  // a driver's read that never returns
+    return card.run(stop, periods_of(options, config), true);
+  }();
+  report(stats, card);
 }
 
 void run_host(const NodeOptions& options) {
@@ -238,7 +241,10 @@ void run_both(const NodeOptions& options) {
   std::atomic<bool> done{false};
   std::thread printer;
   if (monitor) printer = std::thread([&] { print_table_every_second(*monitor, done); });
-  const CardNodeStats card_stats = card.run(stop_requested(), periods_of(options, config), true);
+  const CardNodeStats card_stats = [&] {
+    const StopDeadline bounded(options.teardown_s);  // a driver's read that never returns
+    return card.run(stop_requested(), periods_of(options, config), true);
+  }();
   std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last estimates
   done = true;
   if (printer.joinable()) printer.join();

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <string>
 #include <thread>
 
 #include "edgestamp/dds/dds_context.hpp"
@@ -79,17 +80,13 @@ void say(const char* text) {
   }
 }
 
-void on_deadline(double seconds, int exit_status) {
+void on_deadline(const char* message, int exit_status) {
   std::fflush(stdout);  // before the hold: the teardown thread never keeps stdio locked long
   std::fflush(stderr);
   ::pthread_kill(g_teardown_thread, hold_signal());
   for (int i = 0; i < 200 && !g_teardown_held.load(); ++i) sleep_for_s(0.001);
+  say(message);
   char text[160];
-  std::snprintf(text, sizeof text,
-                "edgestamp: warning: Fast DDS teardown took longer than %g s; exiting without "
-                "it\n",
-                seconds);
-  say(text);
   // Fast DDS would have removed these itself; left, they would look like a killed node's.
   const OwnShmFiles removed = remove_own_shm_files();
   if (removed.kept > 0) {
@@ -104,19 +101,23 @@ void on_deadline(double seconds, int exit_status) {
 
 }  // namespace
 
-void start_teardown_deadline(double seconds, int exit_status) {
+namespace {
+
+// The deadline's two watchdogs for `thread`: the one that holds it and cleans up after
+// `seconds`, and the one that ends the process 2 s later if the clean-up blocks.
+void start_deadline(pthread_t thread, double seconds, int exit_status, const std::string& message) {
   static std::atomic<bool> started{false};
   if (started.exchange(true)) return;
-  g_teardown_thread = ::pthread_self();
+  g_teardown_thread = thread;
   struct sigaction action {};
   action.sa_handler = on_hold_signal;
   sigemptyset(&action.sa_mask);
   sigaction(hold_signal(), &action, nullptr);
   // Detached: nothing waits for them, and they touch no object that exit() destroys, so they
   // may still be asleep when the process exits normally, which is the usual end.
-  std::thread([seconds, exit_status] {
+  std::thread([seconds, exit_status, message] {
     sleep_for_s(seconds);
-    on_deadline(seconds, exit_status);
+    on_deadline(message.c_str(), exit_status);
   }).detach();
   // The clean-up allocates, and the held thread may hold a malloc lock: should that ever
   // block it, this one ends the process 2 s later, without the clean-up but still bounded.
@@ -125,6 +126,40 @@ void start_teardown_deadline(double seconds, int exit_status) {
     say("edgestamp: warning: shared-memory clean-up blocked; exiting without it\n");
     ::_exit(exit_status);
   }).detach();
+}
+
+}  // namespace
+
+void start_teardown_deadline(double seconds, int exit_status) {
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "edgestamp: warning: Fast DDS teardown took longer than %g s; exiting without "
+                "it\n",
+                seconds);
+  start_deadline(::pthread_self(), seconds, exit_status, text);
+}
+
+StopDeadline::StopDeadline(double seconds)
+    : watcher_([this, seconds, thread = ::pthread_self()] {
+        const auto& stop = stop_requested();
+        while (!stop.load() && !done_.load()) sleep_for_s(0.01);
+        if (done_.load()) return;
+        char text[200];
+        std::snprintf(text, sizeof text,
+                      "edgestamp: error: the card did not return within %g s of the stop (a "
+                      "card driver's read() that does not return); exiting without teardown\n",
+                      seconds);
+        // Exit 1: a runtime failure of the driver, not of the configuration.
+        const std::string message = text;
+        for (double waited = 0; waited < seconds && !done_.load(); waited += 0.01) {
+          sleep_for_s(0.01);
+        }
+        if (!done_.load()) start_deadline(thread, 0.0, 1, message);
+      }) {}
+
+StopDeadline::~StopDeadline() {
+  done_.store(true);
+  watcher_.join();
 }
 
 TeardownDeadline::~TeardownDeadline() {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <thread>
 
 namespace edgestamp {
 
@@ -35,5 +36,22 @@ class TeardownDeadline {
 
 // Starts that watchdog now (TeardownDeadline's destructor does); later calls do nothing.
 void start_teardown_deadline(double seconds, int exit_status);
+
+// Bounds a card node's run itself once a stop is asked: a card driver whose read() blocks for
+// ever would otherwise hold the node (docs/plugins.md). If the thread that built it has not
+// destroyed it `seconds` after the stop request, the process says so (`edgestamp: error: the
+// card did not return within S s of the stop ...`), removes its shared-memory files and exits
+// 1, as TeardownDeadline does. Declare it around the card's run().
+class StopDeadline {
+ public:
+  explicit StopDeadline(double seconds);
+  ~StopDeadline();
+  StopDeadline(const StopDeadline&) = delete;
+  StopDeadline& operator=(const StopDeadline&) = delete;
+
+ private:
+  std::atomic<bool> done_{false};
+  std::thread watcher_;
+};
 
 }  // namespace edgestamp
