@@ -4,9 +4,9 @@
 #include <gtest/gtest.h>
 #include <time.h>
 
+#include <cctype>
 #include <chrono>
 #include <random>
-#include <regex>
 
 #include "linux_counter_support.hpp"
 
@@ -123,10 +123,18 @@ void expect_events_equal(const std::vector<edgestamp_card_event>& got,
   }
 }
 
+// The number in front of `what` ("... 200 records, ..."), the first such; ~0 if there is none.
+// Plain parsing: std::regex trips g++ 12's -Wmaybe-uninitialized in the sanitizer build.
 std::uint64_t stat(const std::string& statistics, const std::string& what) {
-  std::smatch match;
-  if (!std::regex_search(statistics, match, std::regex("(\\d+) " + what))) return ~0ull;
-  return std::stoull(match[1]);
+  for (std::size_t at = statistics.find(" " + what); at != std::string::npos;
+       at = statistics.find(" " + what, at + 1)) {
+    std::size_t begin = at;
+    while (begin > 0 && std::isdigit(static_cast<unsigned char>(statistics[begin - 1])) != 0) {
+      --begin;
+    }
+    if (begin < at) return std::stoull(statistics.substr(begin, at - begin));
+  }
+  return ~0ull;
 }
 
 class LinuxCounterStreams : public testing::TestWithParam<Kind> {};
