@@ -90,7 +90,9 @@ std::vector<std::string> plugin_lines(const std::vector<const EstimatorConfig*>&
 std::vector<std::string> plugin_lines(
     const std::vector<std::pair<std::string, const PluginLibrary*>>& estimators) {
   std::vector<std::pair<const PluginLibrary*, std::vector<std::string>>> uses;
-  for (const auto& [name, library] : estimators) {
+  for (const auto& [name, from] : estimators) {
+    // A copy: clang 14 cannot capture a structured binding in a lambda.
+    const PluginLibrary* library = from;
     if (library == nullptr) continue;
     auto use =
         std::find_if(uses.begin(), uses.end(), [&](const auto& u) { return u.first == library; });
