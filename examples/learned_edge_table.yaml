@@ -2,7 +2,10 @@
 # sigma 0 with calibrate: true at the HEDS-5540 datasheet maxima, 20 s of a 1 Hz sine.
 #
 #   ./build/bin/edgestamp compare examples/learned_edge_table.yaml --out results/learned --no-plots
-#   /usr/bin/python3 scripts/plot_suite.py results/learned --calibration sine_pi_2_max=learned_edge_table.csv
+#   /usr/bin/python3 scripts/plot_suite.py results/learned --calibration sine_pi_2_max=examples/learned_edge_table.csv
+#
+# calibration_file is relative to this file's folder: the table lands in examples/ wherever
+# the command runs.
 
 reference: exact
 warmup_s: 5.0

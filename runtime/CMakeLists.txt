@@ -61,6 +61,7 @@ edgestamp_add_layer(config
   SOURCES
     config/src/card_config.cpp
     config/src/config_node.cpp
+    config/src/config_overrides.cpp
     config/src/dds_settings.cpp
     config/src/driver_card_config.cpp
     config/src/encoder_identity.cpp
@@ -91,9 +92,11 @@ edgestamp_add_layer(dds
     dds/src/estimate_monitor.cpp
     dds/src/estimator_host.cpp
     dds/src/frames.cpp
+    dds/src/monitor_format.cpp
     dds/src/recorder.cpp
     dds/src/recorder_metadata.cpp
     dds/src/recorder_writer.cpp
+    dds/src/ros2_names.cpp
     dds/src/shm_zombies.cpp
   PUBLIC_LINK edgestamp::config edgestamp::idl)
 
@@ -107,6 +110,7 @@ add_executable(edgestamp
   cli/demo_command.cpp
   cli/latency_command.cpp
   cli/node_commands.cpp
+  cli/node_reports.cpp
   cli/plugins_command.cpp
   cli/real_time.cpp
   cli/record_command.cpp
@@ -116,6 +120,8 @@ add_executable(edgestamp
 target_link_libraries(edgestamp PRIVATE edgestamp::compare edgestamp::dds
                       edgestamp::dds_benchmarks CLI11::CLI11)
 edgestamp_set_warnings(edgestamp)
+# `edgestamp --version` prints the project's version.
+target_compile_definitions(edgestamp PRIVATE EDGESTAMP_VERSION="${PROJECT_VERSION}")
 # The CLI finds the plugin next to itself (../lib), in the build tree and when installed.
 add_dependencies(edgestamp edgestamp_estimators)
 # ... and the plot scripts in ../share/edgestamp (plot_compare.py imports plot_suite.py).

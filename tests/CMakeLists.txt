@@ -98,6 +98,7 @@ edgestamp_add_test(test_sim
   LIBS edgestamp::sim)
 edgestamp_add_test(test_config config/test_axis_estimators.cpp config/test_bad_input_events.cpp
   config/test_config_files.cpp config/test_driver_card_config.cpp config/test_names_and_limits.cpp
+  config/test_ros2_naming.cpp
   LIBS edgestamp::compare)
 edgestamp_add_test(test_compare
   compare/test_compare.cpp
@@ -118,6 +119,7 @@ edgestamp_add_test(test_dds
   dds/test_latency_window.cpp
   dds/test_per_axis.cpp
   dds/test_recording_writer.cpp
+  dds/test_ros2_naming.cpp
   dds/test_shm_zombies.cpp
   dds/test_stale.cpp
   LIBS edgestamp::dds edgestamp::compare)
@@ -130,7 +132,9 @@ edgestamp_add_test(test_benchmarks benchmarks/test_latency_bench.cpp
 edgestamp_add_test(test_benchmarks_scale SERIAL benchmarks/test_scale_bench.cpp
   LIBS edgestamp::dds_benchmarks)
 edgestamp_add_test(test_cli cli/test_cli.cpp cli/test_bad_input_config.cpp
-  cli/test_learned_state_cli.cpp)
+  cli/test_learned_state_cli.cpp cli/test_cli_conventions.cpp cli/test_config_overrides.cpp
+  cli/test_output_formats.cpp
+  LIBS edgestamp::dds)
 
 # Card drivers, through their C entry point only (dlopen of the built module, as the card node
 # loads them): they link no layer, so this binary builds without the rest of the project.
@@ -201,3 +205,34 @@ add_test(NAME Architecture.LayersHaveOneWayDependencies
 add_test(NAME Architecture.CheckFindsViolations
          COMMAND ${EDGESTAMP_PYTHON} -m unittest -v test_check_layers
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/architecture)
+
+# The Python package (python/edgestamp, docs/python.md) on this build's plugin and CLI: its
+# estimates equal compare's traces, its refusals the CLI's lines. Under ASan (g++) the
+# instrumented plugin needs the ASan runtime first in the uninstrumented python3: preloaded,
+# with libstdc++ (a C program has none at start-up, and ASan's __cxa_throw interceptor then
+# fails its CHECK at the plugin's first exception), and leak checking off (CPython's own
+# allocations at exit are not ours; the C++ suite checks the plugin's). Other sanitizer builds
+# (clang's fuzz build, TSan) do not run it.
+if(NOT EDGESTAMP_SANITIZER_FLAGS OR
+   (CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND EDGESTAMP_SANITIZE MATCHES "address"))
+  add_test(NAME Python.Pytest
+           COMMAND ${EDGESTAMP_PYTHON} -m pytest tests/python -q -p no:cacheprovider
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Python.Pytest PROPERTIES TIMEOUT 300 LABELS python ENVIRONMENT
+    "EDGESTAMP_PLUGIN=$<TARGET_FILE:edgestamp_estimators>;EDGESTAMP_CLI=$<TARGET_FILE:edgestamp>;EDGESTAMP_TEST_NOT_A_PLUGIN=$<TARGET_FILE:edgestamp_test_not_a_plugin>;EDGESTAMP_TEST_WRONG_ABI=$<TARGET_FILE:edgestamp_test_wrong_abi>;EDGESTAMP_TEST_ABI1=$<TARGET_FILE:edgestamp_test_abi1>;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
+  if(EDGESTAMP_SANITIZER_FLAGS)
+    foreach(runtime libasan.so libstdc++.so.6)
+      execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${runtime}
+                      OUTPUT_VARIABLE path OUTPUT_STRIP_TRAILING_WHITESPACE)
+      file(REAL_PATH "${path}" path)
+      list(APPEND edgestamp_python_preload "${path}")
+    endforeach()
+    list(JOIN edgestamp_python_preload " " edgestamp_python_preload)
+    set_property(TEST Python.Pytest APPEND PROPERTY ENVIRONMENT
+                 "LD_PRELOAD=${edgestamp_python_preload}"
+                 "ASAN_OPTIONS=detect_leaks=0:new_delete_type_mismatch=0")
+  endif()
+endif()
+
+# dds.naming ros2: the ROS 2 messages against the native types, and a Cyclone DDS reader.
+add_subdirectory(ros2)

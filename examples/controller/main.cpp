@@ -38,6 +38,16 @@ namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
+// dds.naming ros2: the estimates of ROS 2's edgestamp_msgs/msg/Estimate, keyless as ROS 2
+// messages are (a keyed reader never matches a keyless writer), on topic rt/<prefix>estimates.
+class Ros2Estimate final : public edgestamp::msg::EstimatePubSubType {
+ public:
+  Ros2Estimate() {
+    setName("edgestamp_msgs::msg::dds_::Estimate_");
+    m_isGetKeyDefined = false;
+  }
+};
+
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }  // async-signal-safe: one store
 
@@ -216,10 +226,12 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  fdds::TypeSupport type(new edgestamp::msg::EstimatePubSubType());
+  fdds::TypeSupport type(options.ros2 ? new Ros2Estimate()
+                                      : new edgestamp::msg::EstimatePubSubType());
   type.register_type(participant);
-  fdds::Topic* topic = participant->create_topic(options.prefix + "estimates", type.get_type_name(),
-                                                 fdds::TOPIC_QOS_DEFAULT);
+  const std::string topic_name = (options.ros2 ? "rt/" : "") + options.prefix + "estimates";
+  fdds::Topic* topic =
+      participant->create_topic(topic_name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   fdds::Subscriber* subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
 
   // The runtime's QoS. Reliable keep-last 16: a lost sample is resent while it is recent, and
@@ -242,8 +254,8 @@ int main(int argc, char** argv) {
       topic && subscriber ? subscriber->create_datareader(topic, rqos, &loop) : nullptr;
 
   if (reader != nullptr) {
-    std::fprintf(stderr, "controller: domain %d, topic %sestimates, axis %u, estimator %s\n",
-                 options.domain, options.prefix.c_str(), options.axis, options.estimator.c_str());
+    std::fprintf(stderr, "controller: domain %d, topic %s, axis %u, estimator %s\n", options.domain,
+                 topic_name.c_str(), options.axis, options.estimator.c_str());
     const auto until =
         std::chrono::steady_clock::now() + std::chrono::duration<double>(options.seconds);
     while (!g_stop.load() && (options.seconds <= 0.0 || std::chrono::steady_clock::now() < until))

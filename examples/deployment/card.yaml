@@ -22,7 +22,7 @@ dds:
   peers: [10.77.0.2, 10.77.0.3]  # the other machines: unicast initial peers, no multicast
   # Or through a discovery server (fastdds discovery -i 0 -l 10.77.0.2 -p 11811):
   # transport: xml
-  # profiles_file: examples/deployment/discovery_server_client.xml
+  # profiles_file: discovery_server_client.xml   # relative to this file
   events:    {reliability: reliable, depth: 16, deadline_periods: 0, lease_s: 0.5}
   estimates: {reliability: reliable, depth: 16, deadline_periods: 0, lease_s: 0.5}
   stale_after_periods: 2  # host: republish a silent card's axes flagged STALE (0: never)

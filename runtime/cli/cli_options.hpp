@@ -80,6 +80,17 @@ inline CLI::Option* add_fifo_option(CLI::App& command, int& priority, const std:
       ->check(whole_number(1, 99));
 }
 
+// --set KEY.PATH=VALUE (repeatable) of a command that reads a configuration: applied to its
+// YAML before it is read (ConfigNode::load_file; config_overrides.cpp gives the syntax).
+inline CLI::Option* add_set_option(CLI::App& command, std::vector<std::string>& overrides) {
+  return command
+      .add_option("--set", overrides,
+                  "Override a config key: KEY.PATH=VALUE, e.g. card.errors.seed=3, "
+                  "estimators.ts.skip=2 or estimators[1].skip=2 (repeatable)")
+      ->allow_extra_args(false)
+      ->take_all();
+}
+
 // Both, for the same threads.
 inline void add_real_time_options(CLI::App& command, int& cpu, int& priority,
                                   const std::string& threads) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "edgestamp/compare/compare_config.hpp"
 #include "edgestamp/compare/compare_report.hpp"
@@ -25,6 +26,7 @@ struct CompareOptions {
   std::string out;
   std::string plugin;
   bool plots = true;
+  std::vector<std::string> overrides;  // --set
 };
 
 std::filesystem::path executable_directory() {
@@ -76,7 +78,8 @@ void progress(std::size_t done, std::size_t total, const std::string& name) {
 }
 
 void run_compare(const CompareOptions& options) {
-  const CompareConfig config = load_compare_config(ConfigNode::load_file(options.config));
+  const CompareConfig config =
+      load_compare_config(ConfigNode::load_file(options.config, options.overrides));
   std::shared_ptr<PluginLibrary> plugin;
   try {
     plugin = PluginLibrary::open_shared(resolve_plugin_path(options.plugin, config.plugin));
@@ -106,7 +109,15 @@ void run_compare(const CompareOptions& options) {
     std::printf("\nnote: the card's FIFO dropped %llu events (flagged EVENTS_LOST)\n",
                 static_cast<unsigned long long>(lost));
   }
-  write_results(out, config, runs);
+  try {
+    write_results(out, config, runs);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const Error& e) {
+    // The run is done and its configuration was fine: a results file that cannot be written
+    // (a full disk, a directory that cannot be made) is a failure of the run, exit 1.
+    throw RuntimeFailure(e.what());
+  }
   std::fflush(stdout);
   if (options.plots) make_plots(out);
   std::printf("\nresults: %s/summary.csv, ranking.csv, overall_ranking.csv%s, <scenario>/*.csv%s\n",
@@ -125,5 +136,6 @@ void add_compare_command(CLI::App& app) {
   compare->add_option("--out", options->out, "Output directory (default: results/<config name>)");
   compare->add_option("--plugin", options->plugin, "Estimator plugin (overrides the config)");
   compare->add_flag("!--no-plots", options->plots, "Write CSVs and the table only");
+  edgestamp::add_set_option(*compare, options->overrides);
   compare->callback([options] { edgestamp::run_compare(*options); });
 }

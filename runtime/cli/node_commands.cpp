@@ -17,6 +17,7 @@
 #include "edgestamp/dds/dds_context.hpp"
 #include "edgestamp/dds/estimate_monitor.hpp"
 #include "edgestamp/dds/estimator_host.hpp"
+#include "node_reports.hpp"
 #include "real_time.hpp"
 #include "stop_signal.hpp"
 
@@ -39,10 +40,14 @@ struct NodeOptions {
   double teardown_s = kTeardownDeadlineS;  // --teardown-timeout
   int cpu = -1;                            // --cpu; < 0: not pinned
   int fifo = 0;                            // --fifo; 0: the default scheduler
+  std::vector<std::string> overrides;      // --set
+  std::string format = "table";            // echo, monitor: --format
+  double stats_every_s = 0.0;              // host: --stats-every; 0: at exit only
 };
 
 RuntimeConfig load(const NodeOptions& options) {
-  RuntimeConfig config = load_runtime_config(ConfigNode::load_file(options.config));
+  RuntimeConfig config =
+      load_runtime_config(ConfigNode::load_file(options.config, options.overrides));
   if (options.domain_id >= 0) config.dds.domain_id = options.domain_id;
   if (!options.transport.empty()) config.dds.transport = parse_transport(options.transport);
   return config;
@@ -83,45 +88,6 @@ std::uint64_t periods_of(const NodeOptions& options, const RuntimeConfig& config
 void apply_real_time(const NodeOptions& options, Threads threads) {
   if (options.cpu >= 0) pin_to_cpu(options.cpu, threads);
   if (options.fifo > 0) make_real_time(options.fifo, threads);
-}
-
-void report(const CardNodeStats& s, const CardNode& card) {
-  std::fprintf(
-      stderr,
-      "card: %llu periods, %llu batches, %llu missed periods, %llu late periods, %llu events, "
-      "%llu lost in the FIFO, %llu write failures, %llu stalled reads\n",
-      static_cast<unsigned long long>(s.periods), static_cast<unsigned long long>(s.batches),
-      static_cast<unsigned long long>(s.missed_periods),
-      static_cast<unsigned long long>(s.late_periods), static_cast<unsigned long long>(s.events),
-      static_cast<unsigned long long>(s.events_lost),
-      static_cast<unsigned long long>(s.write_failures), static_cast<unsigned long long>(s.stalls));
-  for (const std::string& line : card.driver_statistics()) {
-    std::fprintf(stderr, "card driver: %s\n", line.c_str());
-  }
-}
-
-void report(const HostStats& s) {
-  std::fprintf(
-      stderr,
-      "host: %llu batches, %llu estimates, %llu invalid, %llu missing, %llu duplicate, "
-      "%llu out of order, %llu axis resets, %llu write failures; %llu deadlines missed, "
-      "%llu axes stale (%llu STALE estimates), %llu card writers lost; %llu batches "
-      "held STARTING, %llu calibration tables refused; %llu late, %llu axes published "
-      "by two cards\n",
-      static_cast<unsigned long long>(s.batches), static_cast<unsigned long long>(s.estimates),
-      static_cast<unsigned long long>(s.invalid_batches),
-      static_cast<unsigned long long>(s.missing_batches),
-      static_cast<unsigned long long>(s.duplicates),
-      static_cast<unsigned long long>(s.out_of_order),
-      static_cast<unsigned long long>(s.axis_resets),
-      static_cast<unsigned long long>(s.write_failures),
-      static_cast<unsigned long long>(s.deadline_misses),
-      static_cast<unsigned long long>(s.stale_axes),
-      static_cast<unsigned long long>(s.stale_estimates),
-      static_cast<unsigned long long>(s.writers_lost),
-      static_cast<unsigned long long>(s.starting_batches),
-      static_cast<unsigned long long>(s.state_refused), static_cast<unsigned long long>(s.late),
-      static_cast<unsigned long long>(s.axes_with_two_cards));
 }
 
 // The learned tables, when the host stops: a failed save is the command's error (exit 2).
@@ -181,6 +147,31 @@ void run_card(const NodeOptions& options) {
   report(stats, card);
 }
 
+// Until --seconds or a stop, with the host's statistics every --stats-every seconds (so a
+// long-running host shows its counters without being stopped); the totals come at exit too.
+void wait_reporting(const EstimatorHost& host, const NodeOptions& options) {
+  if (options.stats_every_s <= 0.0) {
+    wait_for_stop(options.seconds);
+    return;
+  }
+  using clock = std::chrono::steady_clock;
+  const auto& stop = stop_requested();
+  const auto start = clock::now();
+  const auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
+  double next = options.stats_every_s;
+  while (!stop.load()) {
+    const double now = elapsed();
+    if (options.seconds > 0.0 && now >= options.seconds) return;
+    if (now >= next) {
+      report(host.stats());
+      next += options.stats_every_s;
+      continue;
+    }
+    const double until = options.seconds > 0.0 ? std::min(next, options.seconds) : next;
+    wait_for_stop(std::max(until - now, 1e-3));  // wait_for_stop(<= 0) would wait for ever
+  }
+}
+
 void run_host(const NodeOptions& options) {
   stop_requested();
   const RuntimeConfig config = load(options);
@@ -190,15 +181,18 @@ void run_host(const NodeOptions& options) {
   EstimatorHost host(config, plugin, dds);
   report_plugins(config, *plugin);
   const TeardownDeadline deadline(options.teardown_s);
-  wait_for_stop(options.seconds);
+  wait_reporting(host, options);
   host.flush(1.0);
   report(host.stats());
   report_plugins(config, *plugin);
   report_now([&] { save_learned_state(host); });
 }
 
-void print_table_every_second(EstimateMonitor& monitor, const std::atomic<bool>& done) {
-  auto next = std::chrono::steady_clock::now();
+void print_table_every_second(EstimateMonitor& monitor, const std::atomic<bool>& done,
+                              OutputFormat format = OutputFormat::kTable) {
+  const auto start = std::chrono::steady_clock::now();
+  auto next = start;
+  bool header = true;
   for (;;) {
     next += std::chrono::seconds(1);
     while (!done.load() && std::chrono::steady_clock::now() < next) {
@@ -209,7 +203,9 @@ void print_table_every_second(EstimateMonitor& monitor, const std::atomic<bool>&
     const bool quiet =
         std::all_of(rows.begin(), rows.end(), [](const MonitorRow& r) { return r.rate_hz == 0.0; });
     if (rows.empty() || quiet) continue;  // nothing arrived this second
-    std::printf("\n%s", format_monitor(rows).c_str());
+    const double t_s = std::chrono::duration<double>(next - start).count();
+    std::fputs(format_monitor(rows, format, t_s, header).c_str(), stdout);
+    header = false;
     std::fflush(stdout);
   }
 }
@@ -260,6 +256,7 @@ void run_echo(const NodeOptions& options) {
   if (!options.config.empty()) settings = load(options).dds;
   if (options.domain_id >= 0) settings.domain_id = options.domain_id;
   DdsContext dds(settings, "edgestamp_echo", 1e3);
+  const OutputFormat format = parse_output_format(options.format);
   std::atomic<std::uint64_t> printed{0};
   std::mutex print_mutex;
   EstimateMonitor monitor(dds, false, [&](const msg::Estimate& e) {
@@ -267,10 +264,7 @@ void run_echo(const NodeOptions& options) {
     if (!options.estimator.empty() && options.estimator != e.estimator().data()) return;
     if (options.count != 0 && printed.load() >= options.count) return;
     std::lock_guard<std::mutex> lock(print_mutex);
-    std::printf("axis %u %-12s seq %8llu t %9.4f pos % .6e vel % .6e acc % .6e %s\n", e.axis(),
-                e.estimator().data(), static_cast<unsigned long long>(e.source_sequence_number()),
-                e.sample_time_s(), e.position(), e.velocity(), e.acceleration(),
-                status::describe(e.status()).c_str());
+    std::fputs(format_estimate(e, format, printed.load() == 0).c_str(), stdout);
     std::fflush(stdout);
     ++printed;
   });
@@ -293,7 +287,8 @@ void run_monitor(const NodeOptions& options) {
   EstimateMonitor monitor(dds, true);
   const TeardownDeadline deadline(options.teardown_s);
   std::atomic<bool> done{false};
-  std::thread printer([&] { print_table_every_second(monitor, done); });
+  const OutputFormat format = parse_output_format(options.format);
+  std::thread printer([&] { print_table_every_second(monitor, done, format); });
   wait_for_stop(options.seconds);
   done = true;
   printer.join();
@@ -304,6 +299,7 @@ CLI::App* node_command(CLI::App& app, const char* name, const char* help,
   CLI::App* command = app.add_subcommand(name, help);
   auto* config = command->add_option("config", options->config, "YAML configuration");
   if (config_required) config->required();
+  add_set_option(*command, options->overrides);
   command->add_option("--domain", options->domain_id, "DDS domain id (overrides the config)")
       ->check(domain_id_check());
   command->add_option("--transport", options->transport, "shm, udp or intraprocess")
@@ -352,6 +348,9 @@ void add_node_commands(CLI::App& app) {
   h->add_option("--seconds", host->seconds, "Run time (default: until SIGINT/SIGTERM/SIGHUP)")
       ->check(edgestamp::positive_seconds());
   edgestamp::add_host_options(*h, *host);
+  h->add_option("--stats-every", host->stats_every_s,
+                "Print the statistics every S seconds as well as at exit (default: at exit)")
+      ->check(edgestamp::positive_seconds());
   h->callback([host] { edgestamp::run_host(*host); });
 
   auto run = std::make_shared<NodeOptions>();
@@ -372,6 +371,8 @@ void add_node_commands(CLI::App& app) {
       ->check(edgestamp::whole_number(1, 9007199254740992.0));  // 2^53: exact as a double
   e->add_option("--seconds", echo->seconds, "Exit after this time")
       ->check(edgestamp::positive_seconds());
+  e->add_option("--format", echo->format, "table (default), csv or json (one object a line)")
+      ->check(CLI::IsMember(edgestamp::output_format_names()));
   e->callback([echo] { edgestamp::run_echo(*echo); });
 
   auto monitor = std::make_shared<NodeOptions>();
@@ -379,5 +380,7 @@ void add_node_commands(CLI::App& app) {
       edgestamp::node_command(app, "monitor", "Live table of estimate quality", monitor, false);
   m->add_option("--seconds", monitor->seconds, "Exit after this time")
       ->check(edgestamp::positive_seconds());
+  m->add_option("--format", monitor->format, "table (default), csv or json (one object a line)")
+      ->check(CLI::IsMember(edgestamp::output_format_names()));
   m->callback([monitor] { edgestamp::run_monitor(*monitor); });
 }

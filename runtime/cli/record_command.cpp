@@ -29,6 +29,7 @@ struct RecordCliOptions {
   int domain_id = -1;
   std::string transport;
   double teardown_s = kTeardownDeadlineS;
+  std::vector<std::string> overrides;  // --set
 };
 
 // How often the files are brought up to date: what a killed recorder can lose at most.
@@ -139,7 +140,7 @@ void report(const std::map<std::uint32_t, RecordedAxis>& axes) {
 
 void run_record(const RecordCliOptions& options) {
   const auto& stop = stop_requested();  // first: a signal during start-up stops cleanly too
-  const ConfigNode root = ConfigNode::load_file(options.config);
+  const ConfigNode root = ConfigNode::load_file(options.config, options.overrides);
   RuntimeConfig config = load_runtime_config(root);
   if (options.domain_id >= 0) config.dds.domain_id = options.domain_id;
   if (!options.transport.empty()) config.dds.transport = parse_transport(options.transport);
@@ -149,7 +150,7 @@ void run_record(const RecordCliOptions& options) {
   std::error_code ec;
   record.source_config = std::filesystem::absolute(options.config, ec).lexically_normal().string();
   record.source = root.yaml();
-  // As the host resolves it (from the working directory), made absolute: the replay then
+  // As the host resolves it (against the config's folder), made absolute: the replay then
   // loads the same plugin from anywhere.
   if (!config.plugin.empty()) {
     record.plugin = std::filesystem::absolute(config.plugin, ec).lexically_normal().string();
@@ -237,5 +238,6 @@ void add_record_command(CLI::App& app) {
   r->add_option("--teardown-timeout", options->teardown_s,
                 "Seconds Fast DDS's teardown may take after the report (default 5)")
       ->check(edgestamp::positive_seconds());
+  edgestamp::add_set_option(*r, options->overrides);
   r->callback([options] { edgestamp::run_record(*options); });
 }

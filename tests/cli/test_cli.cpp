@@ -82,8 +82,8 @@ TEST(Cli, WrongAbiPluginIsRefused) {
 
 TEST(Cli, SubcommandIsRequired) {
   const CliResult run = run_cli("");
-  EXPECT_NE(run.exit_code, 0);
-  EXPECT_NE(run.exit_code, 2) << "usage errors are CLI11's, not configuration errors";
+  // A usage error like any other (issue 16): exit 2, not CLI11's own code (106).
+  EXPECT_EQ(run.exit_code, 2) << run.err;
 }
 
 // The demo creates estimators from --estimator specs through the plugin: a user's mistake

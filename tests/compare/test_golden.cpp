@@ -45,11 +45,12 @@ TEST(Golden, EdgeCalibrationSummaryIsByteIdentical) { expect_golden_summary("edg
 
 TEST(Golden, TheLearnedEdgeTableIsByteIdentical) {
   const test::TempDir dir;
-  // The example's calibration_file is relative: written where compare runs.
-  const std::string command = "cd " + test::shell_quoted(dir.path()) + " && " +
-                              test::shell_quoted(EDGESTAMP_CLI_PATH) + " compare " +
-                              test::shell_quoted(kSource / "examples/learned_edge_table.yaml") +
-                              " --no-plots --out out";
+  // The example's calibration_file is relative to the config's folder (issue 16): a copy of
+  // the example, run from another directory, writes its table beside the copy.
+  fs::copy_file(kSource / "examples/learned_edge_table.yaml", dir.path() / "table.yaml");
+  const std::string command = "cd / && " + test::shell_quoted(EDGESTAMP_CLI_PATH) + " compare " +
+                              test::shell_quoted(dir.path() / "table.yaml") + " --no-plots --out " +
+                              test::shell_quoted(dir.path() / "out");
   const test::CliRun run = test::run_cli("/bin/sh", "-c " + test::shell_quoted(command));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_TRUE(contents(dir.path() / "learned_edge_table.csv") ==

@@ -202,7 +202,7 @@ CompareConfig load_compare_config(const ConfigNode& root) {
   if (!root.is_map()) root.fail("the configuration must be a map of keys");
   CompareConfig config;
   config.file = root.file();
-  config.plugin = root.text("plugin", "");
+  config.plugin = root.path_value("plugin", "");
   if (root.has("plugin")) {
     config.plugin_location = location(root.file(), root.child("plugin").line()) + "plugin: ";
   }
@@ -276,8 +276,7 @@ CompareConfig load_compare_config(const ConfigNode& root) {
         entry.fail_at("name", problem);
       }
       if (const auto overrides = entry.optional_child("card")) {
-        s.card = ConfigNode(merged_yaml(card.yaml(), overrides->yaml()),
-                            std::make_shared<const std::string>(root.file()), "card");
+        s.card = card.derived(merged_yaml(card.yaml(), overrides->yaml()), "card");
         flatten(overrides->yaml(), s.parameters);
       }
       entry.reject_unknown();
@@ -317,7 +316,7 @@ CompareConfig load_compare_config(const ConfigNode& root) {
         suffix += (suffix.empty() ? "" : ",") + axis.path.back() + "=" + value.scalar();
       }
       if (!combination.empty()) {
-        s.card = ConfigNode(node, std::make_shared<const std::string>(root.file()), "card");
+        s.card = base.card.derived(node, "card");
         s.name = file_safe(base.name.empty() ? suffix : base.name + "," + suffix);
         // A name a sweep makes: its values are file_safe, but its length is not bounded.
         if (const std::string problem =

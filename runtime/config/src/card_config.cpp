@@ -85,8 +85,8 @@ std::unique_ptr<CounterCard> make_simulated(const ConfigNode& card) {
 
 std::unique_ptr<CounterCard> make_replay(const ConfigNode& card) {
   ReplaySettings s;
-  s.events_path = card.text("events");
-  s.truth_path = card.text("truth", "");
+  s.events_path = card.path_value("events");
+  s.truth_path = card.path_value("truth", "");
   s.clock_hz = card.positive_number("clock_hz");
   s.counter_bits = register_bits(card, "counter_bits");
   s.timestamp_bits = register_bits(card, "timestamp_bits");

@@ -182,6 +182,7 @@ ConfigNode& ConfigNode::operator=(const ConfigNode& other) {
   file_ = other.file_;
   path_ = other.path_;
   used_ = other.used_;
+  overrides_ = other.overrides_;
   return *this;
 }
 
@@ -195,12 +196,12 @@ std::string ConfigNode::child_path(const std::string& key) const {
 }
 
 void ConfigNode::fail(const std::string& what) const {
-  throw ConfigError(location(*file_, line()) + (path_.empty() ? "" : path_ + ": ") + what);
+  throw ConfigError(where(path_, line()) + (path_.empty() ? "" : path_ + ": ") + what);
 }
 
 void ConfigNode::fail_at(const std::string& key, const std::string& what) const {
-  const int where = has(key) ? at(key).line() : line();
-  throw ConfigError(location(*file_, where) + child_path(key) + ": " + what);
+  const int key_line = has(key) ? at(key).line() : line();
+  throw ConfigError(where(child_path(key), key_line) + child_path(key) + ": " + what);
 }
 
 bool ConfigNode::has(const std::string& key) const {
@@ -216,7 +217,13 @@ void ConfigNode::require_map() const {
 
 ConfigNode ConfigNode::at(const std::string& key) const {
   used_->insert(key);
-  return ConfigNode(node_[key], file_, child_path(key));
+  return derived(node_[key], child_path(key));
+}
+
+ConfigNode ConfigNode::derived(YAML::Node node, std::string path) const {
+  ConfigNode out(std::move(node), file_, std::move(path));
+  out.overrides_ = overrides_;
+  return out;
 }
 
 void ConfigNode::mark_used(const std::string& key) const { used_->insert(key); }
@@ -240,7 +247,7 @@ std::vector<ConfigNode> ConfigNode::elements() const {
   if (!node_.IsSequence()) fail("expected a list");
   std::vector<ConfigNode> out;
   for (std::size_t i = 0; i < node_.size(); ++i) {
-    out.emplace_back(node_[i], file_, path_ + "[" + std::to_string(i) + "]");
+    out.push_back(derived(node_[i], path_ + "[" + std::to_string(i) + "]"));
   }
   return out;
 }
@@ -370,8 +377,8 @@ void ConfigNode::reject_unknown() const {
     const std::string key = key_text(entry.first, *file_);
     const int line = entry.first.Mark().line + 1;
     if (const auto [it, inserted] = first_line.emplace(key, line); !inserted) {
-      throw ConfigError(location(*file_, line) + child_path(key) + ": given twice (first on line " +
-                        std::to_string(it->second) + ")");
+      throw ConfigError(where(child_path(key), line) + child_path(key) +
+                        ": given twice (first on line " + std::to_string(it->second) + ")");
     }
   }
   for (const auto& entry : node_) {
@@ -379,7 +386,7 @@ void ConfigNode::reject_unknown() const {
     if (used_->count(key) != 0) continue;
     std::string known;
     for (const std::string& name : *used_) known += (known.empty() ? "" : ", ") + name;
-    throw ConfigError(location(*file_, entry.first.Mark().line + 1) + child_path(key) +
+    throw ConfigError(where(child_path(key), entry.first.Mark().line + 1) + child_path(key) +
                       ": unknown key" + (known.empty() ? "" : " (known here: " + known + ")"));
   }
 }

@@ -110,6 +110,42 @@ void check_topic_prefix(const ConfigNode& dds, const std::string& prefix) {
   }
 }
 
+// ROS 2 topic names (rmw_validate_full_topic_name, design.ros2.org "Topic and Service
+// names"): the ROS name of a topic is "/" + prefix + suffix, and it may hold letters, digits,
+// '_' and '/' only, no "//", no token starting with a digit, at most 247 characters (255 less
+// 8 that rmw reserves for its prefixes). Fast DDS would take any of these; a ROS 2 node could
+// then not name the topic, and `ros2 topic echo` would refuse it.
+constexpr std::size_t kMaxRos2TopicName = 255 - 8;
+constexpr std::size_t kMaxRos2TopicPrefix = kMaxRos2TopicName - 1 - 15;  // "/", "estimate_frames"
+
+bool is_ros2_name_char(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+         c == '/';
+}
+
+void check_ros2_topic_prefix(const ConfigNode& dds, const std::string& prefix) {
+  const auto fail = [&](const std::string& what) {
+    dds.fail_at("topic_prefix", "'" + prefix + "': " + what + " (naming: ros2)");
+  };
+  if (prefix.size() > kMaxRos2TopicPrefix) {
+    fail(std::to_string(prefix.size()) + " characters: at most " +
+         std::to_string(kMaxRos2TopicPrefix) + " (ROS 2 topic names are at most 247)");
+  }
+  for (std::size_t i = 0; i < prefix.size(); ++i) {
+    const char c = prefix[i];
+    if (!is_ros2_name_char(c)) {
+      fail("ROS 2 topic names allow letters, digits, '_' and '/' only, not '" + std::string(1, c) +
+           "'");
+    }
+    const bool token_start = i == 0 || prefix[i - 1] == '/';
+    if (token_start && c == '/') {
+      fail(i == 0 ? "starts with '/': the prefix follows ROS 2's root '/' (rt/ on the wire)"
+                  : "'//': ROS 2 topic names have no empty token");
+    }
+    if (token_start && c >= '0' && c <= '9') fail("a ROS 2 topic name token starts with a digit");
+  }
+}
+
 template <typename Transports>
 std::vector<std::string> names_of(const Transports& transports) {
   std::vector<std::string> names;
@@ -158,8 +194,11 @@ DdsSettings read_dds_settings(const std::optional<ConfigNode>& dds) {
   s.peers = text_list(*dds, "peers", s.peers);
   s.topic_prefix = dds->text("topic_prefix", s.topic_prefix);
   check_topic_prefix(*dds, s.topic_prefix);
+  s.naming = dds->choice("naming", "native", {"native", "ros2"}) == "ros2" ? Naming::kRos2
+                                                                           : Naming::kNative;
+  if (s.ros2()) check_ros2_topic_prefix(*dds, s.topic_prefix);
   if (s.transport == Transport::kUdp) check_udp_addresses(*dds, s);
-  s.profiles_file = dds->text("profiles_file", "");
+  s.profiles_file = dds->path_value("profiles_file", "");  // relative to the config file
   if (s.transport == Transport::kXml && s.profiles_file.empty()) {
     dds->fail_at("transport", "'xml' needs dds.profiles_file");
   }

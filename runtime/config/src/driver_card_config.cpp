@@ -39,7 +39,7 @@ namespace {
 
 DriverCardSettings driver_card_settings(const ConfigNode& card) {
   DriverCardSettings s;
-  s.driver = card.text("driver");
+  s.driver = card.path_value("driver");
   if (s.driver.empty()) card.fail_at("driver", "the path of the driver's .so file is empty");
   if (const auto parameters = card.optional_child("parameters")) {
     if (!parameters->is_map()) parameters->fail("expected a map of key: value");

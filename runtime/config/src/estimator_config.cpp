@@ -15,16 +15,14 @@ namespace {
 // plugin, one of another ABI or one without the entry's strategy is the config's error,
 // named at its key, before anything runs.
 void read_plugin(const ConfigNode& entry, EstimatorConfig& e) {
-  const std::string written = entry.text("plugin");
+  const std::string written = entry.path_value("plugin");
   const ConfigNode value = entry.child("plugin");
   e.plugin_location = location(entry.file(), value.line()) + value.path() + ": ";
   if (written.empty()) {
     entry.fail_at("plugin", "must not be empty (leave the key out for the command's plugin)");
   }
-  // Relative to the config, not to the working directory: a config and the plugin beside it
-  // move together. (The top-level `plugin:` keeps its documented working-directory rule.)
+  // Relative to the config (path_value), and absolute in every message.
   std::filesystem::path path = written;
-  if (path.is_relative()) path = std::filesystem::path(entry.file()).parent_path() / path;
   std::error_code ignored;
   path = std::filesystem::absolute(path, ignored).lexically_normal();
   try {
@@ -59,7 +57,7 @@ EstimatorConfig read_entry(const ConfigNode& entry) {
     e.spec.parameters.push_back({key, entry.text(key)});
   }
   if (entry.has("calibration_file")) {
-    e.calibration_file = entry.text("calibration_file");
+    e.calibration_file = entry.path_value("calibration_file");
     const ConfigNode value = entry.child("calibration_file");
     e.calibration_location = location(entry.file(), value.line()) + value.path() + ": ";
     if (e.calibration_file.empty()) entry.fail_at("calibration_file", "must not be empty");

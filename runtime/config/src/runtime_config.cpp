@@ -12,8 +12,7 @@ namespace {
 
 // `axes: N`: N copies of the card, each encoder with its own error seed (seed + id), as N
 // real encoders each have their own imperfections.
-std::vector<AxisEntry> numbered_axes(const ConfigNode& card, std::int64_t count,
-                                     const std::string& file) {
+std::vector<AxisEntry> numbered_axes(const ConfigNode& card, std::int64_t count) {
   std::vector<AxisEntry> axes;
   if (card_type(card) == "driver") {
     // Axis i of the node is axis (card.axis + i) of one card: the axes share it.
@@ -21,9 +20,7 @@ std::vector<AxisEntry> numbered_axes(const ConfigNode& card, std::int64_t count,
     for (std::int64_t id = 0; id < count; ++id) {
       const YAML::Node node =
           with_yaml_value(card.yaml(), {"axis"}, YAML::Node(std::to_string(first + id)));
-      axes.push_back({static_cast<std::uint32_t>(id),
-                      ConfigNode(node, std::make_shared<const std::string>(file), "card"),
-                      {}});
+      axes.push_back({static_cast<std::uint32_t>(id), card.derived(node, "card"), {}});
     }
     return axes;
   }
@@ -34,9 +31,7 @@ std::vector<AxisEntry> numbered_axes(const ConfigNode& card, std::int64_t count,
   for (std::int64_t id = 0; id < count; ++id) {
     YAML::Node seed(std::to_string(base_seed + static_cast<std::uint64_t>(id)));
     const YAML::Node node = with_yaml_value(card.yaml(), {"errors", "seed"}, seed);
-    axes.push_back({static_cast<std::uint32_t>(id),
-                    ConfigNode(node, std::make_shared<const std::string>(file), "card"),
-                    {}});
+    axes.push_back({static_cast<std::uint32_t>(id), card.derived(node, "card"), {}});
   }
   return axes;
 }
@@ -69,7 +64,7 @@ RuntimeConfig load_runtime_config(const ConfigNode& root) {
   if (!root.is_map()) root.fail("the configuration must be a map of keys");
   RuntimeConfig config;
   config.file = root.file();
-  config.plugin = root.text("plugin", "");
+  config.plugin = root.path_value("plugin", "");
   const ConfigNode card = root.child("card");
   if (!card.is_map()) card.fail("expected a map of keys");
   // A driver's card says its rate itself (describe(): from its parameters, nothing opened).
@@ -83,7 +78,7 @@ RuntimeConfig load_runtime_config(const ConfigNode& root) {
       if (static_cast<std::uint64_t>(count) > limits::kMaxAxes) {
         root.fail_at("axes", too_many(static_cast<std::uint64_t>(count)));
       }
-      config.axes = numbered_axes(card, count, root.file());
+      config.axes = numbered_axes(card, count);
     } else {
       std::set<std::uint32_t> ids;
       const std::vector<ConfigNode> entries = axes->elements();
@@ -93,8 +88,7 @@ RuntimeConfig load_runtime_config(const ConfigNode& root) {
         if (!ids.insert(id).second) entry.fail_at("id", "axis " + std::to_string(id) + " twice");
         ConfigNode axis_card = card;
         if (const auto overrides = entry.optional_child("card")) {
-          axis_card = ConfigNode(merged_yaml(card.yaml(), overrides->yaml()),
-                                 std::make_shared<const std::string>(root.file()), "card");
+          axis_card = card.derived(merged_yaml(card.yaml(), overrides->yaml()), "card");
         }
         std::vector<EstimatorConfig> own;
         if (const auto list = entry.optional_child("estimators")) {

@@ -93,7 +93,8 @@ class CardSession {
   };
 
   [[noreturn]] void broken(const std::string& what) const {
-    throw Error("card driver " + quoted(name_) + ": " + what + " (card_abi.h): stopping");
+    // While the card runs: its input was fine, the driver failed (exit 1, not 2).
+    throw RuntimeFailure("card driver " + quoted(name_) + ": " + what + " (card_abi.h): stopping");
   }
 
   ReadResult read_all() {
@@ -114,8 +115,8 @@ class CardSession {
     if (result == EDGESTAMP_CARD_READ_ERROR) {
       error.back() = '\0';
       const std::string message = one_line(error.data());
-      throw Error("card driver " + quoted(name_) +
-                  ": read failed: " + (message.empty() ? "no reason given" : message));
+      throw RuntimeFailure("card driver " + quoted(name_) +
+                           ": read failed: " + (message.empty() ? "no reason given" : message));
     }
     if (result != EDGESTAMP_CARD_READ_SAMPLE) {
       broken("read() returned " + std::to_string(result));

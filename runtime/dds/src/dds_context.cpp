@@ -21,6 +21,7 @@
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/msg/edgestamp_typesPubSubTypes.h"
 #include "guarded_type.hpp"
+#include "ros2_names.hpp"
 #include "shm_zombies.hpp"
 
 namespace edgestamp {
@@ -29,8 +30,6 @@ namespace dds = eprosima::fastdds::dds;
 
 namespace {
 
-constexpr std::array<const char*, kTopicKinds> kTopicSuffix{
-    "events", "estimates", "truth", "event_frames", "estimate_frames", "truth_frames"};
 // Instances per topic: axes on the events topic, axes x estimators on the estimates topic.
 constexpr int32_t kMaxInstances = 4096;
 // Participant ids a UDP peer entry reaches. Fast DDS numbers a process's participants
@@ -50,10 +49,15 @@ class Keyless final : public Guarded<Generated> {
   Keyless() { this->m_isGetKeyDefined = false; }
 };
 
+// naming ros2 registers them keyless too (ROS 2 messages have no key), under the type names
+// of ros2/edgestamp_msgs: the same generated serialization, so the same CDR bytes on the wire.
 template <typename Generated>
-eprosima::fastdds::dds::TopicDataType* type_support(bool zero_copy) {
-  return zero_copy ? static_cast<eprosima::fastdds::dds::TopicDataType*>(new Keyless<Generated>())
-                   : new Guarded<Generated>();
+eprosima::fastdds::dds::TopicDataType* type_support(const DdsSettings& s, TopicKind topic) {
+  eprosima::fastdds::dds::TopicDataType* type =
+      s.keyless() ? static_cast<eprosima::fastdds::dds::TopicDataType*>(new Keyless<Generated>())
+                  : new Guarded<Generated>();
+  if (s.ros2()) type->setName(ros2_type_name(topic));
+  return type;
 }
 
 eprosima::fastrtps::Duration_t duration_of(double seconds) {
@@ -270,27 +274,33 @@ DdsContext::DdsContext(const DdsSettings& settings, const std::string& participa
           ? create_shm_participant(factory, settings_.domain_id, qos)
           : factory->create_participant(static_cast<dds::DomainId_t>(settings_.domain_id), qos);
   if (participant_ == nullptr) {
-    throw Error("Fast DDS refused a participant on domain " + std::to_string(settings_.domain_id) +
-                " with transport " + transport_name(settings_.transport));
+    // A run-time failure (exit 1): the settings were checked when they were read.
+    throw RuntimeFailure("Fast DDS refused a participant on domain " +
+                         std::to_string(settings_.domain_id) + " with transport " +
+                         transport_name(settings_.transport));
   }
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
-    throw Error("Fast DDS refused a publisher or subscriber");
+    throw RuntimeFailure("Fast DDS refused a publisher or subscriber");
   }
 
-  types_[0].reset(type_support<msg::EncoderEventBatchPubSubType>(settings_.zero_copy));
-  types_[1].reset(type_support<msg::EstimatePubSubType>(settings_.zero_copy));
-  types_[2].reset(type_support<msg::GroundTruthPubSubType>(settings_.zero_copy));
-  types_[3].reset(new Guarded<msg::EncoderEventFramePubSubType>());
-  types_[4].reset(new Guarded<msg::EstimateFramePubSubType>());
-  types_[5].reset(new Guarded<msg::GroundTruthFramePubSubType>());
+  // Frames are keyless only with ros2 (zero_copy needs per_axis: DdsSettings refuses both).
+  types_[0].reset(type_support<msg::EncoderEventBatchPubSubType>(settings_, TopicKind::kEvents));
+  types_[1].reset(type_support<msg::EstimatePubSubType>(settings_, TopicKind::kEstimates));
+  types_[2].reset(type_support<msg::GroundTruthPubSubType>(settings_, TopicKind::kTruth));
+  types_[3].reset(
+      type_support<msg::EncoderEventFramePubSubType>(settings_, TopicKind::kEventFrames));
+  types_[4].reset(
+      type_support<msg::EstimateFramePubSubType>(settings_, TopicKind::kEstimateFrames));
+  types_[5].reset(
+      type_support<msg::GroundTruthFramePubSubType>(settings_, TopicKind::kTruthFrames));
   for (std::size_t i = 0; i < topics_.size(); ++i) {
     types_[i].register_type(participant_);
-    const std::string name = settings_.topic_prefix + kTopicSuffix[i];
+    const std::string name = topic_name(settings_, static_cast<TopicKind>(i));
     topics_[i] =
         participant_->create_topic(name, types_[i].get_type_name(), dds::TOPIC_QOS_DEFAULT);
-    if (topics_[i] == nullptr) throw Error("Fast DDS refused the topic '" + name + "'");
+    if (topics_[i] == nullptr) throw RuntimeFailure("Fast DDS refused the topic '" + name + "'");
   }
 }
 
@@ -333,8 +343,8 @@ dds::DataWriter* DdsContext::create_writer(TopicKind topic, dds::DataWriterListe
   dds::DataWriter* writer =
       publisher_->create_datawriter(topics_[static_cast<std::size_t>(topic)], qos, listener);
   if (writer == nullptr) {
-    throw Error(std::string("Fast DDS refused a writer on ") +
-                topics_[static_cast<std::size_t>(topic)]->get_name() + sharing_hint());
+    throw RuntimeFailure(std::string("Fast DDS refused a writer on ") +
+                         topics_[static_cast<std::size_t>(topic)]->get_name() + sharing_hint());
   }
   return writer;
 }
@@ -347,8 +357,8 @@ dds::DataReader* DdsContext::create_reader(TopicKind topic, dds::DataReaderListe
   dds::DataReader* reader =
       subscriber_->create_datareader(topics_[static_cast<std::size_t>(topic)], qos, listener);
   if (reader == nullptr) {
-    throw Error(std::string("Fast DDS refused a reader on ") +
-                topics_[static_cast<std::size_t>(topic)]->get_name() + sharing_hint());
+    throw RuntimeFailure(std::string("Fast DDS refused a reader on ") +
+                         topics_[static_cast<std::size_t>(topic)]->get_name() + sharing_hint());
   }
   return reader;
 }

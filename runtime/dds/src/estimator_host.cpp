@@ -27,6 +27,20 @@ namespace {
 
 bool positive(double value) { return std::isfinite(value) && value > 0.0; }
 
+// A keyless topic (dds.zero_copy, naming ros2) may give samples an unset instance handle,
+// one instance for every card (seen with frames: a silent card's axes were never flagged
+// while another card ran, Ros2Stale in tests/dds/test_ros2_naming.cpp). Each axis (each card's
+// frame) gets a handle of its own then, as on a keyed topic; a keyed topic's handles are always
+// set, so none is taken.
+dds::InstanceHandle_t own_instance(const dds::InstanceHandle_t& handle, std::uint32_t id) {
+  if (handle.isDefined()) return handle;
+  dds::InstanceHandle_t own;
+  for (std::size_t i = 0; i < 4; ++i) {
+    own.value[i] = static_cast<eprosima::fastrtps::rtps::octet>(id >> (8 * i));
+  }
+  return own;
+}
+
 }  // namespace
 
 EstimatorHost::EstimatorHost(const RuntimeConfig& config,
@@ -207,8 +221,8 @@ void EstimatorHost::take_loans(dds::DataReader* reader) {
 
 void EstimatorHost::learn_instance(const dds::InstanceHandle_t& handle, std::uint32_t axis,
                                    long long taken_ns) {
-  Instance& instance = instances_[handle];
-  // One axis per instance, but a keyless topic (zero_copy) has a single instance for all.
+  Instance& instance = instances_[own_instance(handle, axis)];
+  // One axis per instance (keyed, or own_instance of a keyless topic).
   if (std::find(instance.axes.begin(), instance.axes.end(), axis) == instance.axes.end()) {
     instance.axes.push_back(axis);
   }
@@ -218,7 +232,7 @@ void EstimatorHost::learn_instance(const dds::InstanceHandle_t& handle, std::uin
 
 void EstimatorHost::learn_frame_instance(const dds::InstanceHandle_t& handle,
                                          const msg::EncoderEventFrame& frame, long long taken_ns) {
-  Instance& instance = instances_[handle];
+  Instance& instance = instances_[own_instance(handle, frame.card())];
   instance.last_ns = taken_ns;
   instance.stale = false;
   std::vector<std::uint32_t>& axes = instance.axes;

@@ -10,6 +10,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace edgestamp {
@@ -22,6 +23,10 @@ class ConfigNode {
  public:
   // Parses `path`; YAML syntax errors become Error("FILE:LINE:COL: ...").
   static ConfigNode load_file(const std::string& path);
+  // ... then applies `overrides`, each "KEY.PATH=VALUE" as the command line's --set gives it
+  // (config_overrides.cpp: the syntax). The readers then check the overridden keys as any
+  // other, and a message about one names it as "--set KEY.PATH=VALUE: " instead of a line.
+  static ConfigNode load_file(const std::string& path, const std::vector<std::string>& overrides);
   static ConfigNode from_string(const std::string& text, const std::string& name);
 
   ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path);
@@ -55,9 +60,19 @@ class ConfigNode {
   std::uint64_t unsigned_integer(const std::string& key, std::uint64_t fallback) const;
   std::string text(const std::string& key) const;
   std::string text(const std::string& key, const std::string& fallback) const;
+  // A file's path: as text(), but a relative one is made relative to the folder of the
+  // configuration file (not the working directory), so a config and the files beside it move
+  // together. Absolute paths, empty values and a value given by --set (relative to the
+  // working directory, as any command-line path) are returned as written.
+  std::string path_value(const std::string& key) const;
+  std::string path_value(const std::string& key, const std::string& fallback) const;
   std::string choice(const std::string& key, const std::string& fallback,
                      const std::vector<std::string>& allowed) const;
   bool boolean(const std::string& key, bool fallback) const;
+
+  // `node` (a variant of part of this configuration: a sweep point, an axis's card) read as
+  // the node at `path` of the same file, with the same --set overrides.
+  ConfigNode derived(YAML::Node node, std::string path) const;
 
   // This node's scalar as text (for plugin parameters, which the plugin checks itself).
   std::string scalar() const;
@@ -71,7 +86,14 @@ class ConfigNode {
   [[noreturn]] void fail_at(const std::string& key, const std::string& what) const;
 
  private:
+  // One --set: the path of the node it replaced (as path() spells it) and its text.
+  using Overrides = std::vector<std::pair<std::string, std::string>>;
+
   ConfigNode at(const std::string& key) const;
+  // "FILE:LINE: " for a message about the node at `path`, or "--set K=V: " when a --set gave it.
+  std::string where(const std::string& path, int line) const;
+  const std::string* override_of(const std::string& path) const;
+  std::string resolved(const std::string& key, const std::string& value) const;
   // Fails unless this node is a map, or absent / null (read as an empty map).
   void require_map() const;
   std::string child_path(const std::string& key) const;
@@ -80,6 +102,7 @@ class ConfigNode {
   std::shared_ptr<const std::string> file_;
   std::string path_;
   std::shared_ptr<std::set<std::string>> used_;
+  std::shared_ptr<const Overrides> overrides_;
 };
 
 // A number as configs may write it: decimal, or a multiple of pi ("pi/2", "-pi", "3*pi/4").

@@ -22,6 +22,15 @@ enum class SampleLayout {
   kPerPeriod,  // one event frame per card node, one estimate frame per event frame
 };
 
+// Topic and type names on the wire (dds.naming). Every node of a domain must use the same.
+enum class Naming {
+  kNative,  // <prefix>events, type edgestamp::msg::EncoderEventBatch, keyed by axis
+  // rt/<prefix>events, type edgestamp_msgs::msg::dds_::EncoderEventBatch_, keyless: what a
+  // ROS 2 node (rmw_fastrtps, rmw_cyclonedds) subscribing to /<prefix>events expects, with
+  // the same CDR (docs/ros2.md).
+  kRos2,
+};
+
 struct TopicQos {
   bool reliable = true;  // retransmit a lost sample while it is still in the history
   int depth = 16;        // keep-last history: bounded memory, a writer never blocks
@@ -49,10 +58,14 @@ struct DdsSettings {
   // one), and depth and deadline count for the whole topic rather than per axis.
   bool zero_copy = false;
   SampleLayout samples = SampleLayout::kPerAxis;
+  Naming naming = Naming::kNative;
   // The host republishes an axis's last estimates flagged STALE when its card has been
   // silent this many controller periods (0: never).
   double stale_after_periods = 2;
   bool per_period() const { return samples == SampleLayout::kPerPeriod; }
+  bool ros2() const { return naming == Naming::kRos2; }
+  // Types registered without their @key: data-sharing needs it, and ROS 2 types have none.
+  bool keyless() const { return zero_copy || ros2(); }
 };
 
 // Reads the `dds` map (absent: the defaults). Unknown keys are errors.

@@ -1,6 +1,9 @@
-// Configuration-time errors of the runtime. Real-time paths never throw; everything that
-// reads files, configs or plugins throws Error with a one-line message naming the file,
-// key or value, and the command line turns it into "edgestamp: error: ..." and exit code 2.
+// Errors of the runtime. Real-time paths never throw; everything that reads files, configs or
+// plugins throws Error with a one-line message naming the file, key or value, and the command
+// line turns it into "edgestamp: error: ..." and exit code 2 (the user's input is wrong). A
+// failure of a run whose input was fine (a card driver's read, Fast DDS refusing an entity, a
+// write to a full disk) is a RuntimeFailure: the same one line, exit code 1, so a script or a
+// supervisor can tell "fix the config" from "retry or look at the machine".
 #pragma once
 
 #include <cstddef>
@@ -18,6 +21,12 @@ class Error : public std::runtime_error {
 // these): code that adds a location to library errors passes it on unchanged, so a message
 // never carries two locations.
 class ConfigError : public Error {
+ public:
+  using Error::Error;
+};
+
+// A failure while a command ran, not of its configuration, files or options: exit 1.
+class RuntimeFailure : public Error {
  public:
   using Error::Error;
 };

@@ -82,8 +82,9 @@ class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
 std::string default_plugin_path();
 
 // The plugin a command loads: the --plugin flag, else the config's `plugin:`, else
-// default_plugin_path(). Either path is used as written: a relative one is relative to the
-// working directory, not to the config file (as `compare` has always read it).
+// default_plugin_path(). Either path is used as given: the config readers have already made
+// the config's relative to the config file's folder (ConfigNode::path_value), and --plugin is
+// the command line's, relative to the working directory.
 std::string resolve_plugin_path(const std::string& flag, const std::string& config_value = "");
 
 }  // namespace edgestamp

@@ -94,4 +94,17 @@ class EstimateMonitor final : public eprosima::fastdds::dds::DataReaderListener 
 // An aligned table of the rows, one line each, with a header.
 std::string format_monitor(const std::vector<MonitorRow>& rows);
 
+// What `echo` and `monitor` print (--format; monitor_format.cpp): the aligned table for a
+// person, CSV (one header line first, then a line per row) or JSON Lines (one object per line,
+// for jq or a script) for a program. Numbers in CSV and JSON are exact (%.17g); a value that
+// is not finite is empty in CSV and null in JSON.
+enum class OutputFormat { kTable, kCsv, kJson };
+std::vector<std::string> output_format_names();             // table, csv, json
+OutputFormat parse_output_format(const std::string& name);  // throws Error for another
+// The monitor's window ending `t_s` seconds after the start; `header` for the first window.
+std::string format_monitor(const std::vector<MonitorRow>& rows, OutputFormat format, double t_s,
+                           bool header);
+// One estimate as `echo` prints it (table: one aligned line; `header` only for CSV).
+std::string format_estimate(const msg::Estimate& e, OutputFormat format, bool header);
+
 }  // namespace edgestamp
