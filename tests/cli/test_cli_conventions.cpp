@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -32,6 +31,25 @@ std::vector<std::string> lines_of(const std::string& text) {
   return lines;
 }
 
+// True when `text` is `prefix` followed by MAJOR.MINOR.PATCH (digits only): plain parsing,
+// since std::regex trips g++ 12's false -Wmaybe-uninitialized in the sanitizer build.
+bool is_prefixed_version(const std::string& text, const std::string& prefix) {
+  if (text.rfind(prefix, 0) != 0) return false;
+  int parts = 0;
+  std::size_t i = prefix.size();
+  while (i < text.size()) {
+    const std::size_t start = i;
+    while (i < text.size() && text[i] >= '0' && text[i] <= '9') ++i;
+    if (i == start) return false;
+    ++parts;
+    if (i == text.size()) break;
+    if (text[i] != '.' || parts == 3) return false;
+    ++i;
+    if (i == text.size()) return false;
+  }
+  return parts == 3;
+}
+
 std::vector<std::string> error_lines(const std::string& err) {
   std::vector<std::string> errors;
   for (const std::string& line : lines_of(err)) {
@@ -51,11 +69,11 @@ TEST(CliConventions, VersionFlagAndCommandPrintTheVersionsAndExitZero) {
   EXPECT_EQ(flag.err, "");
   const std::vector<std::string> lines = lines_of(flag.out);
   ASSERT_EQ(lines.size(), 4u) << flag.out;
-  EXPECT_TRUE(std::regex_match(lines[0], std::regex("edgestamp [0-9]+\\.[0-9]+\\.[0-9]+")))
-      << lines[0];
+  EXPECT_TRUE(is_prefixed_version(lines[0], "edgestamp ")) << lines[0];
   EXPECT_EQ(lines[1], "plugin ABI " + std::to_string(EDGESTAMP_ABI_VERSION));
   EXPECT_EQ(lines[2], "card driver ABI " + std::to_string(EDGESTAMP_CARD_ABI_VERSION));
-  EXPECT_TRUE(std::regex_match(lines[3], std::regex("Fast DDS 2\\.[0-9]+\\.[0-9]+"))) << lines[3];
+  EXPECT_TRUE(is_prefixed_version(lines[3], "Fast DDS ") && lines[3].rfind("Fast DDS 2.", 0) == 0)
+      << lines[3];
   const test::CliRun command = cli("version");
   EXPECT_EQ(command.exit_code, 0) << command.err;
   EXPECT_EQ(command.out, flag.out) << "the subcommand prints what the flag prints";

@@ -9,7 +9,6 @@ writes a trace per estimator and scenario, the package replays the same config.
 
 import math
 import os
-import re
 import subprocess
 
 import numpy as np
@@ -122,10 +121,10 @@ def _trace_text(path):
         return [line.rstrip("\n").split(",") for line in f]
 
 
-# compare's number format for traces (runtime/compare/src/report_io.cpp number()). Python's
+# compare's number format for traces (runtime/compare/src/report_io.cpp exact()). Python's
 # % formatting and glibc's printf both round the exact binary value correctly: same text.
 def _compare_format(value):
-    return "%.9g" % value
+    return "%.17g" % value
 
 
 def test_every_trace_is_the_text_compare_writes(compared, plugin):
@@ -145,19 +144,8 @@ def test_every_trace_is_the_text_compare_writes(compared, plugin):
     assert checked == 7 * (2001 + 1500 + 1501)
 
 
-def _digits(text):
-    mantissa = re.sub(r"[eE].*$", "", text.lstrip("-")).replace(".", "").lstrip("0")
-    return len(mantissa)
-
-
 def test_every_estimate_equals_compares_double_bit_for_bit(compared, plugin):
     config, out, scenarios = compared
-    rows = _trace_text(os.path.join(out, scenarios[0], "ts3.csv"))
-    if max(_digits(r[3]) for r in rows) <= 9:
-        pytest.skip("compare writes traces with %.9g (runtime/compare/src/report_io.cpp "
-                    "number()), which does not identify a double; with round-trip digits "
-                    "(%.17g) this test compares every value exactly. The text test above "
-                    "checks every digit compare writes")
     for scenario in scenarios:
         replay, runs = _python_runs(config, plugin, scenario)
         for name, est in runs.items():

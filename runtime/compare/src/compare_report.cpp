@@ -28,8 +28,8 @@ void write_trace(const std::filesystem::path& path, const std::vector<double>& t
   file.line("sample,t,position,velocity,acceleration,status,skip");
   for (std::size_t k = 0; k < estimates.size(); ++k) {
     const Estimate& e = estimates[k];
-    file.line(std::to_string(k) + "," + number(t_s[k]) + "," + number(e.position) + "," +
-              number(e.velocity) + "," + number(e.acceleration) + "," + std::to_string(e.status) +
+    file.line(std::to_string(k) + "," + exact(t_s[k]) + "," + exact(e.position) + "," +
+              exact(e.velocity) + "," + exact(e.acceleration) + "," + std::to_string(e.status) +
               "," + (with_skip ? std::to_string(e.skip) : std::string()));
   }
   file.close();
@@ -40,7 +40,7 @@ void write_edge_errors(const std::filesystem::path& path, const std::vector<doub
   File file(path);
   file.line("edge,true_offset_counts");
   for (std::size_t e = 0; e < offsets.size(); ++e) {
-    file.line(std::to_string(e) + "," + format("%.17g", offsets[e]));
+    file.line(std::to_string(e) + "," + exact(offsets[e]));
   }
   file.close();
 }

@@ -16,6 +16,8 @@ std::string format(const char* pattern, double value) {
 
 std::string number(double value) { return format("%.9g", value); }
 
+std::string exact(double value) { return format("%.17g", value); }
+
 std::string field(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
   std::string quoted = "\"";

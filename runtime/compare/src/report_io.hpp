@@ -12,6 +12,9 @@ namespace edgestamp {
 std::string format(const char* pattern, double value);
 // %.9g: enough digits that a CSV round-trips the ranking decisions made on these numbers.
 std::string number(double value);
+// %.17g: every double written so that reading it back gives the same double (a trace is
+// data to analyse and to compare bit for bit, e.g. against the Python binding).
+std::string exact(double value);
 // RFC 4180: names from a sweep over several keys contain commas ("ts[events=8,skip=3]").
 std::string field(const std::string& text);
 
