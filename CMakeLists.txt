@@ -25,6 +25,7 @@ set_property(CACHE EDGESTAMP_SANITIZE PROPERTY STRINGS "" "address,undefined" "t
 option(EDGESTAMP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
 
 include(GNUInstallDirs)
+include(cmake/EdgestampLayout.cmake)
 include(cmake/EdgestampWarnings.cmake)
 include(cmake/EdgestampSanitizers.cmake)
 

@@ -34,6 +34,7 @@ edgestamp_add_layer(core
     core/src/learned_state.cpp
     core/src/csv_reader.cpp
     core/src/elf_check.cpp
+    core/src/executable_layout.cpp
     core/src/file_access.cpp
     core/src/estimator_spec.cpp
     core/src/host_status.cpp
@@ -42,6 +43,9 @@ edgestamp_add_layer(core
     core/src/register_decoder.cpp
   PUBLIC_LINK edgestamp::interface
   PRIVATE_LINK ${CMAKE_DL_LIBS})
+# The executable's own layout (cmake/EdgestampLayout.cmake), on the one file that uses it.
+set_source_files_properties(core/src/executable_layout.cpp PROPERTIES COMPILE_DEFINITIONS
+  "EDGESTAMP_BUILD_DIR=\"${PROJECT_BINARY_DIR}\";EDGESTAMP_BIN_TO_PLUGIN_DIR=\"${edgestamp_bin_to_plugindir}\";EDGESTAMP_BIN_TO_DATA_DIR=\"${edgestamp_bin_to_datadir}\"")
 
 edgestamp_add_layer(sim
   SOURCES
@@ -122,9 +126,10 @@ target_link_libraries(edgestamp PRIVATE edgestamp::compare edgestamp::dds
 edgestamp_set_warnings(edgestamp)
 # `edgestamp --version` prints the project's version.
 target_compile_definitions(edgestamp PRIVATE EDGESTAMP_VERSION="${PROJECT_VERSION}")
-# The CLI finds the plugin next to itself (../lib), in the build tree and when installed.
+# The CLI finds the plugin from its own location (core/executable_layout.hpp): build/lib in
+# the build tree, lib/<multiarch>/edgestamp when installed.
 add_dependencies(edgestamp edgestamp_estimators)
-# ... and the plot scripts in ../share/edgestamp (plot_compare.py imports plot_suite.py).
+# ... and the plot scripts in share/edgestamp (plot_compare.py imports plot_suite.py).
 foreach(script plot_compare.py plot_suite.py)
   configure_file(${PROJECT_SOURCE_DIR}/scripts/${script}
                  ${PROJECT_BINARY_DIR}/share/edgestamp/${script} COPYONLY)

@@ -7,7 +7,8 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 
-find_package(edgestamp REQUIRED)
+# The wire types are the package's dds component, which brings Fast DDS 2.9 in.
+find_package(edgestamp 0.1 REQUIRED COMPONENTS dds)
 find_package(fastrtps REQUIRED)
 
 add_executable(controller main.cpp)

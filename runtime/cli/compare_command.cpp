@@ -16,6 +16,7 @@
 #include "edgestamp/compare/compare_report.hpp"
 #include "edgestamp/compare/compare_runner.hpp"
 #include "edgestamp/core/error.hpp"
+#include "edgestamp/core/executable_layout.hpp"
 #include "edgestamp/core/plugin_loader.hpp"
 
 namespace edgestamp {
@@ -29,12 +30,6 @@ struct CompareOptions {
   std::vector<std::string> overrides;  // --set
 };
 
-std::filesystem::path executable_directory() {
-  std::error_code error;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", error);
-  return error ? std::filesystem::path(".") : exe.parent_path();
-}
-
 std::string shell_quoted(const std::string& text) {
   std::string quoted = "'";
   for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -45,11 +40,10 @@ std::string shell_quoted(const std::string& text) {
 // build without Debian's packages). A missing plotter is a warning: the numbers stand.
 void make_plots(const std::string& dir) {
   const char* script_env = std::getenv("EDGESTAMP_PLOT_SCRIPT");
-  const std::string script = script_env != nullptr && *script_env != '\0'
-                                 ? script_env
-                                 : (executable_directory() / "../share/edgestamp/plot_compare.py")
-                                       .lexically_normal()
-                                       .string();
+  const std::string script =
+      script_env != nullptr && *script_env != '\0'
+          ? script_env
+          : (executable_layout().data_directory / "plot_compare.py").string();
   const char* python_env = std::getenv("EDGESTAMP_PYTHON");
   const std::string python =
       python_env != nullptr && *python_env != '\0' ? python_env : "/usr/bin/python3";

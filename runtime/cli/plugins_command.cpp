@@ -91,8 +91,8 @@ void add_plugins_command(CLI::App& app) {
   // Owned by the callback: the option writes into it during parse, the callback reads it after.
   auto path = std::make_shared<std::string>();
   sub->add_option("path", *path,
-                  "Plugin or card driver file (default: $EDGESTAMP_PLUGIN, else "
-                  "../lib/libedgestamp_estimators.so next to edgestamp)");
+                  "Plugin or card driver file (default: $EDGESTAMP_PLUGIN, else the plugin "
+                  "installed with edgestamp: build/lib, or lib/<multiarch>/edgestamp)");
   sub->callback([path] {
     const std::string file = edgestamp::resolve_plugin_path(*path);
     if (is_card_driver(file)) {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "edgestamp/core/error.hpp"
+#include "edgestamp/core/executable_layout.hpp"
 #include "edgestamp/core/plugin_loader.hpp"
 #include "temp_dir.hpp"
 
@@ -222,12 +223,19 @@ TEST(DefaultPluginPath, EnvironmentOverrides) {
   ::unsetenv("EDGESTAMP_PLUGIN");
 }
 
-TEST(DefaultPluginPath, NextToTheExecutable) {
+// This test program runs from the build tree (build/tests): the build's own plugin, build/lib.
+// The installed layouts (lib/edgestamp, lib/<multiarch>/edgestamp) are the install test's.
+TEST(DefaultPluginPath, FromTheBuildTreeIsTheBuildsPlugin) {
   ::unsetenv("EDGESTAMP_PLUGIN");
+  const ExecutableLayout layout = executable_layout();
+  EXPECT_TRUE(layout.build_tree);
   const std::filesystem::path path = default_plugin_path();
+  EXPECT_EQ(path, layout.plugin_directory / "libedgestamp_estimators.so");
   EXPECT_EQ(path.filename(), "libedgestamp_estimators.so");
   EXPECT_EQ(path.parent_path().filename(), "lib");
+  EXPECT_TRUE(std::filesystem::exists(path)) << path;
   EXPECT_FALSE(Contains(path.string(), ".."));
+  EXPECT_TRUE(std::filesystem::exists(layout.data_directory / "plot_compare.py"));
 }
 
 }  // namespace

@@ -12,14 +12,41 @@ endforeach()
 
 # A previous run's prefix or example cache would hide files the install no longer provides.
 file(REMOVE_RECURSE ${WORK_DIR})
-set(prefix ${WORK_DIR}/prefix)
+
+function(cached_value entry out)
+  file(STRINGS ${BUILD_DIR}/CMakeCache.txt line REGEX "^${entry}:[A-Z]+=")
+  string(REGEX REPLACE "^[^=]*=" "" value "${line}")
+  set(${out} "${value}" PARENT_SCOPE)
+endfunction()
+
+# The layout the build was configured for (GNUInstallDirs, cmake/EdgestampLayout.cmake). A
+# build for /usr (as a Debian package is; the sanitizer stage of scripts/test is) installs as
+# a package does, with DESTDIR, into lib/<multiarch>; any other into a scratch prefix.
+cached_value(CMAKE_INSTALL_PREFIX configured_prefix)
+cached_value(CMAKE_INSTALL_LIBDIR libdir)
+cached_value(CMAKE_INSTALL_BINDIR bindir)
+cached_value(CMAKE_INSTALL_DATADIR datadir)
+if(datadir STREQUAL "")  # GNUInstallDirs caches it empty: DATAROOTDIR then
+  cached_value(CMAKE_INSTALL_DATAROOTDIR datadir)
+endif()
+if(configured_prefix STREQUAL "/usr")
+  set(prefix ${WORK_DIR}/root/usr)
+  set(install_command ${CMAKE_COMMAND} -E env DESTDIR=${WORK_DIR}/root
+      ${CMAKE_COMMAND} --install ${BUILD_DIR})
+else()
+  set(prefix ${WORK_DIR}/prefix)
+  set(install_command ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+endif()
+set(plugindir ${prefix}/${libdir}/edgestamp)
+set(installed_plugin ${plugindir}/libedgestamp_estimators.so)
+message(STATUS "layout: prefix ${configured_prefix}, ${bindir}/, ${libdir}/edgestamp/, "
+               "${datadir}/edgestamp/")
 
 # The examples link the installed static libraries, so they must be compiled by the same
 # compiler, and configured with the same generator, as the project itself.
 set(forwarded)
 foreach(entry CMAKE_GENERATOR CMAKE_CXX_COMPILER CMAKE_BUILD_TYPE)
-  file(STRINGS ${BUILD_DIR}/CMakeCache.txt line REGEX "^${entry}:[A-Z]+=")
-  string(REGEX REPLACE "^[^=]*=" "" value "${line}")
+  cached_value(${entry} value)
   if(NOT value STREQUAL "")
     list(APPEND forwarded "-D${entry}=${value}")
   endif()
@@ -35,26 +62,104 @@ function(run_step what)
   set(step_output "${out}" PARENT_SCOPE)
 endfunction()
 
+function(expect_in what text pattern)
+  if(NOT text MATCHES "${pattern}")
+    message(FATAL_ERROR "${what}: expected to match '${pattern}' in:\n${text}")
+  endif()
+endfunction()
+
+# build_example(NAME [cmake arguments...])
 function(build_example name)
   set(build ${WORK_DIR}/${name}-build)
   run_step("configure examples/${name}" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/${name}
-           -B ${build} ${forwarded} -DCMAKE_PREFIX_PATH=${prefix})
+           -B ${build} ${forwarded} -DCMAKE_PREFIX_PATH=${prefix} ${ARGN})
   run_step("build examples/${name}" ${CMAKE_COMMAND} --build ${build})
 endfunction()
 
-run_step("install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+run_step("install" ${install_command})
 
-build_example(embed)
+# Every part where the layout puts it: modules loaded by path in lib/<multiarch>/edgestamp,
+# not in the linker's directory.
+foreach(file ${bindir}/edgestamp ${libdir}/edgestamp/libedgestamp_estimators.so
+             ${libdir}/edgestamp/libedgestamp_card_linux_counter.so ${libdir}/libedgestamp_core.a
+             ${libdir}/cmake/edgestamp/edgestampConfig.cmake ${libdir}/pkgconfig/edgestamp.pc
+             ${datadir}/edgestamp/plot_compare.py include/edgestamp/plugin_abi.h)
+  if(NOT EXISTS ${prefix}/${file})
+    message(FATAL_ERROR "the install has no ${file} under ${prefix}")
+  endif()
+endforeach()
+file(GLOB stray ${prefix}/${libdir}/libedgestamp_estimators.so ${prefix}/${libdir}/libedgestamp_card_*.so)
+if(stray)
+  message(FATAL_ERROR "modules installed into the linker's directory: ${stray}")
+endif()
+message(STATUS "installed layout: ok")
+
+# The estimators embedded without Fast DDS: the package is found and the example built with
+# Fast DDS hidden from find_package (the dds component not asked for).
+build_example(embed -DCMAKE_DISABLE_FIND_PACKAGE_fastrtps=ON -DCMAKE_DISABLE_FIND_PACKAGE_fastcdr=ON)
 # Once with the plugin named on the command line, once with the compiled-in edgestamp_PLUGIN,
 # which checks the path the package computes relative to its own location.
-run_step("run embed_example (argv plugin)"
-         ${WORK_DIR}/embed-build/embed_example ${prefix}/lib/libedgestamp_estimators.so)
+run_step("run embed_example (argv plugin)" ${WORK_DIR}/embed-build/embed_example ${installed_plugin})
 message("${step_output}")
 run_step("run embed_example (edgestamp_PLUGIN)" ${WORK_DIR}/embed-build/embed_example)
 
-# The installed CLI must find its plugin at ../lib without help from the environment.
+# find_package's contract: components, versions (SameMinorVersion while 0.x).
+function(expect_find what expect_found)
+  set(dir ${WORK_DIR}/find-${what})
+  file(MAKE_DIRECTORY ${dir})
+  file(WRITE ${dir}/CMakeLists.txt
+       "cmake_minimum_required(VERSION 3.25)\nproject(find_${what} LANGUAGES CXX)\n"
+       "find_package(edgestamp ${ARGN})\n"
+       "message(STATUS \"found=\${edgestamp_FOUND} dds=\${edgestamp_dds_FOUND} \")\n"
+       "file(GENERATE OUTPUT targets.txt CONTENT \"idl=$<TARGET_EXISTS:edgestamp::idl>\")\n")
+  execute_process(COMMAND ${CMAKE_COMMAND} -S ${dir} -B ${dir}/build ${forwarded}
+                          -DCMAKE_PREFIX_PATH=${prefix} ${FIND_EXTRA}
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+  if(expect_found AND NOT rc EQUAL 0)
+    message(FATAL_ERROR "find_package(edgestamp ${ARGN}) failed:\n${out}")
+  elseif(NOT expect_found AND rc EQUAL 0)
+    message(FATAL_ERROR "find_package(edgestamp ${ARGN}) should not have found it:\n${out}")
+  endif()
+  set(find_output "${out}" PARENT_SCOPE)
+  message(STATUS "find_package(edgestamp ${ARGN}): as expected")
+endfunction()
+set(FIND_EXTRA -DCMAKE_DISABLE_FIND_PACKAGE_fastrtps=ON -DCMAKE_DISABLE_FIND_PACKAGE_fastcdr=ON)
+expect_find(plain TRUE 0.1 REQUIRED)
+file(READ ${WORK_DIR}/find-plain/build/targets.txt targets)
+expect_in("find_package(edgestamp) without dds" "${targets}" "^idl=0$")
+expect_find(dds_without_fastdds FALSE 0.1 REQUIRED COMPONENTS dds)
+expect_in("COMPONENTS dds without Fast DDS" "${find_output}" "fastrtps")
+expect_find(optional_dds_without_fastdds TRUE 0.1 OPTIONAL_COMPONENTS dds)
+expect_in("OPTIONAL_COMPONENTS dds without Fast DDS" "${find_output}" "found=(1|TRUE) dds= ")
+set(FIND_EXTRA)
+expect_find(dds TRUE 0.1 REQUIRED COMPONENTS dds)
+file(READ ${WORK_DIR}/find-dds/build/targets.txt targets)
+expect_in("find_package(edgestamp COMPONENTS dds)" "${targets}" "^idl=1$")
+expect_find(unknown_component FALSE 0.1 REQUIRED COMPONENTS nonsense)
+expect_in("an unknown component" "${find_output}" "no component 'nonsense'")
+expect_find(next_minor FALSE 0.2 REQUIRED)
+expect_in("0.2 against 0.1" "${find_output}" "compatible with requested version \"0.2\"")
+expect_find(next_major FALSE 1.0 REQUIRED)
+expect_in("1.0 against 0.1" "${find_output}" "compatible with requested version \"1.0\"")
+expect_find(exact_patch TRUE 0.1.0 REQUIRED)
+
+# The installed CLI must find its plugin in its own layout without help from the environment.
 unset(ENV{EDGESTAMP_PLUGIN})
-run_step("run installed edgestamp plugins" ${prefix}/bin/edgestamp plugins)
+run_step("run installed edgestamp plugins" ${prefix}/${bindir}/edgestamp plugins)
+expect_in("installed edgestamp plugins" "${step_output}" "^${installed_plugin}\n")
+run_step("run installed edgestamp plugins linux_counter" ${prefix}/${bindir}/edgestamp plugins
+         ${plugindir}/libedgestamp_card_linux_counter.so)
+expect_in("installed edgestamp plugins linux_counter" "${step_output}" "card driver")
+
+# The Python package, outside the source tree (so not finding <repo>/build), finds the plugin
+# next to the installed edgestamp on PATH.
+file(COPY ${SOURCE_DIR}/python/edgestamp DESTINATION ${WORK_DIR}/python)
+file(WRITE ${WORK_DIR}/python/where.py
+     "import edgestamp\nprint(edgestamp.default_plugin_path())\n")
+run_step("python: edgestamp.default_plugin_path() with the installed edgestamp on PATH"
+         ${CMAKE_COMMAND} -E env PATH=${prefix}/${bindir}:/usr/bin:/bin
+         /usr/bin/python3 ${WORK_DIR}/python/where.py)
+expect_in("python default_plugin_path()" "${step_output}" "^${installed_plugin}\n$")
 
 # The DDS controller example needs edgestamp::idl; it talks to a card node, so it is only
 # built here, not run.
@@ -74,24 +179,18 @@ run_step("configure examples/my_estimator" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/exa
 run_step("build examples/my_estimator" ${CMAKE_COMMAND} --build ${my}/build)
 set(my_plugin ${my}/build/libmy_estimator.so)
 
-function(expect_in what text pattern)
-  if(NOT text MATCHES "${pattern}")
-    message(FATAL_ERROR "${what}: expected to match '${pattern}' in:\n${text}")
-  endif()
-endfunction()
-
-run_step("run installed edgestamp plugins libmy_estimator.so" ${prefix}/bin/edgestamp plugins
+run_step("run installed edgestamp plugins libmy_estimator.so" ${prefix}/${bindir}/edgestamp plugins
          ${my_plugin})
 expect_in("edgestamp plugins" "${step_output}" "plugin  my_estimator 1\\.0\\.0")
 expect_in("edgestamp plugins" "${step_output}" "moving_average: ")
 
 run_step("run installed edgestamp compare examples/my_estimator/compare.yaml"
-         ${CMAKE_COMMAND} -E chdir ${WORK_DIR} ${prefix}/bin/edgestamp compare ${my}/compare.yaml
+         ${CMAKE_COMMAND} -E chdir ${WORK_DIR} ${prefix}/${bindir}/edgestamp compare ${my}/compare.yaml
          --no-plots --out ${my}/out)
 message("${step_output}")
 # The report names each estimator's plugin: ours from the prefix, the user's from its build.
 expect_in("compare" "${step_output}"
-          "${prefix}/lib/libedgestamp_estimators.so \\(edgestamp_estimators [^)]*\\): naive, ts")
+          "${installed_plugin} \\(edgestamp_estimators [^)]*\\): naive, ts")
 expect_in("compare" "${step_output}" "${my_plugin} \\(my_estimator 1\\.0\\.0\\): ma8")
 file(READ ${my}/out/parameters.csv parameters)
 expect_in("parameters.csv" "${parameters}" "^scenario,estimator,key,value,plugin\n")
@@ -118,7 +217,7 @@ find_program(pkg_config NAMES pkg-config pkgconf)
 if(NOT pkg_config)
   message(FATAL_ERROR "pkg-config not found: the package's edgestamp.pc cannot be checked")
 endif()
-set(ENV{PKG_CONFIG_PATH} ${prefix}/lib/pkgconfig)
+set(ENV{PKG_CONFIG_PATH} ${prefix}/${libdir}/pkgconfig)
 run_step("pkg-config --cflags edgestamp" ${pkg_config} --cflags edgestamp)
 separate_arguments(pc_cflags UNIX_COMMAND "${step_output}")
 file(STRINGS ${BUILD_DIR}/CMakeCache.txt cxx REGEX "^CMAKE_CXX_COMPILER:[A-Z]+=")
@@ -127,7 +226,7 @@ separate_arguments(env_flags UNIX_COMMAND "$ENV{CXXFLAGS} $ENV{LDFLAGS}")
 run_step("build examples/my_estimator with pkg-config" ${cxx} -std=c++17 -O2 -shared -fPIC
          -fvisibility=hidden ${pc_cflags} ${env_flags} -Wall -Wextra -Werror -Wl,--no-undefined
          ${SOURCE_DIR}/examples/my_estimator/my_estimator.cpp -o ${my}/libmy_estimator_pc.so)
-run_step("run installed edgestamp plugins (pkg-config build)" ${prefix}/bin/edgestamp plugins
+run_step("run installed edgestamp plugins (pkg-config build)" ${prefix}/${bindir}/edgestamp plugins
          ${my}/libmy_estimator_pc.so)
 expect_in("edgestamp plugins" "${step_output}" "moving_average: ")
 
@@ -154,7 +253,7 @@ file(WRITE ${WORK_DIR}/card_driver.yaml
      "estimators:\n  - {name: naive, type: naive_difference}\n"
      "  - {name: ts, type: time_stamping, events: 5, order: 2}\n"
      "dds: {transport: intraprocess}\n")
-run_step("installed edgestamp run with the example card driver" ${prefix}/bin/edgestamp run
+run_step("installed edgestamp run with the example card driver" ${prefix}/${bindir}/edgestamp run
          ${WORK_DIR}/card_driver.yaml --seconds 2 --monitor)
 message("${step_output}")
 if(NOT step_output MATCHES "host: ([0-9]+) batches, ([0-9]+) estimates, 0 invalid")

@@ -13,6 +13,7 @@
 #include <system_error>
 
 #include "edgestamp/core/error.hpp"
+#include "edgestamp/core/executable_layout.hpp"
 #include "shared_library.hpp"
 
 namespace edgestamp {
@@ -223,17 +224,7 @@ std::unique_ptr<Estimator> PluginLibrary::create(const std::string& estimator_na
 std::string default_plugin_path() {
   const char* from_env = std::getenv("EDGESTAMP_PLUGIN");
   if (from_env != nullptr && *from_env != '\0') return from_env;
-
-  std::error_code error;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
-  if (error) {
-    throw Error("cannot locate the edgestamp executable (/proc/self/exe: " + error.message() +
-                "); set EDGESTAMP_PLUGIN to the plugin file");
-  }
-  const std::filesystem::path plugin = exe.parent_path() / "../lib/libedgestamp_estimators.so";
-  std::filesystem::path normal = std::filesystem::weakly_canonical(plugin, error);
-  if (error) normal = plugin.lexically_normal();
-  return normal.string();
+  return (executable_layout().plugin_directory / "libedgestamp_estimators.so").string();
 }
 
 std::string resolve_plugin_path(const std::string& flag, const std::string& config_value) {

@@ -78,7 +78,8 @@ class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
 };
 
 // Where the CLI looks for the plugin when none is given: $EDGESTAMP_PLUGIN if set, else
-// ../lib/libedgestamp_estimators.so relative to the running executable.
+// libedgestamp_estimators.so in the running executable's plugin folder (executable_layout():
+// build/lib in the build tree, lib/<multiarch>/edgestamp installed).
 std::string default_plugin_path();
 
 // The plugin a command loads: the --plugin flag, else the config's `plugin:`, else
