@@ -97,11 +97,15 @@ void save_learned_state(EstimatorHost& host) {
 }
 
 // An error of the last step of a node (a calibration table that cannot be saved) is reported
-// now, before the teardown, which the deadline may cut short; main then exits 2.
+// now, before the teardown, which the deadline may cut short; main then exits 1 (a failure
+// while the command ran), or 2 for any other Error.
 template <typename Step>
 void report_now(Step&& step) {
   try {
     step();
+  } catch (const RuntimeFailure& e) {
+    std::fprintf(stderr, "edgestamp: error: %s\n", e.what());
+    throw ReportedRuntimeFailure();
   } catch (const Error& e) {
     std::fprintf(stderr, "edgestamp: error: %s\n", e.what());
     throw ReportedFailure();

@@ -1,6 +1,6 @@
 // A calibration table that cannot be saved, through the CLI as a user runs it (issue 14, item
-// 3): exit code 2, exactly one error line naming the file, the previous table byte for byte
-// as it was, and no temporary file left anywhere.
+// 3): exit code 1 (a failure while the command ran; issue 16), exactly one error line naming the
+// file, the previous table byte for byte as it was, and no temporary file left anywhere.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -66,7 +66,7 @@ std::string outcome(const test::CliRun& run) {
 }
 
 std::string one_error(const fs::path& table, const std::string& why) {
-  return "exit 2\nedgestamp: error: " + table.string() + ": cannot be saved: " + why + "\n";
+  return "exit 1\nedgestamp: error: " + table.string() + ": cannot be saved: " + why + "\n";
 }
 
 // Learns a table in `table` with a first run that succeeds.
@@ -76,7 +76,7 @@ std::string learn(const test::TempDir& dir, const fs::path& table) {
   return contents(table);
 }
 
-TEST(LearnedStateCli, ASaveIntoAMissingDirectoryExitsTwoWithOneLineNamingTheFile) {
+TEST(LearnedStateCli, ASaveIntoAMissingDirectoryExitsOneWithOneLineNamingTheFile) {
   const test::TempDir dir;
   const fs::path table = dir.path() / "no_such_dir" / "cal.txt";
   const test::CliRun run = compare(dir, write_config(dir, table));
@@ -86,7 +86,7 @@ TEST(LearnedStateCli, ASaveIntoAMissingDirectoryExitsTwoWithOneLineNamingTheFile
 
 // A full disk without privileges: the CLI runs under a file size limit smaller than the table
 // (SIGXFSZ ignored, so write() fails with EFBIG as on a full disk, instead of killing it).
-TEST(LearnedStateCli, ASaveOverAFullDiskExitsTwoAndKeepsThePreviousTable) {
+TEST(LearnedStateCli, ASaveOverAFullDiskExitsOneAndKeepsThePreviousTable) {
   const test::TempDir dir;
   const fs::path table = dir.path() / "cal.txt";
   const std::string previous = learn(dir, table);
@@ -129,7 +129,7 @@ std::string on_tmpfs(const test::TempDir& dir, const std::string& previous, bool
   return report;
 }
 
-TEST(LearnedStateCli, ASaveOnAFullOrReadOnlyFileSystemExitsTwoAndKeepsThePreviousTable) {
+TEST(LearnedStateCli, ASaveOnAFullOrReadOnlyFileSystemExitsOneAndKeepsThePreviousTable) {
   const test::TempDir dir;
   const std::string previous = learn(dir, dir.path() / "learned.txt");
   const fs::path table = dir.path() / "mounted" / "cal.txt";
@@ -147,7 +147,7 @@ TEST(LearnedStateCli, ASaveOnAFullOrReadOnlyFileSystemExitsTwoAndKeepsThePreviou
 
 // The DDS path (`run`: card and host in one process) saves through the host: the same exit
 // code and one error line (its statistics lines come before it).
-TEST(LearnedStateCli, ASaveThatFailsAfterRunExitsTwoWithOneErrorLine) {
+TEST(LearnedStateCli, ASaveThatFailsAfterRunExitsOneWithOneErrorLine) {
   const test::TempDir dir;
   const fs::path table = dir.path() / "no_such_dir" / "cal.txt";
   const std::string config = dir.write("run.yaml", R"(
@@ -162,7 +162,7 @@ dds: {domain_id: )" + std::to_string(test::unique_domain_id()) +
                                                        R"(, transport: intraprocess}
 )");
   const test::CliRun run = test::run_cli(EDGESTAMP_CLI_PATH, "run " + shell_quoted(config));
-  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_EQ(run.exit_code, 1) << run.err;
   std::vector<std::string> errors;
   std::istringstream lines(run.err);
   for (std::string line; std::getline(lines, line);) {

@@ -251,12 +251,13 @@ void write_state_file(const std::string& path, const std::string& text) {
   const std::string temporary = path + ".tmp";
   const auto fail = [&](const std::string& what, int error) {
     ::unlink(temporary.c_str());
-    throw Error(path + ": cannot be saved: " + what + (error != 0 ? ": " + why(error) : ""));
+    throw RuntimeFailure(path + ": cannot be saved: " + what +
+                         (error != 0 ? ": " + why(error) : ""));
   };
   FileDescriptor fd(::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
   if (fd.get() < 0) {
     const int error = errno;
-    throw Error(path + ": cannot be saved: " + temporary + ": " + why(error));
+    throw RuntimeFailure(path + ": cannot be saved: " + temporary + ": " + why(error));
   }
   if (const int error = write_all(fd.get(), text); error != 0) fail("write", error);
   if (::close(fd.release()) != 0) fail("close", errno);
@@ -300,7 +301,9 @@ std::size_t save_learned_state(const AxisChain& chain, const std::vector<Learned
       if (first_failure.empty()) first_failure = e.what();
     }
   }
-  if (!first_failure.empty()) throw Error(first_failure);
+  // The first failure is reported; every other table was still tried. Saving is the run's
+  // last step, so a failure is a run-time one (exit 1).
+  if (!first_failure.empty()) throw RuntimeFailure(first_failure);
   return written;
 }
 

@@ -150,7 +150,9 @@ std::size_t EstimatorHost::save_learned_state() {
       if (first_failure.empty()) first_failure = e.what();
     }
   }
-  if (!first_failure.empty()) throw Error(first_failure);
+  // The first failure is reported; every other table was still tried. Saving is the run's
+  // last step, so a failure is a run-time one (exit 1).
+  if (!first_failure.empty()) throw RuntimeFailure(first_failure);
   return written;
 }
 
