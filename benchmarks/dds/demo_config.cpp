@@ -19,9 +19,11 @@ estimators:
 )";
 }
 
-ConfigNode benchmark_config(const std::string& file) {
-  if (!file.empty()) return ConfigNode::load_file(file);
-  return ConfigNode::from_string(std::string(demo_config_text()), "<embedded demo config>");
+ConfigNode benchmark_config(const std::string& file, const std::vector<std::string>& overrides) {
+  if (!file.empty()) return ConfigNode::load_file(file, overrides);
+  return ConfigNode::with_overrides(
+      ConfigNode::from_string(std::string(demo_config_text()), "<embedded demo config>"),
+      overrides);
 }
 
 }  // namespace edgestamp

@@ -346,7 +346,7 @@ LatencyReport run_latency(const LatencyOptions& o) {
   if (o.samples == 0 || o.block == 0) throw Error("latency: samples and block must be >= 1");
   if (!(o.rate_hz >= 0.0) || !std::isfinite(o.rate_hz)) throw Error("latency: rate must be >= 0");
   if (!(o.timeout_s > 0.0)) throw Error("latency: the timeout must be > 0");
-  RuntimeConfig config = load_runtime_config(benchmark_config(o.config));
+  RuntimeConfig config = load_runtime_config(benchmark_config(o.config, o.overrides));
   if (config.estimators.empty()) throw Error(config.file + ": estimators: list at least one");
   config.axes.erase(config.axes.begin() + 1, config.axes.end());  // one batch per period
   const auto plugin = PluginLibrary::open(resolve_plugin_path(o.plugin, config.plugin));

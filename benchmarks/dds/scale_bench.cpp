@@ -77,8 +77,8 @@ ScaleRun run_once(const ConfigNode& root, const std::shared_ptr<const PluginLibr
                   double rate_hz, std::size_t axes, const ScaleOptions& o, int domain, int index) {
   YAML::Node yaml = with_yaml_value(root.yaml(), {"card", "rate_hz"}, YAML::Node(rate_hz));
   yaml = with_yaml_value(yaml, {"axes"}, YAML::Node(axes));
-  RuntimeConfig config =
-      load_runtime_config(ConfigNode(yaml, std::make_shared<const std::string>(root.file()), ""));
+  // derived: the file's name and the command line's --set kept, for the messages.
+  RuntimeConfig config = load_runtime_config(root.derived(yaml, ""));
   if (o.samples) config.dds.samples = *o.samples;
   DdsSettings s = config.dds;
   s.domain_id = domain;
@@ -218,7 +218,7 @@ ScaleReport run_scale(const ScaleOptions& o) {
     throw Error("scale: the transport must be shm or udp (see ScaleOptions::transport)");
   }
   // rate_hz and axes are set per run (run_once).
-  const ConfigNode root = benchmark_config(o.config);
+  const ConfigNode root = benchmark_config(o.config, o.overrides);
   const RuntimeConfig probe = load_runtime_config(root);
   if (probe.estimators.empty()) throw Error(probe.file + ": estimators: list at least one");
   const bool per_period =

@@ -121,6 +121,7 @@ void add_latency_command(CLI::App& app) {
   CLI::App* c = app.add_subcommand(
       "latency", "End-to-end latency of the DDS pipeline against a raw Fast DDS relay");
   c->add_option("config", o.config, "YAML with card and estimators (default: examples/demo.yaml)");
+  edgestamp::add_set_option(*c, o.overrides);
   c->add_option("--rate", o.rate_hz, "Batches per second; 0: ping-pong (default 1000)")
       ->check(edgestamp::number_check(0.0, 1e6, false, false));
   c->add_option("--samples", o.samples, "Measured samples per path and transport (default 10000)")

@@ -158,6 +158,7 @@ void add_scale_command(CLI::App& app) {
   CLI::App* c = app.add_subcommand(
       "scale", "How many axes one host process carries: K axes x estimators, paced card");
   c->add_option("config", o.config, "YAML with card and estimators (default: the demo config)");
+  edgestamp::add_set_option(*c, o.overrides);
   c->add_option("--rate", o.rates_hz, "Comma-separated rates in Hz (default 1000,4000)")
       ->delimiter(',')
       ->check(edgestamp::number_check(0.0, 1e6, true, false));

@@ -214,7 +214,8 @@ TEST_F(ConfigOverrides, AnOverriddenKeysErrorNamesTheSet) {
 // Every command that reads a configuration takes --set.
 TEST_F(ConfigOverrides, EveryCommandWithAConfigTakesSet) {
   const std::string config = simulated();
-  for (const std::string command : {"card", "host", "run", "echo", "monitor", "record"}) {
+  for (const std::string command :
+       {"card", "host", "run", "echo", "monitor", "record", "latency", "scale"}) {
     SCOPED_TRACE(command);
     const std::string out =
         command == "record" ? " --out " + shell_quoted((dir_.path() / "rec").string()) : "";
@@ -222,6 +223,18 @@ TEST_F(ConfigOverrides, EveryCommandWithAConfigTakesSet) {
         cli_in(dir_.path(), command + " " + shell_quoted(config) + out + " --set warmup=1");
     EXPECT_EQ(run.exit_code, 2) << run.err;
     EXPECT_NE(run.err.find("edgestamp: error: --set warmup=1: warmup: unknown key"),
+              std::string::npos)
+        << run.err;
+  }
+}
+
+// latency and scale run the embedded demo config when given none: --set applies to it too.
+TEST_F(ConfigOverrides, LatencyAndScaleApplySetToTheEmbeddedDemoConfig) {
+  for (const std::string command : {"latency", "scale"}) {
+    SCOPED_TRACE(command);
+    const test::CliRun run = cli_in(dir_.path(), command + " --set card.lnes=500");
+    EXPECT_EQ(run.exit_code, 2) << run.err;
+    EXPECT_NE(run.err.find("edgestamp: error: --set card.lnes=500: card.lnes: unknown key"),
               std::string::npos)
         << run.err;
   }

@@ -150,7 +150,11 @@ std::string apply_one(YAML::Node root, const std::vector<Step>& steps, const YAM
 
 ConfigNode ConfigNode::load_file(const std::string& path,
                                  const std::vector<std::string>& overrides) {
-  ConfigNode loaded = load_file(path);
+  return with_overrides(load_file(path), overrides);
+}
+
+ConfigNode ConfigNode::with_overrides(ConfigNode loaded,
+                                      const std::vector<std::string>& overrides) {
   if (overrides.empty()) return loaded;
   // Changed in place: the tree was just parsed and nothing else holds it, and every node the
   // overrides leave alone keeps its line for the messages (YAML::Clone would drop them all).

@@ -5,6 +5,7 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "edgestamp/config/config_node.hpp"
 
@@ -14,7 +15,9 @@ namespace edgestamp {
 // (tests/benchmarks checks that the example still contains it).
 std::string_view demo_config_text();
 
-// `file`, or the embedded demo config when `file` is empty.
-ConfigNode benchmark_config(const std::string& file);
+// `file`, or the embedded demo config when `file` is empty, with the command line's --set
+// `overrides` applied (ConfigNode::with_overrides).
+ConfigNode benchmark_config(const std::string& file,
+                            const std::vector<std::string>& overrides = {});
 
 }  // namespace edgestamp

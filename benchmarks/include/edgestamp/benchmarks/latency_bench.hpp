@@ -19,7 +19,8 @@ namespace edgestamp {
 
 struct LatencyOptions {
   std::string config;  // YAML with card and estimators; empty: the embedded demo config
-  std::string plugin;  // empty: the config's, else next to the binary
+  std::vector<std::string> overrides;  // --set KEY.PATH=VALUE, applied to the config
+  std::string plugin;                  // empty: the config's, else next to the binary
   std::vector<Transport> transports{Transport::kIntraprocess, Transport::kSharedMemory,
                                     Transport::kUdp};
   double rate_hz = 1000.0;      // batches per second; 0: ping-pong (next batch on arrival)

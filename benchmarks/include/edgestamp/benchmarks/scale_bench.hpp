@@ -147,7 +147,8 @@ constexpr std::size_t kScaleInstanceLimit = 4096;
 
 struct ScaleOptions {
   std::string config;  // YAML with card and estimators; empty: the embedded demo config
-  std::string plugin;  // empty: the config's, else next to the binary
+  std::vector<std::string> overrides;  // --set KEY.PATH=VALUE, applied to the config
+  std::string plugin;                  // empty: the config's, else next to the binary
   std::vector<double> rates_hz{1000.0, 4000.0};
   std::vector<std::size_t> axes{16, 64, 256};  // K per run (ignored by find_max)
   double seconds = 30.0;                       // measured per run

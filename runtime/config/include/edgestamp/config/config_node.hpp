@@ -27,6 +27,8 @@ class ConfigNode {
   // (config_overrides.cpp: the syntax). The readers then check the overridden keys as any
   // other, and a message about one names it as "--set KEY.PATH=VALUE: " instead of a line.
   static ConfigNode load_file(const std::string& path, const std::vector<std::string>& overrides);
+  // `loaded` (a root just parsed, held by nothing else) with `overrides` applied as above.
+  static ConfigNode with_overrides(ConfigNode loaded, const std::vector<std::string>& overrides);
   static ConfigNode from_string(const std::string& text, const std::string& name);
 
   ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path);
