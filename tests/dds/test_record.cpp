@@ -48,7 +48,7 @@ using Clock = std::chrono::steady_clock;
 
 // Two axes on different motions, the three kinds of estimator the issue names.
 std::string live_yaml(int domain, const std::string& samples, const std::string& prefix,
-                      int depth = 1000) {
+                      int depth = 1000, const std::string& naming = "native") {
   std::ostringstream y;
   y << "card:\n  lines: 100\n  duration_s: 3600\n  errors: {seed: 5}\n"
        "  profile: {type: sine, amplitude_rad: pi/2, frequency_hz: 1}\n"
@@ -62,7 +62,8 @@ std::string live_yaml(int domain, const std::string& samples, const std::string&
        "  - {name: pll, type: pll, bandwidth_hz: 20, order: 3}\n"
        "dds:\n  domain_id: "
     << domain << "\n  transport: shm\n  samples: " << samples << "\n  topic_prefix: " << prefix
-    << "\n  events: {depth: " << depth << "}\n  estimates: {depth: " << depth << "}\n";
+    << "\n  events: {depth: " << depth << "}\n  estimates: {depth: " << depth << "}\n"
+    << "  naming: " << naming << "\n";
   return y.str();
 }
 
@@ -223,6 +224,49 @@ TEST(Record, ALiveRunRecordedAndComparedReproducesTheHostsEstimatesBitForBit) {
                                  " --no-plots --out " + test::shell_quoted(n.path("compared"))));
   EXPECT_EQ(compare.exit_code, 0) << compare.err;
   EXPECT_NE(compare.out.find("axis3"), std::string::npos) << compare.out;
+}
+
+// dds.naming: ros2 (rt/ topics, edgestamp_msgs types, keyless): the recorder subscribes by
+// the same names as the card publishes, both layouts, and misses nothing.
+TEST(Record, InRos2NamingItRecordsEverySampleTheCardPublishes) {
+  for (const std::string samples : {"per_axis", "per_period"}) {
+    SCOPED_TRACE(samples);
+    Nodes n;
+    const std::string yaml = live_yaml(test::unique_domain_id(), samples,
+                                       "rec" + std::to_string(::getpid()) + "/", 1000, "ros2");
+    n.config_path = n.dir.write("live.yaml", yaml);
+    n.recording = n.path("recording");
+    test::ChildProcess recorder({n.cli, "record", n.config_path, "--out", n.recording},
+                                n.path("record.out"), n.path("record.err"));
+    ASSERT_TRUE(recorder.started());
+    test::ChildProcess card(
+        {n.cli, "card", n.config_path, "--seconds", "2", "--wait-for-readers", "1"},
+        n.path("card.out"), n.path("card.err"));
+    ASSERT_TRUE(card.started());
+    EXPECT_EQ(card.wait(), 0) << card.err();
+    // Both axes' 2000 samples flushed (every 0.5 s) before the stop.
+    const auto flushed = [&] {
+      const std::string text = slurp(n.recording + "/recording.yaml");
+      std::size_t count = 0;
+      for (std::size_t at = text.find("samples: 2000"); at != std::string::npos;
+           at = text.find("samples: 2000", at + 1)) {
+        ++count;
+      }
+      return count >= 2;
+    };
+    EXPECT_TRUE(wait_until(10.0, flushed)) << recorder.err();
+    recorder.signal(SIGINT);
+    EXPECT_EQ(recorder.wait(), 0) << recorder.err();
+    const std::string report = slurp(n.path("record.out"));
+    for (const char* axis : {"axis 0", "axis 3"}) {
+      EXPECT_NE(
+          report.find(std::string("record: ") + axis + ": 2000 samples (sequences 0 to 1999)"),
+          std::string::npos)
+          << report << recorder.err();
+    }
+    EXPECT_NE(slurp(n.recording + "/recording.yaml").find("complete: true"), std::string::npos);
+    EXPECT_TRUE(std::filesystem::exists(n.recording + "/axis3/truth.csv"));
+  }
 }
 
 TEST(Record, AGapInTheLiveStreamIsReportedAndTheReplayRestartsAfterIt) {
