@@ -92,6 +92,7 @@ edgestamp_add_test(test_core
 )
 edgestamp_add_test(test_sim
   sim/test_encoder_errors.cpp
+  sim/test_wider_errors.cpp
   sim/test_encoder_simulator.cpp
   sim/test_motion_profiles.cpp
   sim/test_replay_card.cpp

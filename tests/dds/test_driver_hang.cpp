@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <set>
 #include <string>
 #include <thread>
 
@@ -21,6 +22,19 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The /dev/shm port segments of `domain`'s RTPS ports (7400 + 250 domain, 250 of them).
+std::set<std::string> port_segments(int domain) {
+  const int first = 7400 + 250 * domain;
+  std::set<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator("/dev/shm")) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("fastrtps_port", 0) != 0) continue;
+    const int port = std::atoi(name.c_str() + 13);
+    if (port >= first && port < first + 250) names.insert(name);
+  }
+  return names;
+}
+
 TEST(DriverHang, AStopEndsACardBlockedInItsDriversReadWithinItsBoundAndExit1) {
   const test::TempDir dir;
   test::DdsTestConfig c;
@@ -29,6 +43,9 @@ TEST(DriverHang, AStopEndsACardBlockedInItsDriversReadWithinItsBoundAndExit1) {
            "\n  parameters: {mode: hang, bad_sample: 100}\n";
   c.estimators = {"naive"};
   const std::string config = dir.write("hang.yaml", test::dds_test_yaml(c));
+  // A domain id is this process's alone while it runs, but an earlier test process may have
+  // had it and left port segments on purpose (a SIGKILLed node's): only new ones are the card's.
+  const std::set<std::string> before = port_segments(c.domain_id);
   test::ChildProcess card({EDGESTAMP_CLI_PATH, "card", config, "--teardown-timeout", "1"},
                           (dir.path() / "out.txt").string(), (dir.path() / "err.txt").string());
   ASSERT_TRUE(card.started());
@@ -46,14 +63,10 @@ TEST(DriverHang, AStopEndsACardBlockedInItsDriversReadWithinItsBoundAndExit1) {
                      "card driver's read() that does not return); exiting without teardown"),
             std::string::npos)
       << err;
-  // Its shared-memory port segments (RTPS ports 7400 + 250 domain ...; the domain is this
-  // test's alone) are removed on the way out.
-  const int first = 7400 + 250 * c.domain_id;
-  for (const auto& entry : std::filesystem::directory_iterator("/dev/shm")) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("fastrtps_port", 0) != 0) continue;
-    const int port = std::atoi(name.c_str() + 13);
-    EXPECT_FALSE(port >= first && port < first + 250) << "left in /dev/shm: " << name;
+  // Its shared-memory port segments (RTPS ports 7400 + 250 domain ...) are removed on the way
+  // out: none is left that was not there before it started.
+  for (const std::string& name : port_segments(c.domain_id)) {
+    EXPECT_EQ(before.count(name), 1u) << "left in /dev/shm: " << name;
   }
 }
 

@@ -7,7 +7,7 @@
 #
 #   peers   (default) discovery by unicast initial peers: dds.transport udp, dds.interfaces
 #           the node's own address, dds.peers the other two (no multicast anywhere)
-#   server  discovery through a Fast DDS discovery server (`fastdds discovery`, fastdds-tools)
+#   server  discovery through a Fast DDS discovery server (`fast-discovery-server`, what `fastdds discovery` runs; fastdds-tools)
 #           in the host's namespace: dds.transport xml with
 #           examples/deployment/discovery_server_client.xml
 #
@@ -98,7 +98,7 @@ setup() {
 [ "$(id -u)" -eq 0 ] || skip "needs root to create network namespaces (uid $(id -u))"
 command -v ip >/dev/null || skip "needs 'ip' from iproute2 (apt-get install iproute2)"
 if [ "$discovery" = server ]; then
-  command -v fastdds >/dev/null || skip "needs 'fastdds' from fastdds-tools for the discovery server"
+  command -v fast-discovery-server >/dev/null || skip "needs fast-discovery-server from fastdds-tools for the discovery server"
   [ -f "$profile" ] || fail "$profile: missing"
 fi
 
@@ -187,7 +187,9 @@ started_ns=$(date +%s%N)
 # between $! and the node, and signals would stop the subshell instead.
 limit=$((seconds + 40))
 if [ "$discovery" = server ]; then
-  ip netns exec "$prefix-host" "${machine[@]}" fastdds discovery -i 0 -l "${address[host]}" -p 11811 >"$work/server.out" 2>"$work/server.err" &
+  # The server itself, not the `fastdds discovery` wrapper: a signal to the wrapper leaves its
+  # child running (a failed run left a fast-discovery-server behind).
+  ip netns exec "$prefix-host" "${machine[@]}" fast-discovery-server -i 0 -l "${address[host]}" -p 11811 >"$work/server.out" 2>"$work/server.err" &
   pids+=($!)
   sleep 0.5
   kill -0 "${pids[-1]}" 2>/dev/null || fail "the discovery server did not start"

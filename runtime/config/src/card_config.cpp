@@ -52,6 +52,25 @@ unsigned register_bits(const ConfigNode& card, const std::string& key) {
   return static_cast<unsigned>(std::stoul(card.choice(key, "32", {"16", "32", "64"})));
 }
 
+}  // namespace
+
+sim::EncoderErrors encoder_errors(const ConfigNode& card) {
+  sim::EncoderErrors e;
+  if (const auto errors = card.optional_child("errors")) {
+    e.cycle_deg = errors->number("cycle_deg", e.cycle_deg);
+    e.pulse_width_deg = errors->number("pulse_width_deg", e.pulse_width_deg);
+    e.phase_deg = errors->number("phase_deg", e.phase_deg);
+    e.slit_width_deg = errors->number("slit_width_deg", e.slit_width_deg);
+    e.eccentricity_arcmin = errors->number("eccentricity_arcmin", e.eccentricity_arcmin);
+    e.eccentricity2_arcmin = errors->number("eccentricity2_arcmin", e.eccentricity2_arcmin);
+    e.seed = errors->unsigned_integer("seed", e.seed);
+    errors->reject_unknown();
+  }
+  return e;
+}
+
+namespace {
+
 std::unique_ptr<CounterCard> make_simulated(const ConfigNode& card) {
   SimulatedCardSettings s;
   s.lines = card.integer("lines", 100, 1, 10'000'000);
@@ -69,15 +88,8 @@ std::unique_ptr<CounterCard> make_simulated(const ConfigNode& card) {
         hardware->integer("registers", 5, 2, static_cast<std::int64_t>(kMaxFitEvents)));
     hardware->reject_unknown();
   }
-  if (const auto errors = card.optional_child("errors")) {
-    s.errors.cycle_deg = errors->number("cycle_deg", s.errors.cycle_deg);
-    s.errors.pulse_width_deg = errors->number("pulse_width_deg", s.errors.pulse_width_deg);
-    s.errors.phase_deg = errors->number("phase_deg", s.errors.phase_deg);
-    s.errors.eccentricity_arcmin =
-        errors->number("eccentricity_arcmin", s.errors.eccentricity_arcmin);
-    s.errors.seed = errors->unsigned_integer("seed", s.errors.seed);
-    errors->reject_unknown();
-  }
+  s.errors = encoder_errors(card);
+  s.clock_jitter_ns = card.number("clock_jitter_ns", 0.0);
   auto profile = make_profile(card.child("profile"));
   card.reject_unknown();
   return with_location(card, [&] { return std::make_unique<SimulatedCard>(s, profile); });

@@ -36,13 +36,14 @@ std::string encoder_identity(const ConfigNode& card) {
            " events=" + escaped_word(card.text("events", ""));
   }
   const SimulatedCardSettings defaults;
-  sim::EncoderErrors errors = defaults.errors;
-  if (const auto e = card.optional_child("errors")) {
-    errors.cycle_deg = e->number("cycle_deg", errors.cycle_deg);
-    errors.pulse_width_deg = e->number("pulse_width_deg", errors.pulse_width_deg);
-    errors.phase_deg = e->number("phase_deg", errors.phase_deg);
-    errors.eccentricity_arcmin = e->number("eccentricity_arcmin", errors.eccentricity_arcmin);
-    errors.seed = e->unsigned_integer("seed", errors.seed);
+  const sim::EncoderErrors errors = encoder_errors(card);
+  // The disc's terms added in issue 17 only when set: every earlier table's fingerprint holds.
+  std::string later_terms;
+  if (errors.slit_width_deg != 0.0) {
+    later_terms += " errors.slit_width_deg=" + number_text(errors.slit_width_deg);
+  }
+  if (errors.eccentricity2_arcmin != 0.0) {
+    later_terms += " errors.eccentricity2_arcmin=" + number_text(errors.eccentricity2_arcmin);
   }
   return "type=simulated lines=" +
          std::to_string(card.integer("lines", defaults.lines, 1, 10'000'000)) +
@@ -53,7 +54,7 @@ std::string encoder_identity(const ConfigNode& card) {
          " errors.pulse_width_deg=" + number_text(errors.pulse_width_deg) +
          " errors.phase_deg=" + number_text(errors.phase_deg) +
          " errors.eccentricity_arcmin=" + number_text(errors.eccentricity_arcmin) +
-         " errors.seed=" + std::to_string(errors.seed);
+         " errors.seed=" + std::to_string(errors.seed) + later_terms;
 }
 
 }  // namespace edgestamp

@@ -37,20 +37,28 @@ void validate(std::int64_t lines, const EncoderErrors& errors) {
   require_magnitude("pulse_width_deg", errors.pulse_width_deg);
   require_magnitude("phase_deg", errors.phase_deg);
   require_magnitude("eccentricity_arcmin", errors.eccentricity_arcmin);
+  require_magnitude("eccentricity2_arcmin", errors.eccentricity2_arcmin);
+  require_magnitude("slit_width_deg", errors.slit_width_deg);
   // Neighbouring edges are 90 °e apart nominally; the worst case of the signs and line offsets
   // brings them C + P + phi closer. Eccentricity is a sine over a revolution, so between
   // neighbours it moves by at most 2 pi E / 21600 counts = pi E / 120 °e. The bound below is
-  // conservative (it counts phi twice) and keeps every neighbour gap positive.
-  const double eccentricity_step_deg = std::numbers::pi * errors.eccentricity_arcmin / 120.0;
+  // conservative (it counts phi twice) and keeps every neighbour gap positive. The twice-per-
+  // revolution term moves neighbours twice as much per count; a slit's width moves its falling
+  // edges by up to W/2 against the rising edge before them.
+  const double eccentricity_step_deg =
+      std::numbers::pi * (errors.eccentricity_arcmin + 2.0 * errors.eccentricity2_arcmin) / 120.0;
   const double bound_deg = errors.cycle_deg / 2.0 + errors.pulse_width_deg / 2.0 +
-                           errors.phase_deg + eccentricity_step_deg;
+                           errors.phase_deg + errors.slit_width_deg / 2.0 + eccentricity_step_deg;
   if (!(bound_deg < 45.0)) {
     throw Error(
         "encoder: errors too large: edges would cross (cycle/2 + pulse_width/2 + phase + "
-        "eccentricity step must stay below 45 °e; cycle_deg = " +
+        "slit_width/2 + eccentricity step must stay below 45 °e; cycle_deg = " +
         show(errors.cycle_deg) + ", pulse_width_deg = " + show(errors.pulse_width_deg) +
-        ", phase_deg = " + show(errors.phase_deg) + ", eccentricity_arcmin = " +
-        show(errors.eccentricity_arcmin) + " give " + show(bound_deg) + " °e)");
+        ", phase_deg = " + show(errors.phase_deg) +
+        ", slit_width_deg = " + show(errors.slit_width_deg) +
+        ", eccentricity_arcmin = " + show(errors.eccentricity_arcmin) +
+        ", eccentricity2_arcmin = " + show(errors.eccentricity2_arcmin) + " give " +
+        show(bound_deg) + " °e)");
   }
 }
 
@@ -113,10 +121,30 @@ EncoderModel::EncoderModel(std::int64_t lines, const EncoderErrors& errors)
       offsets_counts_[static_cast<std::size_t>(edge)] = offset_counts;
     }
   }
+
+  // The terms added later (twice per revolution, slit width) draw after all the others and
+  // are added only when non-zero, so a disc without them is the same table bit for bit.
+  eccentricity2_phase_rad_ = 2.0 * std::numbers::pi * draw_unit(generator);
+  const double eccentricity2_counts =
+      errors.eccentricity2_arcmin * static_cast<double>(counts_per_rev_) / kArcminPerRev;
+  const double w = errors.slit_width_deg;
+  for (std::int64_t line = 0; line < lines; ++line) {
+    const double width_deg = w * (draw_unit(generator) - 0.5);
+    for (std::int64_t k = 0; k < 4; ++k) {
+      const std::int64_t edge = 4 * line + k;
+      double& offset_counts = offsets_counts_[static_cast<std::size_t>(edge)];
+      if (w != 0.0 && k >= 2) offset_counts += width_deg / kDegPerCount;  // falling edges
+      if (eccentricity2_counts != 0.0) {
+        const double theta_rad = rad_per_count * static_cast<double>(edge);
+        offset_counts +=
+            eccentricity2_counts * std::sin(2.0 * theta_rad + eccentricity2_phase_rad_);
+      }
+    }
+  }
 }
 
 EncoderModel EncoderModel::ideal(std::int64_t lines) {
-  return EncoderModel(lines, EncoderErrors{0.0, 0.0, 0.0, 0.0, 1});
+  return EncoderModel(lines, EncoderErrors{0.0, 0.0, 0.0, 0.0, 1, 0.0, 0.0});
 }
 
 double EncoderModel::counts_per_rad() const {

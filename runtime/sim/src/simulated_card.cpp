@@ -80,6 +80,13 @@ SimulatedCard::SimulatedCard(const SimulatedCardSettings& settings,
     throw Error("card.duration_s = " + std::to_string(settings_.duration_s) + " must be > 0");
   }
   if (settings_.fifo_depth == 0) throw Error("card.fifo_depth must be at least 1");
+  if (!(std::isfinite(settings_.clock_jitter_ns) && settings_.clock_jitter_ns >= 0.0 &&
+        settings_.clock_jitter_ns <= 1e6)) {
+    throw Error("card.clock_jitter_ns = " + std::to_string(settings_.clock_jitter_ns) +
+                " must be in [0, 1e6] (ns RMS)");
+  }
+  // Its own stream (seed mixed with a constant): the encoder's draws stay as they were.
+  jitter_generator_.seed(settings_.errors.seed ^ 0x9e3779b97f4a7c15ULL);
   if (settings_.hardware_skip_registers == 1 || settings_.hardware_skip_registers > kMaxFitEvents) {
     throw Error(
         "card.hardware_skip.registers = " + std::to_string(settings_.hardware_skip_registers) +
@@ -148,6 +155,22 @@ void SimulatedCard::latch_register_file(std::int64_t sample_ticks, RawBatch& bat
   }
 }
 
+void SimulatedCard::add_jitter(double previous_sample_t_s, double sample_t_s) {
+  const double rms_s = settings_.clock_jitter_ns * 1e-9;
+  // A card latches an edge when it happens: never into an earlier sample than the edge's own.
+  const double earliest_s = std::min(previous_sample_t_s + 1.0 / settings_.clock_hz, sample_t_s);
+  for (sim::Crossing& c : crossings_) {
+    // Box-Muller from the generator's raw bits (the standard distributions differ between
+    // standard libraries; this stream is the same everywhere).
+    const double u1 = 1.0 - static_cast<double>(jitter_generator_() >> 11) * 0x1.0p-53;
+    const double u2 = static_cast<double>(jitter_generator_() >> 11) * 0x1.0p-53;
+    const double z = std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+    const double t = c.t_s + rms_s * std::clamp(z, -3.0, 3.0);
+    c.t_s = std::clamp(t, std::max(last_latched_t_s_, earliest_s), sample_t_s);
+    last_latched_t_s_ = c.t_s;
+  }
+}
+
 bool SimulatedCard::next(RawBatch& batch) {
   if (next_sample_ >= samples_) return false;
   const std::uint64_t k = next_sample_++;
@@ -156,6 +179,9 @@ bool SimulatedCard::next(RawBatch& batch) {
 
   crossings_.clear();
   simulator_.advance(t_s, crossings_);
+  if (settings_.clock_jitter_ns > 0.0) {
+    add_jitter(static_cast<double>(sample_ticks - ticks_per_sample_) / settings_.clock_hz, t_s);
+  }
 
   batch.sequence = k;
   batch.t_s = t_s;

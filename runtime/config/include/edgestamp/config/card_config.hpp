@@ -9,6 +9,7 @@
 
 #include "edgestamp/config/config_node.hpp"
 #include "edgestamp/core/counter_card.hpp"
+#include "edgestamp/sim/encoder_model.hpp"
 #include "edgestamp/sim/motion_profile.hpp"
 
 namespace edgestamp {
@@ -40,6 +41,11 @@ struct CardSize {
   std::uint64_t edge_table_bytes = 0;
 };
 CardSize card_size(const ConfigNode& card);
+
+// A simulated card's `errors` map (cycle_deg, pulse_width_deg, phase_deg, slit_width_deg,
+// eccentricity_arcmin, eccentricity2_arcmin, seed), the defaults for keys not given; unknown
+// keys are errors. No `errors` key: the defaults.
+sim::EncoderErrors encoder_errors(const ConfigNode& card);
 
 // The `profile` map: type sine | constant_velocity | constant_acceleration | trapezoid |
 // vibration | chirp, with the type's keys.

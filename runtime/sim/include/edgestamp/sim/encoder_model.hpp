@@ -8,13 +8,21 @@
 //   pulse width channel A is high for 180 + s_A P °e, centred (A rising -s_A P/2, A falling
 //               180 + s_A P/2); channel B the same with s_B around its own centre;
 //   phase       every B edge moves by s_phase * phi;
-//   eccentricity E sin(theta + phi0) arcmin with theta the nominal mechanical angle of the edge.
+//   eccentricity E sin(theta + phi0) arcmin with theta the nominal mechanical angle of the edge;
+//   twice per revolution
+//               E2 sin(2 theta + phi2) arcmin: a tilted or elliptic disc;
+//   slit width  slit l is w_l wider, w_l uniform in [-W/2, W/2): the falling edges of both
+//               channels (which read the slit's trailing side) move by w_l, the rising ones stay.
+//               The cycle error above is each slit's random position; this is its random size.
 //
 // Random draws, all from std::mt19937_64(seed), taken in this order and always all of them, so
 // that changing one magnitude leaves the other drawn values unchanged:
 //   1. s_A, 2. s_B, 3. s_phase: +1 if the draw's top bit is set, else -1;
 //   4. phi0 = 2 pi u;
 //   5 .. 4+lines. eps_l = C (u - 1/2) for l = 0, 1, ..., lines-1;
+//   5+lines. phi2 = 2 pi u;
+//   6+lines .. 5+2 lines. w_l = W (u - 1/2) for l = 0, 1, ..., lines-1;
+// (the draws added with E2 and W come after the others: every earlier disc is unchanged)
 // with u = (draw >> 11) * 2^-53 in [0, 1). The standard distributions are not used because their
 // output differs between standard libraries; these tables are the same everywhere.
 #pragma once
@@ -31,6 +39,8 @@ struct EncoderErrors {
   double phase_deg = 2.0;            // phi: A/B quadrature error
   double eccentricity_arcmin = 0.0;  // E: once-per-revolution amplitude
   std::uint64_t seed = 1;
+  double eccentricity2_arcmin = 0.0;  // E2: twice-per-revolution amplitude
+  double slit_width_deg = 0.0;        // W: random width of each slit, peak-to-peak
 };
 
 class EncoderModel {
@@ -64,6 +74,7 @@ class EncoderModel {
   int pulse_sign_b() const { return pulse_sign_b_; }
   int phase_sign() const { return phase_sign_; }
   double eccentricity_phase_rad() const { return eccentricity_phase_rad_; }
+  double eccentricity2_phase_rad() const { return eccentricity2_phase_rad_; }
 
  private:
   std::int64_t lines_;
@@ -73,6 +84,7 @@ class EncoderModel {
   int pulse_sign_b_ = 1;
   int phase_sign_ = 1;
   double eccentricity_phase_rad_ = 0.0;
+  double eccentricity2_phase_rad_ = 0.0;
   std::vector<double> offsets_counts_;
 };
 

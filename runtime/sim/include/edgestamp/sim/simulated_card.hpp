@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <random>
 #include <vector>
 
 #include "edgestamp/core/counter_card.hpp"
@@ -32,6 +33,11 @@ struct SimulatedCardSettings {
   // register file every sample. 0 registers: off (a plain event FIFO).
   std::uint32_t hardware_skip_registers = 0;
   std::uint32_t hardware_skip = 0;
+  // Capture-clock jitter: each transition is latched at its time plus a Gaussian error of this
+  // RMS (bounded at 3 RMS, never before the previous transition's latched time, always within
+  // its own sample period: after the previous sample instant, at or before this one), drawn in
+  // order from errors.seed's own stream: the disc is unchanged.
+  double clock_jitter_ns = 0.0;
 };
 
 class SimulatedCard final : public CounterCard {
@@ -54,6 +60,7 @@ class SimulatedCard final : public CounterCard {
   std::uint64_t raw_count(std::int64_t count) const;
   void latch_fifo(std::int64_t sample_ticks, RawBatch& batch);
   void latch_register_file(std::int64_t sample_ticks, RawBatch& batch);
+  void add_jitter(double previous_sample_t_s, double sample_t_s);
 
  public:
   const sim::EncoderModel& encoder() const { return encoder_; }
@@ -73,6 +80,8 @@ class SimulatedCard final : public CounterCard {
   std::vector<sim::Crossing> crossings_;
   std::unique_ptr<SkipEventWindow> registers_;  // hardware skip mode only
   std::int64_t count_before_;                   // counter before the next crossing
+  std::mt19937_64 jitter_generator_;            // clock_jitter_ns > 0 only
+  double last_latched_t_s_ = -1e300;            // the previous transition's jittered time
 };
 
 }  // namespace edgestamp
