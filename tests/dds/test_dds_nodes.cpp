@@ -226,6 +226,9 @@ TEST(Injection, TheHostSurvivesBadBatchesFlagsThemAndRecovers) {
 TEST(OldSamples, ABacklogIsFlaggedLateAndTheMonitorShowsItsAge) {
   test::DdsTestConfig c = config_of("shm");
   c.estimators = {"naive", "ts3"};
+  // LATE past 20 periods (20 ms), not the default 2: a host slowed by a sanitizer on a busy
+  // machine took over 2 ms for every sample (all 400 LATE); the burst is 100 ms deep.
+  c.stale_after_periods = 20;
   const std::string yaml = test::dds_test_yaml(c);
   const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
   const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
@@ -275,8 +278,8 @@ TEST(OldSamples, ABacklogIsFlaggedLateAndTheMonitorShowsItsAge) {
     SCOPED_TRACE(row.estimator);
     const auto& got = received[row.estimator];
     ASSERT_EQ(got.size(), 400u);
-    // The burst's samples were 100 ms down to 0 ms old: all but the last two (and any other
-    // the machine delayed past 2 ms) LATE, and VALID cleared on every one.
+    // The burst's samples were 100 ms down to 0 ms old: all but the last twenty (and any other
+    // the machine delayed past 20 ms) LATE, and VALID cleared on every one.
     std::size_t late_in_burst = 0, late = 0;
     for (const msg::Estimate& e : got) {
       if ((e.status() & status::kLate) == 0) continue;
@@ -284,7 +287,7 @@ TEST(OldSamples, ABacklogIsFlaggedLateAndTheMonitorShowsItsAge) {
       EXPECT_EQ(e.status() & status::kValid, 0u) << e.source_sequence_number();
       if (e.source_sequence_number() >= 200 && e.source_sequence_number() < 300) ++late_in_burst;
     }
-    EXPECT_GE(late_in_burst, 90u);
+    EXPECT_GE(late_in_burst, 75u);
     EXPECT_EQ(row.late, late);
     EXPECT_LT(row.late, 400u) << "paced samples are fresh";
     EXPECT_GE(row.age_max_ms, 90.0);
