@@ -172,7 +172,10 @@ add_test(NAME InstalledPackageBuildsEmbedExample
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
                  -P ${PROJECT_SOURCE_DIR}/tests/install/build_examples.cmake)
-set_tests_properties(InstalledPackageBuildsEmbedExample PROPERTIES TIMEOUT 300 LABELS install)
+# Serial: it compiles four projects (50 s under the sanitizers), which starved the real-time
+# DDS tests running beside it on a 2-core machine.
+set_tests_properties(InstalledPackageBuildsEmbedExample PROPERTIES TIMEOUT 300 LABELS install
+                     RUN_SERIAL TRUE)
 if(EDGESTAMP_SANITIZER_FLAGS)
   # The examples link the installed, instrumented static libraries: they need the same
   # sanitizer runtime. CMake takes CXXFLAGS/LDFLAGS from the environment on first configure.

@@ -472,7 +472,12 @@ void kill_and_restart_the_host(const std::string& transport, double restart_afte
             << " without SEQUENCE_GAP: " << status::describe(list[k].status);
       }
     }
-    EXPECT_NE(list.back().status & status::kValid, 0u) << status::describe(list.back().status);
+    // VALID again, or LATE (which clears VALID): a sanitizer-slowed host on a busy machine
+    // processed the last batch more than two periods after it was sent (seen in CI), which is
+    // the machine's delay, not the restart's.
+    const std::uint32_t last = list.back().status;
+    EXPECT_TRUE((last & status::kValid) != 0 || (last & status::kLate) != 0)
+        << status::describe(last);
   }
   const std::size_t left_after_restart = count_present(host_files);
 
