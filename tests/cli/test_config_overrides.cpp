@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "file_text.hpp"
 #include "run_cli.hpp"
 #include "temp_dir.hpp"
 
@@ -16,13 +17,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::shell_quoted;
-
-std::string contents(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;
@@ -43,6 +37,13 @@ std::string event_log() {
   std::string csv = "ticks,count\n";
   for (int k = 1; k <= 60; ++k) csv += std::to_string(10 * k - 5) + "," + std::to_string(k) + "\n";
   return csv;
+}
+
+// The `card:` block replaying `events` (written by event_log()); `events` is its third line.
+std::string replay_card(const std::string& events) {
+  return "card:\n  type: replay\n  events: " + events +
+         "\n  clock_hz: 1000\n  rate_hz: 100\n  counts_per_rev: 400\n"
+         "  counter_bits: 16\n  timestamp_bits: 16\n";
 }
 
 // A config in DIR/cfg naming a plugin, an event log, a card driver and a calibration table,
@@ -76,17 +77,8 @@ class ConfigPaths : public ::testing::Test {
 };
 
 TEST_F(ConfigPaths, PluginEventsAndCalibrationFileResolveAgainstTheConfigsFolder) {
-  const std::string config = write(R"(plugin: lib/copy.so
-warmup_s: 0
-card:
-  type: replay
-  events: logs/events.csv
-  clock_hz: 1000
-  rate_hz: 100
-  counts_per_rev: 400
-  counter_bits: 16
-  timestamp_bits: 16
-estimators:
+  const std::string config =
+      write("plugin: lib/copy.so\nwarmup_s: 0\n" + replay_card("logs/events.csv") + R"(estimators:
   - {name: ts, type: time_stamping, calibrate: true, calibration_file: "tables/ts_{axis}.csv"}
 )");
   const test::CliRun run = compare(config);
@@ -111,17 +103,8 @@ estimators:
 
 // A file that is not there is named by the path that was looked for: the resolved one.
 TEST_F(ConfigPaths, AMissingFileIsNamedByItsResolvedPath) {
-  const std::string config = write(R"(card:
-  type: replay
-  events: logs/missing.csv
-  clock_hz: 1000
-  rate_hz: 100
-  counts_per_rev: 400
-  counter_bits: 16
-  timestamp_bits: 16
-estimators:
-  - {name: ts, type: time_stamping}
-)");
+  const std::string config =
+      write(replay_card("logs/missing.csv") + "estimators:\n  - {name: ts, type: time_stamping}\n");
   const test::CliRun run = compare(config);
   EXPECT_EQ(run.exit_code, 2) << run.err;
   EXPECT_NE(run.err.find(config + ":3: card.events: " + (cfg() / "logs/missing.csv").string()),
@@ -165,7 +148,7 @@ TEST_F(ConfigOverrides, SetOverridesKeysByPathByNameAndByIndex) {
   const auto summary = [&](const std::string& sets, const std::string& out) {
     const test::CliRun run = compare(config, sets, out);
     EXPECT_EQ(run.exit_code, 0) << sets << "\n" << run.err;
-    return contents(dir_.path() / out / "summary.csv");
+    return test::file_text(dir_.path() / out / "summary.csv");
   };
   const std::string as_written = summary("", "plain");
   ASSERT_FALSE(as_written.empty());
@@ -177,12 +160,12 @@ TEST_F(ConfigOverrides, SetOverridesKeysByPathByNameAndByIndex) {
       as_written);
   // A list element by its name and by its index.
   summary(" --set estimators.ts.skip=2 --set 'estimators[0].name=diff'", "estimators");
-  const std::string parameters = contents(dir_.path() / "estimators/parameters.csv");
+  const std::string parameters = test::file_text(dir_.path() / "estimators/parameters.csv");
   EXPECT_NE(parameters.find(",ts,skip,2,"), std::string::npos) << parameters;
   EXPECT_NE(parameters.find(",diff,"), std::string::npos) << parameters;
   EXPECT_EQ(parameters.find(",naive,"), std::string::npos) << parameters;
   // The file itself is unchanged.
-  EXPECT_NE(contents(config).find("skip: 0"), std::string::npos);
+  EXPECT_NE(test::file_text(config).find("skip: 0"), std::string::npos);
 }
 
 // What the loader says about an overridden key names the --set, not a line of the file.

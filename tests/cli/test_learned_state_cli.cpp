@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "dds_test_config.hpp"
+#include "file_text.hpp"
 #include "in_child.hpp"
 #include "run_cli.hpp"
 #include "temp_dir.hpp"
@@ -22,13 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::shell_quoted;
-
-std::string contents(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // A compare config whose calibrating estimator keeps its table in `table`.
 std::string write_config(const test::TempDir& dir, const fs::path& table) {
@@ -73,7 +67,7 @@ std::string one_error(const fs::path& table, const std::string& why) {
 std::string learn(const test::TempDir& dir, const fs::path& table) {
   const test::CliRun first = compare(dir, write_config(dir, table));
   EXPECT_EQ(first.exit_code, 0) << first.err;
-  return contents(table);
+  return test::file_text(table);
 }
 
 TEST(LearnedStateCli, ASaveIntoAMissingDirectoryExitsOneWithOneLineNamingTheFile) {
@@ -99,7 +93,7 @@ TEST(LearnedStateCli, ASaveOverAFullDiskExitsOneAndKeepsThePreviousTable) {
   });
   ASSERT_TRUE(child.finished);
   EXPECT_EQ(child.report, one_error(table, "write: File too large"));
-  EXPECT_TRUE(contents(table) == previous) << "the previous table changed";
+  EXPECT_TRUE(test::file_text(table) == previous) << "the previous table changed";
   EXPECT_EQ(temporaries(dir.path()), std::vector<std::string>{});
 }
 
@@ -124,7 +118,7 @@ std::string on_tmpfs(const test::TempDir& dir, const std::string& previous, bool
     }
   }
   std::string report = outcome(compare(dir, write_config(dir, table)));
-  if (contents(table) != previous) report += "the previous table changed\n";
+  if (test::file_text(table) != previous) report += "the previous table changed\n";
   for (const std::string& t : temporaries(mounted)) report += "left " + t + "\n";
   return report;
 }

@@ -14,6 +14,7 @@
 #include "edgestamp/config/card_config.hpp"
 #include "edgestamp/sim/event_log.hpp"
 #include "expect_error.hpp"
+#include "file_text.hpp"
 #include "temp_dir.hpp"
 
 namespace edgestamp {
@@ -39,13 +40,6 @@ const EstimatorRun& estimator(const ScenarioRun& run, const std::string& name) {
     if (e.name == name) return e;
   }
   throw std::runtime_error("no estimator " + name);
-}
-
-std::string read(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 const char* kSine = R"(
@@ -199,17 +193,17 @@ TEST(Compare, SameConfigAndSeedGiveByteIdenticalCsvs) {
   for (const auto& entry : fs::recursive_directory_iterator(first)) {
     if (!entry.is_regular_file()) continue;
     const fs::path twin = second / fs::relative(entry.path(), first);
-    EXPECT_EQ(read(entry.path()), read(twin)) << entry.path();
+    EXPECT_EQ(test::file_text(entry.path()), test::file_text(twin)) << entry.path();
     ++files;
   }
   // summary, parameters, ranking, overall_ranking; 4 estimators; reference, edge_errors
   EXPECT_EQ(files, 4u + 4u + 2u);
-  const std::string summary = read(first / "summary.csv");
+  const std::string summary = test::file_text(first / "summary.csv");
   EXPECT_EQ(summary.substr(0, summary.find('\n')),
             "scenario,estimator,samples,rms_position,rms_velocity,rms_acceleration,"
             "max_position,max_velocity,max_acceleration");
   EXPECT_NE(summary.find("default,ts[skip=2],4000,"), std::string::npos) << summary;
-  const std::string trace = read(first / "default" / "ts[skip=2].csv");
+  const std::string trace = test::file_text(first / "default" / "ts[skip=2].csv");
   EXPECT_EQ(trace.substr(0, trace.find('\n')),
             "sample,t,position,velocity,acceleration,status,skip");
 }

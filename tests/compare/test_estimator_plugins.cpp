@@ -17,6 +17,7 @@
 #include "edgestamp/config/runtime_config.hpp"
 #include "edgestamp/core/error.hpp"
 #include "expect_error.hpp"
+#include "file_text.hpp"
 #include "run_cli.hpp"
 #include "temp_dir.hpp"
 
@@ -49,13 +50,6 @@ class EstimatorPlugins : public ::testing::Test {
 
   test::TempDir dir_;
 };
-
-std::string contents(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 TEST_F(EstimatorPlugins, OneRunTakesEachEstimatorFromItsOwnPlugin) {
   // Relative to the config's folder, not the working directory (the test runs elsewhere).
@@ -214,7 +208,7 @@ scenarios:
   write_results(out.string(), config, runs);
   const std::string builtin_path = EDGESTAMP_PLUGIN_PATH;
   const std::string version = builtin->descriptor().plugin_version;
-  EXPECT_EQ(contents(out / "parameters.csv"),
+  EXPECT_EQ(test::file_text(out / "parameters.csv"),
             "scenario,estimator,key,value,plugin\n"
             "fast,,frequency_hz,2,\n"
             "fast,naive,strategy,naive_difference," +

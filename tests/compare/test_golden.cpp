@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "file_text.hpp"
 #include "run_cli.hpp"
 #include "temp_dir.hpp"
 
@@ -18,13 +19,6 @@ namespace fs = std::filesystem;
 
 const fs::path kSource = EDGESTAMP_SOURCE_DIR;
 
-std::string contents(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 void expect_golden_summary(const std::string& example) {
   const test::TempDir dir;
   const test::CliRun run =
@@ -33,9 +27,9 @@ void expect_golden_summary(const std::string& example) {
                         " --no-plots --out " + test::shell_quoted(dir.path()));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const std::string golden =
-      contents(kSource / "tests/compare/golden" / (example + "_summary.csv"));
+      test::file_text(kSource / "tests/compare/golden" / (example + "_summary.csv"));
   ASSERT_FALSE(golden.empty());
-  EXPECT_TRUE(contents(dir.path() / "summary.csv") == golden)
+  EXPECT_TRUE(test::file_text(dir.path() / "summary.csv") == golden)
       << example << ": summary.csv differs from tests/compare/golden/" << example << "_summary.csv";
 }
 
@@ -53,8 +47,8 @@ TEST(Golden, TheLearnedEdgeTableIsByteIdentical) {
                               test::shell_quoted(dir.path() / "out");
   const test::CliRun run = test::run_cli("/bin/sh", "-c " + test::shell_quoted(command));
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  EXPECT_TRUE(contents(dir.path() / "learned_edge_table.csv") ==
-              contents(kSource / "tests/compare/golden/learned_edge_table.csv"));
+  EXPECT_TRUE(test::file_text(dir.path() / "learned_edge_table.csv") ==
+              test::file_text(kSource / "tests/compare/golden/learned_edge_table.csv"));
   EXPECT_FALSE(fs::exists(dir.path() / "learned_edge_table.csv.tmp"));
 }
 

@@ -13,19 +13,13 @@
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/estimator.hpp"
 #include "expect_throw.hpp"
+#include "file_text.hpp"
 #include "temp_dir.hpp"
 
 namespace edgestamp {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string contents(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 std::string config(const fs::path& table, const std::string& scenario, const std::string& seed) {
   return R"(
@@ -63,22 +57,22 @@ TEST(CompareLearnedTables, AScenarioLoadsOnlyTheTableOfItsNameAndCard) {
   const test::TempDir dir;
   const fs::path table = dir.path() / "cal.txt";
   const std::size_t learning = first_calibrated(run(config(table, "slow", "3")));
-  const std::string learned = contents(table);
+  const std::string learned = test::file_text(table);
   ASSERT_NE(learned.find("# axis slow\n"), std::string::npos) << learned.substr(0, 200);
 
   test::expect_throw<Error>(
       [&] { run(config(table, "fast", "3")); },
       {table.string() + ": line 2: written for axis slow, this is axis fast"});
-  EXPECT_EQ(contents(table), learned);
+  EXPECT_EQ(test::file_text(table), learned);
   test::expect_throw<Error>(
       [&] { run(config(table, "slow", "4")); },
       {table.string() + ": line 6: encoder fingerprint ", "(card.errors.seed 3 -> 4)"});
-  EXPECT_EQ(contents(table), learned);
+  EXPECT_EQ(test::file_text(table), learned);
 
   // Its own scenario and card restore it: calibrated from the first revolutions on.
   const std::size_t restored = first_calibrated(run(config(table, "slow", "3")));
   EXPECT_LT(restored, learning) << "the table was not restored";
-  EXPECT_NE(contents(table), learned) << "learned more: saved again";
+  EXPECT_NE(test::file_text(table), learned) << "learned more: saved again";
 }
 
 }  // namespace

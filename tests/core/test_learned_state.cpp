@@ -20,6 +20,7 @@
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/core/learned_state.hpp"
 #include "expect_throw.hpp"
+#include "file_text.hpp"
 #include "in_child.hpp"
 #include "learner.hpp"
 #include "temp_dir.hpp"
@@ -28,13 +29,6 @@ namespace edgestamp {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string contents(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 using test::chain_of;
 using test::Learner;
@@ -69,7 +63,7 @@ TEST(LearnedState, RoundTripsAndSavesOnlyWhatLearned) {
   learners[2]->learned_ = "table 3";  // no file configured for it: not saved
   EXPECT_EQ(save_learned_state(chain, files_of({a, b, ""})), 1u);
   // The host's envelope, then the estimator's text unchanged.
-  const std::string saved = contents(a);
+  const std::string saved = test::file_text(a);
   EXPECT_EQ(saved.rfind("# edgestamp learned state 1\n# axis 0\n# estimator e0\n", 0), 0u) << saved;
   EXPECT_EQ(saved.substr(saved.size() - 7), "table 1");
   EXPECT_FALSE(fs::exists(b));
@@ -88,7 +82,7 @@ TEST(LearnedState, AForeignOrCorruptFileIsAOneLineErrorNamingItAndIsKept) {
   AxisChain chain = chain_of(learners, 1);
   test::expect_throw<Error>([&] { load_learned_state(chain, files_of({file})); },
                             {file + ": line 1: not a learned-state file"});
-  EXPECT_EQ(contents(file), "a,b,c\n");
+  EXPECT_EQ(test::file_text(file), "a,b,c\n");
   // A whole envelope around a text the estimator refuses: its refusal, naming the file.
   const std::string wrapped =
       dir.write("cal_1.csv", wrap_learned_state(files_of({""})[0].owner, "a,b,c\n"));
@@ -126,7 +120,7 @@ std::string failed_save_outcome(const std::string& file, const std::string& prev
   } catch (const Error& e) {
     message = e.what();
   }
-  return message + "\n" + (contents(file) == previous ? "kept" : "changed") + "\n" +
+  return message + "\n" + (test::file_text(file) == previous ? "kept" : "changed") + "\n" +
          (fs::exists(file + ".tmp") ? "temporary left" : "no temporary");
 }
 
@@ -145,7 +139,7 @@ TEST(LearnedState, ASaveBeyondTheFileSizeLimitFailsKeepsThePreviousTableAndNoTem
   });
   ASSERT_TRUE(child.finished);
   EXPECT_EQ(child.report, file + ": cannot be saved: write: File too large\nkept\nno temporary");
-  EXPECT_EQ(contents(file), previous);
+  EXPECT_EQ(test::file_text(file), previous);
 }
 
 // A real full file system and a read-only one: tmpfs mounts in a mount namespace of the
@@ -251,7 +245,7 @@ TEST(LearnedState, SigkillDuringSavesLeavesAWholeTable) {
     int status = 0;
     ::waitpid(child, &status, 0);
     ASSERT_TRUE(WIFSIGNALED(status)) << "the child saved nothing or failed";
-    const std::string now = contents(file);
+    const std::string now = test::file_text(file);
     ASSERT_TRUE(now == first || now == second)
         << "round " << round << ": " << now.size() << " bytes, not a whole table";
     if (fs::exists(file + ".tmp")) ++killed_mid_save;

@@ -14,6 +14,7 @@
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/core/learned_state.hpp"
 #include "expect_throw.hpp"
+#include "file_text.hpp"
 #include "learner.hpp"
 #include "temp_dir.hpp"
 
@@ -23,13 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 using test::chain_of;
 using test::Learner;
-
-std::string contents(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 const char* const kEncoder =
     "type=simulated lines=100 clock_hz=20000000 counter_bits=32 timestamp_bits=32 "
@@ -52,7 +46,7 @@ std::string saved_table(const test::TempDir& dir, const LearnedStateOwner& owner
 // restored, the file byte for byte as it was.
 void expect_refused(const std::string& file, const LearnedStateOwner& owner,
                     const std::string& message) {
-  const std::string before = contents(file);
+  const std::string before = test::file_text(file);
   std::vector<Learner*> learners;
   AxisChain chain = chain_of(learners, 1);
   test::expect_throw<Error>(
@@ -61,13 +55,13 @@ void expect_refused(const std::string& file, const LearnedStateOwner& owner,
       },
       {file + ": " + message});
   EXPECT_EQ(learners[0]->restored_, "") << "a refused table was restored";
-  EXPECT_EQ(contents(file), before) << "a refused table was changed";
+  EXPECT_EQ(test::file_text(file), before) << "a refused table was changed";
 }
 
 TEST(LearnedStateEnvelope, TheSameAxisRestoresExactlyWhatWasLearned) {
   const test::TempDir dir;
   const std::string file = saved_table(dir, axis0());
-  const std::string text = contents(file);
+  const std::string text = test::file_text(file);
   EXPECT_EQ(text.rfind("# edgestamp learned state 1\n# axis 0\n# estimator ts0_cal\n"
                        "# strategy time_stamping\n# counts_per_rev 400\n# encoder " +
                            encoder_fingerprint(kEncoder) + " " + kEncoder + "\n# checksum fnv1a64 ",
@@ -134,7 +128,7 @@ TEST(LearnedStateEnvelope, AnotherEncoderIsRefusedNamingTheKeyThatChanged) {
 TEST(LearnedStateEnvelope, AnEditedOrTruncatedTableIsRefusedByItsChecksum) {
   const test::TempDir dir;
   const std::string file = saved_table(dir, axis0());
-  const std::string whole = contents(file);
+  const std::string whole = test::file_text(file);
   const std::string checksum = "line 7: checksum mismatch: the table was edited or truncated";
   std::string edited = whole;
   edited[edited.size() - 2] = '9';  // "table of axis 0" -> "table of axis 9"
@@ -181,7 +175,7 @@ TEST(LearnedStateEnvelope, TheEstimatorsRefusalNamesTheLineOfTheFile) {
   const std::string file =
       dir.write("cal.txt", wrap_learned_state(axis0(), "table bad\nan edge\n"));
   expect_refused(file, axis0(), "line 9: a bad edge");
-  EXPECT_EQ(unwrap_learned_state(file, axis0(), contents(file)), "table bad\nan edge\n");
+  EXPECT_EQ(unwrap_learned_state(file, axis0(), test::file_text(file)), "table bad\nan edge\n");
 }
 
 // Names with spaces or newlines (a compare scenario, a replay path) stay one word of one
@@ -191,7 +185,7 @@ TEST(LearnedStateEnvelope, NamesWithSpacesOrNewlinesStayOneLine) {
   LearnedStateOwner odd = axis0();
   odd.axis = "slow sine\nx=1%";
   const std::string file = saved_table(dir, odd);
-  EXPECT_NE(contents(file).find("# axis slow%20sine%0Ax%3D1%25\n"), std::string::npos);
+  EXPECT_NE(test::file_text(file).find("# axis slow%20sine%0Ax%3D1%25\n"), std::string::npos);
   std::vector<Learner*> learners;
   AxisChain chain = chain_of(learners, 1);
   load_learned_state(chain, {{file, odd}});

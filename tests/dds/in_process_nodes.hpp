@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <utility>
@@ -50,6 +51,40 @@ struct InProcessNodes {
   EstimatorHost host;
   DdsContext card_dds;
   CardNode card;
+};
+
+// What a subscriber took, by axis and estimator name, in arrival order, without the host's
+// STALE republications: a deadline missed on a loaded machine, or a card that has ended,
+// republishes the last estimates flagged STALE, which are not new samples
+// (tests/dds/test_stale.cpp checks those).
+class FreshEstimates {
+ public:
+  using ByEstimator = std::map<std::string, std::vector<msg::Estimate>>;
+
+  // The subscriber's callback. With intraprocess delivery the host calls it while holding its
+  // own lock: never hold this collector's lock while calling into the host.
+  std::function<void(const msg::Estimate&)> callback() {
+    return [this](const msg::Estimate& e) {
+      if ((e.status() & status::kStale) != 0) return;
+      const std::lock_guard<std::mutex> lock(mutex_);
+      by_axis_[e.axis()][e.estimator().data()].push_back(e);
+    };
+  }
+
+  ByEstimator of_axis(std::uint32_t axis) const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    const auto found = by_axis_.find(axis);
+    return found == by_axis_.end() ? ByEstimator{} : found->second;
+  }
+
+  std::size_t axes() const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return by_axis_.size();
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::uint32_t, ByEstimator> by_axis_;
 };
 
 // Runs the card paced at its rate to its end, then waits up to 20 s until the subscriber has

@@ -45,14 +45,8 @@ TEST_P(InProcess, EveryBatchYieldsOneEstimatePerEstimatorInOrderAsCompareCompute
   const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
   const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
 
-  std::mutex mutex;
-  std::map<std::string, std::vector<msg::Estimate>> received;
-  test::InProcessNodes nodes(config, plugin, [&](const msg::Estimate& e) {
-    std::lock_guard<std::mutex> lock(mutex);
-    // A deadline missed on a loaded machine republishes the last estimates flagged STALE:
-    // not new samples (tests/dds/test_stale.cpp checks them).
-    if ((e.status() & status::kStale) == 0) received[e.estimator().data()].push_back(e);
-  });
+  test::FreshEstimates received;
+  test::InProcessNodes nodes(config, plugin, received.callback());
   ASSERT_TRUE(nodes.matched());
 
   const CardNodeStats stats = run_card(nodes);
@@ -60,11 +54,8 @@ TEST_P(InProcess, EveryBatchYieldsOneEstimatePerEstimatorInOrderAsCompareCompute
 
   const CompareConfig compare = load_compare_config(ConfigNode::from_string(yaml, "test.yaml"));
   const ScenarioRun reference = run_scenario(compare.scenarios[0], compare, *plugin);
-  // Before our lock: with intraprocess delivery the host calls our callback (which
-  // takes `mutex`) while it holds its own lock.
   const HostStats host_stats = nodes.host.stats();
-  std::lock_guard<std::mutex> lock(mutex);
-  test::expect_same_as_compare(received, reference);
+  test::expect_same_as_compare(received.of_axis(0), reference);
   EXPECT_EQ(host_stats.estimates, 6000u);
   EXPECT_EQ(host_stats.missing_batches + host_stats.duplicates + host_stats.invalid_batches, 0u);
 }
@@ -84,12 +75,8 @@ TEST_P(PerPeriod, EveryFrameYieldsOneEstimateFrameWithEveryAxisAsCompareComputes
   ASSERT_TRUE(config.dds.per_period());
   const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
 
-  std::mutex mutex;
-  std::map<std::pair<std::uint32_t, std::string>, std::vector<msg::Estimate>> received;
-  test::InProcessNodes nodes(config, plugin, [&](const msg::Estimate& e) {
-    std::lock_guard<std::mutex> lock(mutex);
-    if ((e.status() & status::kStale) == 0) received[{e.axis(), e.estimator().data()}].push_back(e);
-  });
+  test::FreshEstimates received;
+  test::InProcessNodes nodes(config, plugin, received.callback());
   ASSERT_TRUE(nodes.matched());
 
   const CardNodeStats stats = run_card(nodes);
@@ -98,14 +85,14 @@ TEST_P(PerPeriod, EveryFrameYieldsOneEstimateFrameWithEveryAxisAsCompareComputes
 
   const CompareConfig compare = load_compare_config(ConfigNode::from_string(yaml, "test.yaml"));
   const ScenarioRun reference = run_scenario(compare.scenarios[0], compare, *plugin);
-  // Before our lock: with intraprocess delivery the host calls our callback (which
-  // takes `mutex`) while it holds its own lock.
   const HostStats host_stats = nodes.host.stats();
-  std::lock_guard<std::mutex> lock(mutex);
   for (std::uint32_t axis : {0u, 5u, 9u}) {
+    const test::FreshEstimates::ByEstimator of_axis = received.of_axis(axis);
     for (const auto& estimator : reference.estimators) {
       SCOPED_TRACE("axis " + std::to_string(axis) + " " + estimator.name);
-      const auto& got = received[{axis, estimator.name}];
+      const auto found = of_axis.find(estimator.name);
+      ASSERT_NE(found, of_axis.end());
+      const auto& got = found->second;
       ASSERT_EQ(got.size(), estimator.estimates.size());
       for (std::size_t k = 0; k < got.size(); ++k) {
         ASSERT_EQ(got[k].source_sequence_number(), k);

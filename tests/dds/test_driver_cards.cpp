@@ -36,14 +36,9 @@ TEST(DriverCards, AnOutOfTreeDriversEstimatesArriveAtASubscriberAsCompareCompute
   const std::string yaml = test::dds_test_yaml(c);
   const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "drv.yaml"));
   const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
-  std::mutex mutex;
-  std::map<std::uint32_t, std::map<std::string, std::vector<msg::Estimate>>> received;
+  test::FreshEstimates received;
   {
-    test::InProcessNodes nodes(config, plugin, [&](const msg::Estimate& e) {
-      std::lock_guard<std::mutex> lock(mutex);
-      // The host's STALE republication once the card has ended is not a sample's estimate.
-      if ((e.status() & status::kStale) == 0) received[e.axis()][e.estimator().data()].push_back(e);
-    });
+    test::InProcessNodes nodes(config, plugin, received.callback());
     ASSERT_TRUE(nodes.matched());
     EXPECT_EQ(test::run_card_and_wait(nodes, 2).batches, 600u);
   }
@@ -55,13 +50,12 @@ TEST(DriverCards, AnOutOfTreeDriversEstimatesArriveAtASubscriberAsCompareCompute
       "  - {name: ts0, type: time_stamping, events: 5, order: 2, skip: 0}\n";
   const CompareConfig compare = load_compare_config(ConfigNode::from_string(scenario, "c.yaml"));
   const ScenarioRun reference = run_scenario(compare.scenarios[0], compare, *plugin);
-  std::lock_guard<std::mutex> lock(mutex);
-  ASSERT_EQ(received.size(), 2u);
-  test::expect_same_as_compare(received[0], reference);
-  test::expect_same_as_compare(received[1], reference);  // both axes turn alike
+  ASSERT_EQ(received.axes(), 2u);
+  test::expect_same_as_compare(received.of_axis(0), reference);
+  test::expect_same_as_compare(received.of_axis(1), reference);  // both axes turn alike
   // 1.25 counts per 1 ms period of a 400-count revolution: 19.63 rad/s, which time stamping
   // recovers from the edges' time stamps once warmed up.
-  const msg::Estimate& last = received[0]["ts0"].back();
+  const msg::Estimate last = received.of_axis(0)["ts0"].back();
   EXPECT_NEAR(last.velocity(), 1.25 * 1000 * 2 * 3.141592653589793 / 400, 1e-3);
 }
 

@@ -23,6 +23,7 @@
 #include "edgestamp/core/host_status.hpp"
 #include "edgestamp/core/learned_state.hpp"
 #include "edgestamp/sim/event_log.hpp"
+#include "file_text.hpp"
 #include "in_process_nodes.hpp"
 #include "pipeline_fixture.hpp"
 #include "temp_dir.hpp"
@@ -31,13 +32,6 @@ namespace edgestamp {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string contents(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 std::string dds_section(int domain) {
   return "dds:\n  domain_id: " + std::to_string(domain) +
@@ -94,8 +88,8 @@ axes:
                                                     {{1, "ts0_cal"}, 3000},
                                                     {{1, "pll"}, 3000}}));
   }
-  const std::string axis0 = contents(dir.path() / "cal_0.csv");
-  const std::string axis1 = contents(dir.path() / "cal_1.csv");
+  const std::string axis0 = test::file_text(dir.path() / "cal_0.csv");
+  const std::string axis1 = test::file_text(dir.path() / "cal_1.csv");
   EXPECT_NE(axis0.find("counts_per_rev 400\n"), std::string::npos) << axis0.substr(0, 80);
   EXPECT_NE(axis1.find("counts_per_rev 500\n"), std::string::npos) << axis1.substr(0, 80);
   EXPECT_FALSE(fs::exists(dir.path() / "cal_0.csv.tmp"));
@@ -114,7 +108,7 @@ axes:
     EXPECT_NE(message.find(": line 2: written for axis 1, this is axis 0"), std::string::npos)
         << message;
   }
-  EXPECT_EQ(contents(dir.path() / "cal_0.csv"), axis1);
+  EXPECT_EQ(test::file_text(dir.path() / "cal_0.csv"), axis1);
 }
 
 // Axes of the same resolution (the case of issue 14: axis 1 loaded axis 0's table and
@@ -160,7 +154,7 @@ axes:
   }
   const fs::path table0 = dir.path() / "cal_0.csv";
   const fs::path table1 = dir.path() / "cal_1.csv";
-  const std::string learned = contents(table0);
+  const std::string learned = test::file_text(table0);
   const auto host_start_error = [&](const RuntimeConfig& c) -> std::string {
     try {
       DdsContext dds(c.dds, "binding_host", c.rate_hz);
@@ -175,14 +169,14 @@ axes:
   fs::copy_file(table0, table1);
   EXPECT_EQ(host_start_error(config),
             table1.string() + ": line 2: written for axis 0, this is axis 1");
-  EXPECT_EQ(contents(table1), learned);
+  EXPECT_EQ(test::file_text(table1), learned);
   fs::remove(table1);
   // Axis 0 with another disc (its seed changed in the configuration): refused, kept.
   const RuntimeConfig reseeded = load_runtime_config(ConfigNode::from_string(yaml("5"), "a.yaml"));
   const std::string error = host_start_error(reseeded);
   EXPECT_EQ(error.rfind(table0.string() + ": line 6: encoder fingerprint ", 0), 0u) << error;
   EXPECT_NE(error.find("(card.errors.seed 3 -> 5)"), std::string::npos) << error;
-  EXPECT_EQ(contents(table0), learned);
+  EXPECT_EQ(test::file_text(table0), learned);
   EXPECT_FALSE(fs::exists(table1));
 }
 

@@ -232,8 +232,11 @@ TEST(Record, InRos2NamingItRecordsEverySampleTheCardPublishes) {
   for (const std::string samples : {"per_axis", "per_period"}) {
     SCOPED_TRACE(samples);
     Nodes n;
-    const std::string yaml = live_yaml(test::unique_domain_id(), samples,
-                                       "rec" + std::to_string(::getpid()) + "/", 1000, "ros2");
+    const std::string yaml =
+        live_yaml(test::unique_domain_id(), samples, "rec" + std::to_string(::getpid()) + "/",
+                  // keyless: the depth is per topic (docs/ros2.md), so
+                  // every batch of both axes' 2 s at 1 kHz
+                  2 * 2000, "ros2");
     n.config_path = n.dir.write("live.yaml", yaml);
     n.recording = n.path("recording");
     test::ChildProcess recorder({n.cli, "record", n.config_path, "--out", n.recording},

@@ -83,7 +83,10 @@ TEST_P(Ros2Nodes, CardHostAndSubscriberInRos2ModeGiveWhatCompareComputes) {
   test::DdsTestConfig c;
   c.domain_id = test::unique_domain_id();
   c.duration_s = 1.0;
-  c.depth = 2500;  // keyless: the history is per topic, so deep enough for every estimate
+  // Keyless: the history is per topic, not per axis and estimator (docs/ros2.md), so deep
+  // enough for every estimate of the run: 2 axes x 3 estimators x 1000 periods. (2500 lost
+  // the oldest unread estimates when an ASan-slowed subscriber fell 0.4 s behind.)
+  c.depth = 2 * 3 * 1000;
   c.samples = GetParam();
   c.axes = "[{id: 0}, {id: 4}]";
   const std::string yaml = test::dds_test_yaml(c) + "  naming: ros2\n";
@@ -91,28 +94,17 @@ TEST_P(Ros2Nodes, CardHostAndSubscriberInRos2ModeGiveWhatCompareComputes) {
   ASSERT_TRUE(config.dds.ros2());
   const auto plugin = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
 
-  std::mutex mutex;
-  std::map<std::pair<std::uint32_t, std::string>, std::vector<msg::Estimate>> received;
+  test::FreshEstimates received;
   {
-    test::InProcessNodes nodes(config, plugin, [&](const msg::Estimate& e) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if ((e.status() & status::kStale) == 0) {
-        received[{e.axis(), e.estimator().data()}].push_back(e);
-      }
-    });
+    test::InProcessNodes nodes(config, plugin, received.callback());
     ASSERT_TRUE(nodes.matched());
     EXPECT_EQ(test::run_card_and_wait(nodes, 3).batches, 2u * 1000u);  // 2 axes
   }
   const CompareConfig compare = load_compare_config(ConfigNode::from_string(yaml, "test.yaml"));
   const ScenarioRun reference = run_scenario(compare.scenarios[0], compare, *plugin);
-  std::lock_guard<std::mutex> lock(mutex);
   for (std::uint32_t axis : {0u, 4u}) {  // identical cards: the same estimates
-    std::map<std::string, std::vector<msg::Estimate>> of_axis;
-    for (const auto& [key, estimates] : received) {
-      if (key.first == axis) of_axis[key.second] = estimates;
-    }
     SCOPED_TRACE("axis " + std::to_string(axis));
-    test::expect_same_as_compare(of_axis, reference);
+    test::expect_same_as_compare(received.of_axis(axis), reference);
   }
 }
 

@@ -9,10 +9,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
+
+#include "file_text.hpp"
 
 extern char** environ;
 
@@ -66,12 +66,7 @@ class ChildProcess {
     exit_code_ = ::waitpid(pid_, &status, 0) == pid_ ? decode(status) : 255;
     return exit_code_;
   }
-  std::string err() const {
-    std::ifstream in(err_path_);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-  }
+  std::string err() const { return file_text(err_path_); }
 
  private:
   static int decode(int status) {

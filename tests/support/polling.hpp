@@ -3,21 +3,16 @@
 #pragma once
 
 #include <chrono>
-#include <fstream>
 #include <functional>
-#include <sstream>
 #include <string>
 #include <thread>
+
+#include "file_text.hpp"
 
 namespace edgestamp::test {
 
 // "" when the file cannot be read.
-inline std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+inline std::string slurp(const std::string& path) { return file_text(path); }
 
 // Polls `done` every 10 ms for up to `timeout_s`; its last answer.
 inline bool wait_until(double timeout_s, const std::function<bool()>& done) {
