@@ -30,7 +30,7 @@ constexpr ParameterSpec kTimeStampingParameters[] = {
      .keyword = "auto",
      .meaning = "sigma, events skipped between stored events"},
     {.key = "edge_error_counts", .kind = Kind::kReal, .fallback = 0.15, .min = 1e-4, .max = 10.0,
-     .meaning = "skip auto: RMS edge error e (0.005 with calibrate); span T^(m+1)|x^(m+1)|=k e"},
+     .meaning = "skip auto: RMS edge error e until measured from the events (0.005 with calibrate)"},
     {.key = "max_window_s", .kind = Kind::kReal, .fallback = 0.25, .min = 1e-4, .max = 100.0,
      .meaning = "skip auto: longest span T (motion without jerk)"},
     {.key = "max_skip", .kind = Kind::kInteger, .fallback = 63, .min = 0, .max = 1000,
@@ -103,7 +103,8 @@ std::unique_ptr<Estimator> make_time_stamping(const Axis& axis, ParameterValues&
   if (config.calibrate && !edge_error_given) {
     // What calibration leaves of the edge errors: the table's own error, about the
     // line-spacing error's RMS C / sqrt 12 (0.010 counts at a HEDS-5540's typical C = 3 °e).
-    // With the uncalibrated 0.15, auto chose windows 5-9 times too long (docs).
+    // Only until the events have shown their own (auto_skip.hpp); with the uncalibrated 0.15
+    // the first windows were 5-9 times too long for corrected events (docs).
     auto_skip.edge_error_counts = AutoSkipConfig::kCalibratedEdgeErrorCounts;
   }
   // The learned table is kept by the host (calibration_file is a host key: docs/interface.md).

@@ -15,8 +15,11 @@ TimeStampingEstimator::TimeStampingEstimator(const Axis& axis, const TimeStampin
   stride_ = config_.skip + 1;
   std::size_t history_events = 0;
   if (config_.auto_skip) {
-    // Room for K at the largest stride: (n-1)(max_skip+1) + 1 events.
-    history_events = std::size_t{config_.events - 1} * (config_.auto_skip_config.max_skip + 1) + 1;
+    // Room for K at the largest stride, (n-1)(max_skip+1) + 1 events, and for the window in
+    // which the edge-error pattern is measured.
+    history_events = std::max<std::size_t>(
+        std::size_t{config_.events - 1} * (config_.auto_skip_config.max_skip + 1) + 1,
+        EdgeErrorPattern::kWindowEvents);
     auto_skip_ = AutoSkip(config_.events, config_.order, config_.auto_skip_config);
     stride_ = 1;
   }
@@ -150,6 +153,7 @@ bool TimeStampingEstimator::accept_event(const Event& event, bool after_lost_eve
       --learns_left_;
       calibration_->learn(history_, axis_.clock_hz);
     }
+    if (config_.auto_skip) auto_skip_.observe_event(history_, axis_.clock_hz, calibration_.get());
   }
   last_count_ = event.count;
   last_event_ticks_ = event.ticks;

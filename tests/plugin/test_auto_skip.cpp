@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <set>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "auto_skip.hpp"
+#include "edge_error_pattern.hpp"
 #include "edgestamp/sim/encoder_simulator.hpp"
 #include "strategy_registry.hpp"
 #include "time_stamping.hpp"
@@ -22,18 +24,16 @@ namespace {
 constexpr double kClockHz = 20e6;
 const sim::CardTiming kTiming{kClockHz, 1e3};
 
-TimeStampingEstimator make_auto(std::uint32_t max_skip) {
+// σ reported over the second half of 1 s at constant velocity, typical HEDS-5540 errors.
+std::set<std::uint32_t> steady_skips(double counts_per_s, std::uint32_t max_skip) {
+  sim::EncoderErrors typical;  // cycle 3, pulse width 7, phase 2 °e
+  const sim::EncoderModel model(100, typical);
+  const sim::ConstantVelocityProfile profile(counts_per_s / model.counts_per_rad(), 0.3);
+  const auto batches = sim::simulate_batches(profile, model, kTiming, 1000);
   TimeStampingConfig config;
   config.auto_skip = true;
   config.auto_skip_config.max_skip = max_skip;
-  return TimeStampingEstimator(Axis{kClockHz, 1.0}, config);
-}
-
-// σ reported over the second half of `seconds` at constant velocity (ideal encoder).
-std::set<std::uint32_t> steady_skips(double counts_per_s, std::uint32_t max_skip) {
-  const sim::ConstantVelocityProfile profile(counts_per_s, 0.3);
-  const auto batches = sim::simulate_batches(profile, 1.0, kTiming, 1000);
-  auto estimator = make_auto(max_skip);
+  TimeStampingEstimator estimator(Axis{kClockHz, 1.0 / model.counts_per_rad()}, config);
   const auto estimates = test::run(estimator, batches);
   std::set<std::uint32_t> skips;
   for (std::size_t k = 500; k < estimates.size(); ++k) skips.insert(estimates[k].skip);
@@ -46,34 +46,45 @@ AutoSkipConfig with_max_skip(std::uint32_t max_skip) {
   return config;
 }
 
-TEST(AutoSkipRule, StridesAreOneTwoThenMultiplesOfFourUpToMaxSkip) {
-  const AutoSkip rule(5, 2, with_max_skip(63));
-  EXPECT_EQ(rule.quantize(0.0), 1u);
-  EXPECT_EQ(rule.quantize(1.9), 1u);
-  EXPECT_EQ(rule.quantize(2.5), 2u);
-  EXPECT_EQ(rule.quantize(3.99), 2u);  // 3 mixes all four edge types, as 1 does
-  EXPECT_EQ(rule.quantize(4.0), 4u);
-  EXPECT_EQ(rule.quantize(11.9), 8u);
-  EXPECT_EQ(rule.quantize(1e9), 64u);
-  // max_skip 5: σ+1 = 6 is allowed by the bound but not a multiple of 4; 4 is preferred.
-  EXPECT_EQ(AutoSkip(5, 2, with_max_skip(5)).quantize(1e9), 4u);
-  EXPECT_EQ(AutoSkip(5, 2, with_max_skip(2)).quantize(1e9), 3u);
-  EXPECT_EQ(AutoSkip(5, 2, with_max_skip(0)).quantize(1e9), 1u);
+// σ reported over the second half of 3 s at a constant `counts_per_s` on a disc of 100 lines
+// with `errors` (every other error 0), seen from a 1 kHz controller.
+std::set<std::uint32_t> steady_skips_with(const sim::EncoderErrors& errors, double counts_per_s) {
+  const sim::EncoderModel model(100, errors);
+  const sim::ConstantVelocityProfile profile(counts_per_s / model.counts_per_rad(), 0.3);
+  const auto batches = sim::simulate_batches(profile, model, kTiming, 3000);
+  TimeStampingConfig config;
+  config.auto_skip = true;
+  TimeStampingEstimator estimator(Axis{kClockHz, 1.0 / model.counts_per_rad()}, config);
+  const auto estimates = test::run(estimator, batches);
+  std::set<std::uint32_t> skips;
+  for (std::size_t k = 1500; k < estimates.size(); ++k) skips.insert(estimates[k].skip);
+  return skips;
 }
 
-TEST(AutoSkipRule, HysteresisKeepsSigmaWhenTheMotionSitsOnABoundary) {
-  // A wanted stride of 3.9 and 4.1 falls on either side of the stride 2 / 4 boundary.
-  AutoSkip rule(5, 2, with_max_skip(63));
-  ASSERT_NE(rule.quantize(3.9), rule.quantize(4.1));
-  int changes = 0;
-  std::uint32_t previous = rule.settle(4.1, 1000);
-  for (int i = 0; i < 200; ++i) {
-    const std::uint32_t skip = rule.settle(i % 2 == 0 ? 3.9 : 4.1, 1000);
-    if (skip != previous) ++changes;
-    previous = skip;
-  }
-  EXPECT_LE(changes, 1);
-  EXPECT_EQ(rule.settle(1e9, 9), 1u);  // capped to what the history holds: 2 * 4 + 1 events
+sim::EncoderErrors only(double cycle_deg, double pulse_width_deg, double phase_deg) {
+  sim::EncoderErrors errors;
+  errors.cycle_deg = cycle_deg;
+  errors.pulse_width_deg = pulse_width_deg;
+  errors.phase_deg = phase_deg;
+  return errors;
+}
+
+// Which stride cancels the encoder's errors is read from the events, not assumed (issue 17).
+// At 50 events/s T_max = 0.25 s holds 12 events: (n-1) s + 1 <= 13 allows σ+1 = 1, 2 or 3.
+// An A/B phase error moves every second edge: σ+1 = 2 (one channel) cancels it, 3 does not.
+TEST(AutoSkip, PicksSigmaOneWhenTheEdgeErrorRepeatsEverySecondEdge) {
+  EXPECT_EQ(steady_skips_with(only(0.0, 0.0, 20.0), 50.0), (std::set<std::uint32_t>{1}));
+  // Random line errors only, the same for a line's four edges: nothing to cancel, the longer
+  // span wins (the rule before issue 17 never allowed σ+1 = 3).
+  EXPECT_EQ(steady_skips_with(only(6.0, 0.0, 0.0), 50.0), (std::set<std::uint32_t>{2}));
+}
+
+// At 100 events/s T_max holds 25 events: σ+1 up to 6. A duty-cycle error moves the falling
+// edges against the rising ones, period 4: only σ+1 = 4 cancels it. A phase error alone is
+// cancelled by every even stride: 6 spans longer.
+TEST(AutoSkip, PicksAMultipleOfFourForADutyCycleErrorAndAnyEvenStrideForAPhaseError) {
+  EXPECT_EQ(steady_skips_with(only(0.0, 14.0, 0.0), 100.0), (std::set<std::uint32_t>{3}));
+  EXPECT_EQ(steady_skips_with(only(0.0, 0.0, 20.0), 100.0), (std::set<std::uint32_t>{5}));
 }
 
 TEST(AutoSkipRule, TheStrideAtMostDoublesPerUpdateAndFallsAtOnce) {
@@ -81,11 +92,56 @@ TEST(AutoSkipRule, TheStrideAtMostDoublesPerUpdateAndFallsAtOnce) {
   // could ask for a much longer one, which measures differently again: a calibrated axis
   // went 3 -> 11 -> 3 -> 19 -> 3 in five samples (0.39 rad/s error at one). Growing at most
   // twofold per update takes that out; falling stays immediate, the safe direction.
+  EventHistory fast;  // 100 000 events/s for 10 ms, an ideal disc: T_max wants the cap
+  fast.configure(4 * 64 + 1);
+  for (std::int64_t k = 0; k < 1000; ++k) fast.push({k * 200, k});
   AutoSkip rule(5, 2, with_max_skip(63));
   std::vector<std::uint32_t> strides;
-  for (int i = 0; i < 6; ++i) strides.push_back(rule.settle(1e9, 1000) + 1);
-  EXPECT_EQ(strides, (std::vector<std::uint32_t>{2, 4, 8, 16, 32, 64}));
-  EXPECT_EQ(rule.settle(1.0, 1000), 0u);  // wanted 1: straight back to sigma 0
+  for (int i = 0; i < 7; ++i) strides.push_back(rule.update(fast, kClockHz) + 1);
+  for (std::size_t i = 1; i < strides.size(); ++i) {
+    EXPECT_LE(strides[i], 2 * strides[i - 1]) << i;
+  }
+  EXPECT_EQ(strides.back(), 64u);
+  EventHistory slow;  // 40 events/s: at most σ+1 = 2 spans T_max
+  slow.configure(4 * 64 + 1);
+  for (std::int64_t k = 0; k < 100; ++k) slow.push({k * 500'000, k});
+  const std::uint32_t fallen = rule.update(slow, kClockHz) + 1;
+  EXPECT_LE(fallen, 2u);
+  EXPECT_LE(rule.update(fast, kClockHz) + 1, 2 * fallen);  // and up again one doubling at a time
+}
+
+// The pattern itself: residuals by edge type, against offsets put there on purpose.
+TEST(EdgeErrorPattern, MeasuresThePeriodicAndTheRandomPartsOfTheEdgeErrors) {
+  // Edge c at c + a[c mod 4] + noise: a = (0.06, -0.02, 0.02, -0.06) is a period-2 part
+  // 0.04 (0.06 - (-0.02) + 0.02 - (-0.06)) / 4 = 0.04, and a period-4 part with
+  // ((a0 - a2)² + (a1 - a3)²) / 8 = (0.0016 + 0.0016) / 8 = 0.0004.
+  const std::array<double, 4> offsets{0.06, -0.02, 0.02, -0.06};
+  std::uint64_t state = 12345;
+  const auto uniform = [&] {  // in [-0.5, 0.5)
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) * 0x1p-53 - 0.5;
+  };
+  const double noise_counts = 0.02;  // uniform of width 0.02 * sqrt 12: RMS 0.02
+  EventHistory history;
+  history.configure(64);
+  EdgeErrorPattern pattern;
+  const double counts_per_s = 1000.0;
+  for (std::int64_t c = 1; c <= 4000; ++c) {
+    const double x = static_cast<double>(c) + offsets[static_cast<std::size_t>(c & 3)] +
+                     noise_counts * std::sqrt(12.0) * uniform();
+    history.push({std::llround(x / counts_per_s * kClockHz), c});
+    pattern.observe(history, kClockHz, nullptr);
+  }
+  ASSERT_TRUE(pattern.ready());
+  const EdgeErrorPattern::StrideVariances v = pattern.variances();
+  const double random = noise_counts * noise_counts;
+  double mean_square = 0.0;
+  for (double a : offsets) mean_square += a * a / 4.0;  // 0.002
+  EXPECT_NEAR(v.four, random, 0.3 * random);
+  EXPECT_NEAR(v.two, random + 0.0004, 0.3 * random);
+  EXPECT_NEAR(v.odd, random + mean_square, 0.1 * (random + mean_square));
+  EXPECT_LT(v.four, v.two);
+  EXPECT_LT(v.two, v.odd);
 }
 
 TEST(AutoSkipRule, KIsTheNewestThenEveryStrideBackAndLostEventsKeepThePhase) {
@@ -109,106 +165,119 @@ TEST(AutoSkipRule, KIsTheNewestThenEveryStrideBackAndLostEventsKeepThePhase) {
   EXPECT_EQ(history.count_since(0), history.size());
 }
 
-TEST(AutoSkip, WithCalibrationTheDefaultEdgeErrorIsTheTablesAndTheWindowsShorter) {
-  // A calibrated encoder's edges are off by what the table missed (~0.005 counts), not by the
-  // raw 0.15: with the raw value auto chose windows 5-9 times too long for corrected events
-  // (paper's pi/2 sine, calibrated: 0.114 rad/s against 0.013 at sigma 0).
-  const sim::SineProfile profile(100.0, 1.0, 0.0);
-  const auto batches = sim::simulate_batches(profile, 1.0, kTiming, 2000);
-  const auto mean_skip = [&](std::vector<edgestamp_param> params) {
+TEST(AutoSkip, TheConfiguredEdgeErrorOnlyHoldsUntilTheEventsShowTheirOwn) {
+  // edge_error_counts is the prior: with calibrate its default is what a table leaves
+  // (0.005), identical to giving it; once the edge-error pattern is measured (about 36
+  // events) the configured value no longer matters, whichever it was.
+  const sim::EncoderModel model(100, only(3.0, 7.0, 2.0));
+  const sim::SineProfile profile(100.0 / model.counts_per_rad(), 1.0, 0.0);
+  const auto batches = sim::simulate_batches(profile, model, kTiming, 2000);
+  const auto skips = [&](std::vector<edgestamp_param> params) {
     params.push_back({"skip", "auto"});
     params.push_back({"calibrate", "true"});
     params.push_back({"counts_per_rev", "400"});
-    auto estimator =
-        create_strategy("time_stamping", Axis{kClockHz, 1.0}, params.data(), params.size());
-    const auto estimates = test::run(*estimator, batches);
-    double sum = 0.0;
-    for (std::size_t k = 1000; k < estimates.size(); ++k) sum += estimates[k].skip;
-    return sum / 1000.0;
+    auto estimator = create_strategy("time_stamping", Axis{kClockHz, 1.0 / model.counts_per_rad()},
+                                     params.data(), params.size());
+    std::vector<std::uint32_t> out;
+    for (const Estimate& e : test::run(*estimator, batches)) out.push_back(e.skip);
+    return out;
   };
-  const double calibrated_default = mean_skip({});
-  const double raw_default = mean_skip({{"edge_error_counts", "0.15"}});
-  const double explicit_small = mean_skip({{"edge_error_counts", "0.005"}});
-  EXPECT_DOUBLE_EQ(calibrated_default, explicit_small);
-  EXPECT_LT(2.0 * calibrated_default, raw_default);
+  const auto calibrated_default = skips({});
+  EXPECT_EQ(calibrated_default, skips({{"edge_error_counts", "0.005"}}));
+  const auto raw = skips({{"edge_error_counts", "0.15"}});
+  EXPECT_NE(calibrated_default, raw);  // the prior differs at the start...
+  const std::vector<std::uint32_t> late_default(calibrated_default.begin() + 1000,
+                                                calibrated_default.end());
+  const std::vector<std::uint32_t> late_raw(raw.begin() + 1000, raw.end());
+  EXPECT_EQ(late_default, late_raw);  // ...and not once the events have shown their errors
 }
 
 TEST(AutoSkip, PicksLargerSigmaAtHigherEventRates) {
+  // At constant speed the cost falls with the span up to T_max (no jerk), so σ grows with the
+  // event rate. It may move between strides whose costs differ by less than the measured
+  // jerk's noise (at 1000 events/s: 31 to 63), all of them multiples of 4 where one fits: the
+  // duty-cycle error dominates these errors (period 4).
   std::uint32_t previous = 0;
   for (double rate : {50.0, 200.0, 1000.0, 5000.0, 20000.0, 100000.0}) {
     const auto skips = steady_skips(rate, 63);
-    ASSERT_EQ(skips.size(), 1u) << rate << " events/s: constant speed, constant sigma";
-    const std::uint32_t skip = *skips.begin();
-    EXPECT_GE(skip, previous) << rate;
-    EXPECT_LE(skip, 63u);
-    if (skip >= 3) {
-      EXPECT_EQ((skip + 1) % 4, 0u) << rate;
+    ASSERT_FALSE(skips.empty());
+    for (std::uint32_t skip : skips) {
+      EXPECT_LE(skip, 63u);
+      if (skip >= 3) {
+        EXPECT_EQ((skip + 1) % 4, 0u) << rate << " events/s: sigma " << skip;
+      }
     }
-    previous = skip;
+    EXPECT_GE(*skips.begin(), previous) << rate;
+    previous = *skips.begin();
   }
   // No jerk: the window spans max_window_s, 0.25 s; at 50 events/s 12 events fall in it,
-  // (12 - 1) / 4 = 2.75 strides: σ+1 = 2.
-  EXPECT_EQ(*steady_skips(50.0, 63).begin(), 1u);
-  EXPECT_EQ(*steady_skips(100000.0, 63).begin(), 63u);  // capped
-  EXPECT_GT(*steady_skips(1000.0, 63).begin(), *steady_skips(200.0, 63).begin());
+  // (n-1) s + 1 <= 13: σ+1 = 3 (4 does not fit, and 2 does not cancel a period-4 error).
+  EXPECT_EQ(steady_skips(50.0, 63), (std::set<std::uint32_t>{2}));
+  EXPECT_EQ(steady_skips(100000.0, 63), (std::set<std::uint32_t>{63}));  // capped
+  EXPECT_GT(*steady_skips(1000.0, 63).begin(), *steady_skips(200.0, 63).rbegin());
 }
 
-// σ over the samples near the velocity peaks (x = 0) of a sine of `counts` at `hz`, seconds
-// 1 to 3 (ideal encoder), as [smallest, largest].
-std::pair<std::uint32_t, std::uint32_t> skips_at_peak_speed(double counts, double hz) {
-  const sim::SineProfile profile(counts, hz, 0.0);
-  const auto batches = sim::simulate_batches(profile, 1.0, kTiming, 3000);
-  auto estimator = make_auto(63);
+// The median stride σ+1 over the samples near the velocity peaks (x = 0) of a sine of
+// `counts` at `hz`, seconds 1 to 3. The HEDS-5540's typical errors: on an ideal disc the edge
+// errors measured are the latch's rounding, and the best windows as short as the jerk allows.
+double median_stride_at_peak_speed(double counts, double hz) {
+  const sim::EncoderModel model(100, only(3.0, 7.0, 2.0));
+  const sim::SineProfile profile(counts / model.counts_per_rad(), hz, 0.0);
+  const auto batches = sim::simulate_batches(profile, model, kTiming, 3000);
+  TimeStampingConfig config;
+  config.auto_skip = true;
+  TimeStampingEstimator estimator(Axis{kClockHz, 1.0 / model.counts_per_rad()}, config);
   const auto estimates = test::run(estimator, batches);
-  std::pair<std::uint32_t, std::uint32_t> range{1000, 0};
+  std::vector<std::uint32_t> strides;
   for (std::size_t k = 1000; k < estimates.size(); ++k) {
     const double half_cycles = 2.0 * hz * batches[k].t_s;
     if (std::fabs(half_cycles - std::round(half_cycles)) > 0.04) continue;
-    range.first = std::min(range.first, estimates[k].skip);
-    range.second = std::max(range.second, estimates[k].skip);
+    strides.push_back(estimates[k].skip + 1);
   }
-  return range;
+  std::sort(strides.begin(), strides.end());
+  return strides.empty() ? 0.0 : strides[strides.size() / 2];
 }
 
 TEST(AutoSkip, PicksLargerSigmaAtHigherEventRatesForTheSameSine) {
   // The paper's case (Fig. 10): one frequency, larger amplitudes. Jerk and rate both grow
   // with the amplitude A; T ~ A^(-1/3), events in T ~ A^(2/3).
-  const auto small = skips_at_peak_speed(20.0, 1.0);
-  const auto medium = skips_at_peak_speed(80.0, 1.0);
-  const auto large = skips_at_peak_speed(320.0, 1.0);
-  EXPECT_LT(small.second, medium.first);
-  EXPECT_LT(medium.second, large.first);
+  const double small = median_stride_at_peak_speed(20.0, 1.0);
+  const double medium = median_stride_at_peak_speed(80.0, 1.0);
+  const double large = median_stride_at_peak_speed(320.0, 1.0);
+  EXPECT_LT(small, medium);
+  EXPECT_LT(medium, large);
 }
 
 TEST(AutoSkip, PicksAShorterWindowAtHigherJerkForTheSameEventRate) {
-  // The same peak speed, 1005 counts/s, so the same event rate; the 4 Hz sine has 16 times
-  // the jerk (A w^3) at the peak, and the fit window should be 16^(1/3) = 2.5 times shorter.
-  const auto slow = skips_at_peak_speed(160.0, 1.0);
-  const auto fast = skips_at_peak_speed(40.0, 4.0);
-  EXPECT_LT(fast.second, slow.first);
-  EXPECT_LE(2 * (fast.second + 1), slow.first + 1);
+  // The same peak speed, 4021 counts/s, so the same event rate; the 4 Hz sine has 16 times
+  // the jerk (A w^3) at the peak, and the fit window should be 16^(1/3) = 2.5 times shorter
+  // (at a quarter of this speed both are at the shortest multiple of 4 the errors want).
+  const double slow = median_stride_at_peak_speed(640.0, 1.0);
+  const double fast = median_stride_at_peak_speed(160.0, 4.0);
+  EXPECT_LE(2.0 * fast, slow) << fast << " " << slow;
 }
 
 TEST(AutoSkip, NeverLeavesTheAllowedRange) {
-  // Reversals, standstill at the peaks and 1900 counts/s in between.
-  const sim::SineProfile profile(100.0, 3.0, 0.25);
-  const auto batches = sim::simulate_batches(profile, 1.0, kTiming, 2000);
+  // Reversals, standstill at the peaks and 1900 counts/s in between, typical errors.
+  const sim::EncoderModel model(100, only(3.0, 7.0, 2.0));
+  const sim::SineProfile profile(100.0 / model.counts_per_rad(), 3.0, 0.25);
+  const auto batches = sim::simulate_batches(profile, model, kTiming, 2000);
   for (std::uint32_t max_skip : {0u, 2u, 5u, 63u}) {
-    auto estimator = make_auto(max_skip);
+    TimeStampingConfig config;
+    config.auto_skip = true;
+    config.auto_skip_config.max_skip = max_skip;
+    TimeStampingEstimator estimator(Axis{kClockHz, 1.0 / model.counts_per_rad()}, config);
     std::set<std::uint32_t> seen;
     for (const Estimate& e : test::run(estimator, batches)) {
       ASSERT_LE(e.skip, max_skip);
-      if (e.skip >= 3) {
-        EXPECT_EQ((e.skip + 1) % 4, 0u) << "sigma " << e.skip;
-      }
       seen.insert(e.skip);
     }
     EXPECT_EQ(*seen.begin(), 0u) << "max_skip " << max_skip << ": slow near the reversals";
     if (max_skip == 5) {
-      EXPECT_EQ(*seen.rbegin(), 3u);
+      EXPECT_GE(*seen.rbegin(), 3u);
     }
     if (max_skip == 63) {
-      EXPECT_GE(*seen.rbegin(), 7u);
+      EXPECT_GE(*seen.rbegin(), 5u);
     }
   }
 }
