@@ -4,6 +4,7 @@
 add_library(edgestamp_strategies STATIC
   src/auto_skip.cpp
   src/edge_calibration.cpp
+  src/edge_kalman.cpp
   src/edge_time.cpp
   src/naive_difference.cpp
   src/parameters.cpp

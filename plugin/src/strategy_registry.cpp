@@ -6,6 +6,7 @@
 #include <numbers>
 #include <string>
 
+#include "edge_kalman.hpp"
 #include "edge_time.hpp"
 #include "naive_difference.hpp"
 #include "parameters.hpp"
@@ -62,6 +63,42 @@ constexpr ParameterSpec kPllParameters[] = {
      .meaning = "3 adds an acceleration state"},
     {.key = "rate_hz", .kind = Kind::kReal, .fallback = 1000.0, .min = 1.0, .max = 1e9,
      .meaning = "controller rate, for the stability check"},
+};
+
+constexpr ParameterSpec kEdgeKalmanParameters[] = {
+    {.key = "edge_error_counts", .kind = Kind::kReal, .fallback = 0.05, .min = 1e-4, .max = 10.0,
+     .meaning = "RMS error of an uncalibrated edge"},
+    {.key = "calibrated_error_counts", .kind = Kind::kReal, .fallback = 0.02, .min = 1e-4,
+     .max = 10.0,
+     .meaning = "RMS error of an edge the calibration has learned (calibrate)"},
+    {.key = "time_error_ticks", .kind = Kind::kReal, .fallback = 0.5, .min = 0.0, .max = 1e6,
+     .meaning = "RMS time-stamp error (quantisation, jitter)"},
+    {.key = "q_min", .kind = Kind::kReal, .fallback = 1e2, .min = 1e-9, .max = 1e24,
+     .meaning = "lowest jerk spectral density of the bank, counts^2/s^5"},
+    {.key = "q_max", .kind = Kind::kReal, .fallback = 1e14, .min = 1e-9, .max = 1e24,
+     .note = ">= q_min",
+     .meaning = "highest jerk spectral density of the bank, counts^2/s^5"},
+    {.key = "models", .kind = Kind::kInteger, .fallback = 7, .min = 1,
+     .max = JerkFilterBank::kMaxModels,
+     .meaning = "q levels, geometric from q_min to q_max, mixed by IMM"},
+    {.key = "switch_s", .kind = Kind::kReal, .fallback = 0.5, .min = 1e-6, .max = 1e3,
+     .meaning = "mean time the motion keeps one jerk level"},
+    {.key = "max_gap_s", .kind = Kind::kReal, .fallback = 1.0, .min = 1e-6, .max = 3600.0,
+     .meaning = "no edge for this long: start again at rest"},
+    {.key = "calibrate", .kind = Kind::kBoolean, .fallback = 1,
+     .meaning = "learn each edge's position offset online, correct events"},
+    {.key = "counts_per_rev", .kind = Kind::kInteger, .min = 4, .max = 16'777'216,
+     .shown_default = "2pi/rad_per_count",
+     .meaning = "calibrate: edges per revolution"},
+    {.key = "calibration_events", .kind = Kind::kInteger, .fallback = 33, .min = 13, .max = 129,
+     .note = "odd",
+     .meaning = "calibrate: consecutive events per learning fit"},
+    {.key = "calibration_memory", .kind = Kind::kInteger, .fallback = 64, .min = 8,
+     .max = 1'000'000,
+     .meaning = "calibrate: updates per edge averaged"},
+    {.key = "calibration_learns_per_update", .kind = Kind::kInteger, .fallback = 4, .min = 1,
+     .max = 64,
+     .meaning = "calibrate: events learned from per update"},
 };
 
 constexpr ParameterSpec kEdgeTimeParameters[] = {
@@ -167,6 +204,56 @@ std::unique_ptr<Estimator> make_pll(const Axis& axis, ParameterValues& values) {
   return std::make_unique<PllTrackerEstimator>(axis, config);
 }
 
+std::unique_ptr<Estimator> make_edge_kalman(const Axis& axis, ParameterValues& values) {
+  EdgeKalmanConfig config;
+  config.edge_error_counts = values.real("edge_error_counts");
+  config.calibrated_error_counts = values.real("calibrated_error_counts");
+  config.time_error_ticks = values.real("time_error_ticks");
+  config.q_min = values.real("q_min");
+  config.q_max = values.real("q_max");
+  if (config.q_max < config.q_min) {
+    throw ParameterError("key 'q_max' = " + std::to_string(config.q_max) +
+                         " must be >= q_min = " + std::to_string(config.q_min));
+  }
+  config.models = static_cast<std::uint32_t>(values.integer("models"));
+  config.switch_s = values.real("switch_s");
+  config.max_gap_s = values.real("max_gap_s");
+  config.calibrate = values.boolean("calibrate");
+  EdgeCalibrationConfig& calibration = config.calibration;
+  const bool counts_given = values.given("counts_per_rev");
+  if (!config.calibrate) {
+    if (counts_given || values.given("calibration_events") || values.given("calibration_memory") ||
+        values.given("calibration_learns_per_update") || values.given("calibrated_error_counts")) {
+      throw ParameterError(
+          "keys 'counts_per_rev', 'calibration_events', 'calibration_memory', "
+          "'calibration_learns_per_update' and 'calibrated_error_counts' need 'calibrate' = "
+          "true");
+    }
+    return std::make_unique<EdgeKalmanEstimator>(axis, config);
+  }
+  // As time_stamping: a rotary axis of N counts per revolution has rad_per_count = 2 pi / N.
+  const ParameterSpec& counts = values.spec("counts_per_rev");
+  const double derived = 2.0 * std::numbers::pi / std::fabs(axis.rad_per_count);
+  const bool whole = std::fabs(derived - std::round(derived)) <= 1e-9 * derived &&
+                     derived >= counts.min && derived <= counts.max;
+  if (!counts_given && !whole) {
+    throw ParameterError(
+        "calibrate needs key 'counts_per_rev': 2 pi / rad_per_count = " + std::to_string(derived) +
+        " is not a whole number of counts (or set 'calibrate' = false)");
+  }
+  calibration.counts_per_rev =
+      counts_given ? values.integer("counts_per_rev") : std::llround(derived);
+  calibration.window_events = static_cast<std::uint32_t>(values.integer("calibration_events"));
+  if (calibration.window_events % 2 == 0) {
+    throw ParameterError("key 'calibration_events' = " + std::to_string(calibration.window_events) +
+                         " must be odd: the learned event is the middle one");
+  }
+  calibration.memory = static_cast<std::uint32_t>(values.integer("calibration_memory"));
+  calibration.learns_per_update =
+      static_cast<std::uint32_t>(values.integer("calibration_learns_per_update"));
+  return std::make_unique<EdgeKalmanEstimator>(axis, config);
+}
+
 std::unique_ptr<Estimator> make_edge_time(const Axis& axis, ParameterValues& values) {
   EdgeTimeConfig config;
   config.timeout_s = values.real("timeout_s");
@@ -185,7 +272,7 @@ struct Strategy {
   std::unique_ptr<Estimator> (*factory)(const Axis&, ParameterValues&);
 };
 
-constexpr std::array<Strategy, 4> kStrategies{{
+constexpr std::array<Strategy, 5> kStrategies{{
     {"naive_difference",
      "counter sampled at the controller rate; backward differences for v and a",
      {},
@@ -197,6 +284,10 @@ constexpr std::array<Strategy, 4> kStrategies{{
      kPllParameters, make_pll},
     {"edge_time", "count change / time between the newest edges (LinuxCNC hostmot2 relative-time)",
      kEdgeTimeParameters, make_edge_time},
+    {"edge_kalman",
+     "Kalman filter on the time-stamped edges; jerk level mixed by IMM, count interval as a "
+     "constraint",
+     kEdgeKalmanParameters, make_edge_kalman},
 }};
 
 const Strategy* find_strategy(std::string_view name) {

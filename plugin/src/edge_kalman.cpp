@@ -1,0 +1,242 @@
+#include "edge_kalman.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "estimate_guard.hpp"
+
+namespace edgestamp {
+
+namespace {
+
+// Re-base when the axis is this far from the reference edge: 2^20 counts keep 2^-32 counts
+// of a double's 52-bit mantissa, far below any edge error.
+constexpr std::int64_t kRebaseCounts = std::int64_t{1} << 20;
+// Prior spread of velocity and acceleration at the first edge [counts/s, counts/s^2]: wide
+// enough for 10^4 counts a revolution at 10 rev/s, so that the next edges decide.
+constexpr double kStartVelocitySd = 1e5;
+constexpr double kStartAccelerationSd = 1e7;
+// Edges before the estimate stops warming up: two give a velocity, three an acceleration.
+constexpr std::uint64_t kWarmEdges = 3;
+// The interval is applied to the bank when a model's position is beyond a bound.
+constexpr double kBindingSigmas = 0.0;
+
+}  // namespace
+
+EdgeKalmanEstimator::EdgeKalmanEstimator(const Axis& axis, const EdgeKalmanConfig& config)
+    : axis_(axis), config_(config) {
+  bank_.configure(config_.q_min, config_.q_max, config_.models, config_.switch_s);
+  if (config_.calibrate) {
+    calibration_ = std::make_unique<EdgeCalibration>(config_.calibration);
+    history_.configure(config_.calibration.window_events);
+  }
+}
+
+void EdgeKalmanEstimator::reset() noexcept {
+  history_.reset();  // the edge table is the encoder's, not the motion's: it is kept
+  started_ = false;
+  have_edge_ = false;
+  edges_seen_ = 0;
+  last_estimate_ = Estimate{};
+}
+
+Estimate EdgeKalmanEstimator::update(const Sample& sample) noexcept {
+  std::uint32_t status = 0;
+  Estimate out{};
+  learns_left_ = config_.calibration.learns_per_update;
+
+  const std::uint32_t event_count = sample.events != nullptr ? sample.event_count : 0;
+  if (started_ && sample.sample_ticks <= last_sample_ticks_) {
+    return hold_last(last_estimate_, sample);  // time did not advance
+  }
+  if (event_count != sample.event_count) status |= status::kBadInput;  // events == nullptr
+  out.events_rejected = sample.event_count - event_count;
+
+  if (!started_) {
+    // The count before the first event is unknown; assume its transition pointed the way
+    // the counter went between it and the sample (as time_stamping does).
+    last_count_ = sample.sample_count;
+    if (event_count > 0) {
+      const std::int64_t first = sample.events[0].count;
+      last_count_ = wrapping_add(first, sample.sample_count >= first ? -1 : 1);
+    }
+    started_ = true;
+  }
+  if (sample.overflow_count > 0) status |= status::kEventsLost;
+
+  if ((sample.flags & EDGESTAMP_SAMPLE_REGISTER_FILE) != 0) {
+    take_register_file(sample, event_count, out, status);
+  } else {
+    take_event_stream(sample, event_count, out, status);
+  }
+  estimate_at(sample, out, status);
+  if (edges_seen_ < kWarmEdges) status |= status::kWarmingUp;
+
+  out.position *= axis_.rad_per_count;
+  out.velocity *= axis_.rad_per_count;
+  out.acceleration *= axis_.rad_per_count;
+  last_sample_ticks_ = sample.sample_ticks;
+  return finish_estimate(out, status, last_estimate_);
+}
+
+void EdgeKalmanEstimator::take_event_stream(const Sample& sample, std::uint32_t event_count,
+                                            Estimate& out, std::uint32_t& status) noexcept {
+  const bool lost = sample.overflow_count > 0;
+  // A lost event costs this filter nothing but the information it carried: each edge is a
+  // position on its own. The calibration's history must not join edges across the gap.
+  if (lost && history_.capacity() > 0) history_.push_lost(sample.overflow_count);
+  for (std::uint32_t i = 0; i < event_count; ++i) {
+    const Event& event = sample.events[i];
+    const std::int64_t step = wrapping_sub(event.count, last_count_);
+    if (event.ticks > sample.sample_ticks || (have_edge_ && event.ticks < last_event_ticks_) ||
+        step == 0) {
+      ++out.events_rejected;  // in the future, time going backwards, or no transition
+      continue;
+    }
+    if ((step > 1 || step < -1) && !(lost && i == 0)) status |= status::kBadInput;
+    // The edge crossed: c-1 -> c and c -> c-1 both cross edge c (time_stamping.cpp).
+    measure_edge(step > 0 ? event.count : wrapping_add(event.count, 1), event.ticks, true);
+    last_count_ = event.count;
+    ++out.events_used;
+  }
+  if (out.events_rejected > 0) status |= status::kBadInput;
+  if (sample.sample_count != last_count_) {
+    if (!lost) status |= status::kBadInput;  // events missing that the card did not report
+    last_count_ = sample.sample_count;
+  }
+}
+
+void EdgeKalmanEstimator::take_register_file(const Sample& sample, std::uint32_t event_count,
+                                             Estimate& out, std::uint32_t& status) noexcept {
+  // The card's registers come again every sample, each the edge crossed: the ones newer than
+  // the newest fused edge are new measurements (edges sigma + 1 apart, as good as any). Not
+  // learned from: the calibration needs consecutive edges.
+  std::int64_t previous = have_edge_ ? last_event_ticks_ : INT64_MIN;
+  for (std::uint32_t i = 0; i < event_count; ++i) {
+    const Event& event = sample.events[i];
+    if (event.ticks > sample.sample_ticks || event.ticks < previous) {
+      ++out.events_rejected;
+      continue;
+    }
+    previous = event.ticks;
+    if (have_edge_ && event.ticks <= last_event_ticks_) continue;  // fused already
+    measure_edge(event.count, event.ticks, false);
+    ++out.events_used;
+  }
+  if (out.events_rejected > 0) status |= status::kBadInput;
+  out.skip = sample.card_skip;
+  last_count_ = sample.sample_count;
+}
+
+double EdgeKalmanEstimator::edge_variance(std::int64_t edge) const noexcept {
+  const bool calibrated = calibration_ != nullptr && calibration_->calibrated(edge);
+  const double sd = calibrated ? config_.calibrated_error_counts : config_.edge_error_counts;
+  return sd * sd;
+}
+
+double EdgeKalmanEstimator::edge_position(std::int64_t edge) const noexcept {
+  return static_cast<double>(wrapping_sub(edge, base_edge_)) + offset_counts(edge);
+}
+
+void EdgeKalmanEstimator::start_bank(std::int64_t edge, std::int64_t ticks) noexcept {
+  base_edge_ = edge;
+  bank_.start(edge_position(edge), edge_variance(edge), kStartVelocitySd * kStartVelocitySd,
+              kStartAccelerationSd * kStartAccelerationSd);
+  filter_ticks_ = ticks;
+}
+
+void EdgeKalmanEstimator::measure_edge(std::int64_t edge, std::int64_t ticks, bool learn) noexcept {
+  const double dt = static_cast<double>(wrapping_sub(ticks, filter_ticks_)) / axis_.clock_hz;
+  if (!have_edge_ || dt > config_.max_gap_s || !bank_.finite()) {
+    // First edge, or after a long standstill (the state says nothing of the motion now, and
+    // q dt^5 would dwarf everything): start again at rest on this edge.
+    start_bank(edge, ticks);
+  } else {
+    if (wrapping_sub(edge, base_edge_) > kRebaseCounts ||
+        wrapping_sub(edge, base_edge_) < -kRebaseCounts) {
+      bank_.shift(static_cast<double>(wrapping_sub(edge, base_edge_)));
+      base_edge_ = edge;
+    }
+    bank_.advance(dt);
+    // The time stamp's error moves the edge by v * dt_err: r = r_edge + (v t_err / f)^2.
+    const double v = bank_.combined()[1];
+    const double time_error = v * config_.time_error_ticks / axis_.clock_hz;
+    bank_.measure(edge_position(edge), edge_variance(edge) + time_error * time_error);
+  }
+  filter_ticks_ = ticks;
+  last_event_ticks_ = ticks;
+  have_edge_ = true;
+  ++edges_seen_;
+  if (learn && calibration_ != nullptr) {
+    history_.push({ticks, edge});
+    if (learns_left_ > 0) {
+      --learns_left_;
+      calibration_->learn(history_, axis_.clock_hz);
+    }
+  }
+}
+
+void EdgeKalmanEstimator::estimate_at(const Sample& sample, Estimate& out,
+                                      std::uint32_t& status) noexcept {
+  const std::int64_t c = sample.sample_count;
+  if (!have_edge_) {
+    // No edge seen yet: the middle of the interval the counter allows.
+    out.position = static_cast<double>(c) + 0.5;
+    return;
+  }
+  // A counter reading c: the axis is between edges c and c + 1 (their learned positions).
+  const double low = edge_position(c);
+  const double high = edge_position(wrapping_add(c, 1));
+  const double dt =
+      static_cast<double>(wrapping_sub(sample.sample_ticks, filter_ticks_)) / axis_.clock_hz;
+  const double r_bound = std::min(edge_variance(c), edge_variance(wrapping_add(c, 1)));
+  std::array<JerkModel, JerkFilterBank::kMaxModels> at = bank_.models();
+  bool binds = false;
+  for (std::size_t i = 0; i < bank_.size(); ++i) {
+    predict(at[i], bank_.q(i), dt);
+    binds = binds || JerkFilterBank::near_bounds(at[i], low, high, r_bound, kBindingSigmas);
+  }
+  const double predicted = bank_.combined(at)[0];
+  const bool outside = predicted < low || predicted > high;
+  std::array<double, 3> x{};
+  if (binds && dt < config_.max_gap_s) {
+    // The counter says where the axis is not: no edge came where the prediction had one due,
+    // so the axis slowed or turned. That is a measurement, and the bank keeps it (it moves to
+    // the sample instant; the next edge is later, and two predictions compose exactly).
+    bank_.advance(dt);
+    bank_.constrain(low, high, r_bound);
+    filter_ticks_ = sample.sample_ticks;
+    x = bank_.combined();
+  } else {
+    x = bank_.combined(at);
+  }
+  out.position = static_cast<double>(base_edge_) + x[0];
+  out.velocity = x[1];
+  out.acceleration = x[2];
+  const double lo = static_cast<double>(base_edge_) + low;
+  const double hi = static_cast<double>(base_edge_) + high;
+  if (out.position < lo || out.position > hi) {
+    out.position = std::clamp(out.position, lo, hi);
+    status |= status::kClamped;
+  }
+  if (outside) {
+    const double since_edge =
+        static_cast<double>(wrapping_sub(sample.sample_ticks, last_event_ticks_)) / axis_.clock_hz;
+    bound_to_standstill(since_edge, high - low, out, status);
+  }
+}
+
+std::string EdgeKalmanEstimator::learned_state() const {
+  if (calibration_ == nullptr || !calibration_->learned_since_restore()) return {};
+  return calibration_->to_text();
+}
+
+std::string EdgeKalmanEstimator::restore_state(const std::string& state) {
+  if (calibration_ == nullptr) {
+    return state.empty() ? std::string{}
+                         : "edge_kalman without 'calibrate' = true keeps no learned state";
+  }
+  return calibration_->from_text(state);
+}
+
+}  // namespace edgestamp

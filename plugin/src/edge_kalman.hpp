@@ -1,0 +1,84 @@
+// An event-driven Kalman filter on the time-stamped edges (issue 17): every accepted edge is
+// a position measurement at its own capture time, a bank of white-jerk models mixed by their
+// innovations (jerk_filter_bank.hpp) carries position, velocity and acceleration between
+// edges, and at each sample the counter's interval [c, c + 1) constrains the prediction.
+// Design and numbers: docs/estimators.md, "Event-driven Kalman filter".
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "edge_calibration.hpp"
+#include "edgestamp/estimator.hpp"
+#include "event_history.hpp"
+#include "jerk_filter_bank.hpp"
+
+namespace edgestamp {
+
+struct EdgeKalmanConfig {
+  double edge_error_counts = 0.05;        // RMS error of an uncalibrated edge
+  double calibrated_error_counts = 0.02;  // RMS error of an edge the table has calibrated
+  double time_error_ticks = 0.5;          // RMS time-stamp error (quantisation, jitter)
+  double q_min = 1e2;                     // lowest jerk spectral density, counts^2/s^5
+  double q_max = 1e14;                    // highest
+  std::uint32_t models = 7;               // q levels between them
+  double switch_s = 0.5;                  // mean time the motion keeps one jerk level
+  double max_gap_s = 1.0;                 // no edge for this long: start again at rest
+  bool calibrate = true;                  // learn edge offsets (edge_calibration.hpp)
+  EdgeCalibrationConfig calibration{};
+};
+
+class EdgeKalmanEstimator final : public Estimator {
+ public:
+  // The config must already be validated (see strategy_registry.cpp).
+  EdgeKalmanEstimator(const Axis& axis, const EdgeKalmanConfig& config);
+
+  void reset() noexcept override;
+  Estimate update(const Sample& sample) noexcept override;
+
+  std::string learned_state() const override;
+  std::string restore_state(const std::string& state) override;
+
+  const JerkFilterBank& bank() const { return bank_; }
+
+ private:
+  void take_event_stream(const Sample& sample, std::uint32_t event_count, Estimate& out,
+                         std::uint32_t& status) noexcept;
+  void take_register_file(const Sample& sample, std::uint32_t event_count, Estimate& out,
+                          std::uint32_t& status) noexcept;
+  // Fuses the edge `edge` crossed at `ticks` (already validated).
+  void measure_edge(std::int64_t edge, std::int64_t ticks, bool learn) noexcept;
+  // The estimate at the sample instant: predicted, constrained to the count interval.
+  void estimate_at(const Sample& sample, Estimate& out, std::uint32_t& status) noexcept;
+  double offset_counts(std::int64_t edge) const noexcept {
+    return calibration_ != nullptr ? calibration_->offset_counts(edge) : 0.0;
+  }
+  // Variance of an edge's position [counts^2]: the table's accuracy once it has calibrated
+  // the edge, the uncalibrated edge error before.
+  double edge_variance(std::int64_t edge) const noexcept;
+  // Position of edge `edge` relative to base_edge_, with its learned offset.
+  double edge_position(std::int64_t edge) const noexcept;
+  void start_bank(std::int64_t edge, std::int64_t ticks) noexcept;
+
+  Axis axis_;
+  EdgeKalmanConfig config_;
+  JerkFilterBank bank_;
+  EventHistory history_;  // consecutive events for the calibration's fits
+  std::unique_ptr<EdgeCalibration> calibration_;
+  std::uint32_t learns_left_ = 0;
+
+  bool started_ = false;
+  bool have_edge_ = false;
+  std::int64_t last_sample_ticks_ = 0;
+  std::int64_t last_count_ = 0;        // counter value after the newest accepted event
+  std::int64_t last_event_ticks_ = 0;  // time of the newest accepted edge
+  std::int64_t filter_ticks_ = 0;      // the instant the bank's state is at
+  // Positions in the bank are counts relative to this edge, so that a double keeps a 64-bit
+  // count's resolution; moved when the axis has gone kRebaseCounts away.
+  std::int64_t base_edge_ = 0;
+  std::uint64_t edges_seen_ = 0;
+  Estimate last_estimate_{};
+};
+
+}  // namespace edgestamp
