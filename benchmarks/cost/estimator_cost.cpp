@@ -111,6 +111,7 @@ const std::vector<Variant>& variants() {
       {"edge_time", "edge_time", {}},
       {"ts_skip_auto", "time_stamping", {{"skip", "auto"}}},
       {"ts_calibrate", "time_stamping", {{"calibrate", "true"}, {"counts_per_rev", "400"}}},
+      {"edge_kalman", "edge_kalman", {{"counts_per_rev", "400"}}},
   };
   return all;
 }
@@ -141,6 +142,7 @@ const std::vector<Variant>& full_fifo_variants() {
       {"ts_calibrate_learn1",
        "time_stamping",
        {{"calibrate", "true"}, {"counts_per_rev", "400"}, {"calibration_learns_per_update", "1"}}},
+      {"edge_kalman", "edge_kalman", {{"counts_per_rev", "400"}}},
   };
   return all;
 }
@@ -166,7 +168,7 @@ BENCHMARK(BM_NaiveDirect);
 BENCHMARK(BM_NaivePlugin);
 BENCHMARK(BM_TimeStampingDirect)->Apply(fit_sizes);
 BENCHMARK(BM_TimeStampingPlugin)->Args({5, 2, 0})->Args({5, 2, 3})->ArgNames({"n", "m", "skip"});
-BENCHMARK(BM_StrategyDirect)->DenseRange(0, 4)->ArgName("variant");
-BENCHMARK(BM_FullFifo)->DenseRange(0, 5)->ArgName("variant");
+BENCHMARK(BM_StrategyDirect)->DenseRange(0, 5)->ArgName("variant");
+BENCHMARK(BM_FullFifo)->DenseRange(0, 6)->ArgName("variant");
 
 BENCHMARK_MAIN();

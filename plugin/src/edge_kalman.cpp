@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "estimate_guard.hpp"
 
@@ -111,7 +112,7 @@ void EdgeKalmanEstimator::take_register_file(const Sample& sample, std::uint32_t
   // The card's registers come again every sample, each the edge crossed: the ones newer than
   // the newest fused edge are new measurements (edges sigma + 1 apart, as good as any). Not
   // learned from: the calibration needs consecutive edges.
-  std::int64_t previous = have_edge_ ? last_event_ticks_ : INT64_MIN;
+  std::int64_t previous = std::numeric_limits<std::int64_t>::min();  // oldest first
   for (std::uint32_t i = 0; i < event_count; ++i) {
     const Event& event = sample.events[i];
     if (event.ticks > sample.sample_ticks || event.ticks < previous) {

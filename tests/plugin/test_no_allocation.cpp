@@ -164,6 +164,28 @@ TEST(NoAllocation, TrackingLoopAndEdgeTimeThroughThePlugin) {
   EXPECT_EQ(allocations_during_updates(*edge_time, batches), 0u);
 }
 
+// The Kalman filter on the edges: typical stream and a full 64-event FIFO every sample,
+// created directly and through the plugin, with calibration (the default) and without.
+TEST(NoAllocation, EdgeKalmanDirectAndThroughThePlugin) {
+  EDGESTAMP_SKIP_UNDER_SANITIZER();
+  const auto typical = stream();
+  const sim::PolynomialProfile fast({0.3, 60000.0, 3000.0});  // 60 to 63 events a sample
+  const auto full_fifo = sim::simulate_batches(fast, 1.0, sim::CardTiming{20e6, 1e3}, 300);
+  const Axis axis{20e6, 1.0};
+  const std::vector<std::vector<edgestamp_param>> configs = {
+      {{"counts_per_rev", "400"}}, {{"calibrate", "false"}}, {{"models", "8"}}};
+  for (const auto& params : configs) {
+    auto direct = create_strategy("edge_kalman", axis, params.data(), params.size());
+    ASSERT_TRUE(direct);
+    EXPECT_EQ(allocations_during_updates(*direct, typical), 0u) << params[0].key;
+    EXPECT_EQ(allocations_during_updates(*direct, full_fifo), 0u) << params[0].key;
+  }
+  const auto library = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  auto plugged = library->create("kf", "edge_kalman", axis, {{"counts_per_rev", "400"}});
+  EXPECT_EQ(allocations_during_updates(*plugged, typical), 0u);
+  EXPECT_EQ(allocations_during_updates(*plugged, full_fifo), 0u);
+}
+
 // The host's real-time path below the DDS checks: register decoding and the per-axis chain
 // (decode, every estimator through the plugin, the position offset), on a simulated card's
 // raw 16-bit registers with wraps, in its steady state and across a restart.
