@@ -21,12 +21,30 @@ constexpr double kStartAccelerationSd = 1e7;
 constexpr std::uint64_t kWarmEdges = 3;
 // The interval is applied to the bank when a model's position is beyond a bound.
 constexpr double kBindingSigmas = 0.0;
+// The interval's bounds are widened by this many edge-error standard deviations before they
+// constrain the bank: an edge may come a little later than where the prediction puts it, and
+// truncating a high-q model at every sample where its prediction grazes the bound cost 24x
+// its unconstrained error on an ideal-encoder sine (0.33 -> 7.9 counts/s at q = 1e10).
+constexpr double kBoundSlackSd = 1.0;
+// Covariance matching: edges averaged, and the range of the edge variance [counts^2] (0.003
+// to 0.5 counts RMS).
+constexpr double kAdaptEdges = 64.0;
+constexpr double kMinEdgeVariance = 1e-5;
+constexpr double kMaxEdgeVariance = 0.25;
+
+// Largest edge offset taken from the calibration table [counts]. The datasheet maxima of a
+// HEDS-5540 (pulse width 30, cycle 5.5 degrees electrical) put an edge at most about 0.2
+// counts off; on a 2-count dither the table learns +-0.5 (edges 0 and 1 both at 0.5: the
+// learning fits span reversals), which cost this filter 2.6x its uncalibrated error. Such an
+// entry is ignored and its edge treated as uncalibrated.
+constexpr double kMaxOffsetCounts = 0.4;
 
 }  // namespace
 
 EdgeKalmanEstimator::EdgeKalmanEstimator(const Axis& axis, const EdgeKalmanConfig& config)
     : axis_(axis), config_(config) {
   bank_.configure(config_.q_min, config_.q_max, config_.models, config_.switch_s);
+  adapt_ = config_.adapt_edge_error;
   if (config_.calibrate) {
     calibration_ = std::make_unique<EdgeCalibration>(config_.calibration);
     history_.configure(config_.calibration.window_events);
@@ -129,8 +147,16 @@ void EdgeKalmanEstimator::take_register_file(const Sample& sample, std::uint32_t
   last_count_ = sample.sample_count;
 }
 
+double EdgeKalmanEstimator::offset_counts(std::int64_t edge) const noexcept {
+  if (calibration_ == nullptr) return 0.0;
+  const double offset = calibration_->offset_counts(edge);
+  return std::fabs(offset) <= kMaxOffsetCounts ? offset : 0.0;
+}
+
 double EdgeKalmanEstimator::edge_variance(std::int64_t edge) const noexcept {
-  const bool calibrated = calibration_ != nullptr && calibration_->calibrated(edge);
+  if (adapt_) return r_edge_;
+  const bool calibrated = calibration_ != nullptr && calibration_->calibrated(edge) &&
+                          std::fabs(calibration_->offset_counts(edge)) <= kMaxOffsetCounts;
   const double sd = calibrated ? config_.calibrated_error_counts : config_.edge_error_counts;
   return sd * sd;
 }
@@ -141,6 +167,7 @@ double EdgeKalmanEstimator::edge_position(std::int64_t edge) const noexcept {
 
 void EdgeKalmanEstimator::start_bank(std::int64_t edge, std::int64_t ticks) noexcept {
   base_edge_ = edge;
+  if (!have_edge_) r_edge_ = config_.edge_error_counts * config_.edge_error_counts;
   bank_.start(edge_position(edge), edge_variance(edge), kStartVelocitySd * kStartVelocitySd,
               kStartAccelerationSd * kStartAccelerationSd);
   filter_ticks_ = ticks;
@@ -162,7 +189,16 @@ void EdgeKalmanEstimator::measure_edge(std::int64_t edge, std::int64_t ticks, bo
     // The time stamp's error moves the edge by v * dt_err: r = r_edge + (v t_err / f)^2.
     const double v = bank_.combined()[1];
     const double time_error = v * config_.time_error_ticks / axis_.clock_hz;
-    bank_.measure(edge_position(edge), edge_variance(edge) + time_error * time_error);
+    const double shown =
+        bank_.measure(edge_position(edge), edge_variance(edge) + time_error * time_error);
+    if (adapt_ && std::isfinite(shown)) {
+      // Covariance matching on the innovations (Mehra, IEEE TAC 1972): the edge variance the
+      // data shows, averaged over the last ~kAdaptEdges edges, replaces the configured one.
+      // Without it, a configured error larger than the encoder's made every q level equally
+      // likely on an ideal encoder (the IMM mixed in the lagging low-q models: 3.0 counts/s
+      // on a sine where q = 1e10 alone has 0.33).
+      r_edge_ += (std::clamp(shown, kMinEdgeVariance, kMaxEdgeVariance) - r_edge_) / kAdaptEdges;
+    }
   }
   filter_ticks_ = ticks;
   last_event_ticks_ = ticks;
@@ -191,11 +227,13 @@ void EdgeKalmanEstimator::estimate_at(const Sample& sample, Estimate& out,
   const double dt =
       static_cast<double>(wrapping_sub(sample.sample_ticks, filter_ticks_)) / axis_.clock_hz;
   const double r_bound = std::min(edge_variance(c), edge_variance(wrapping_add(c, 1)));
+  const double slack = kBoundSlackSd * std::sqrt(r_bound);
   std::array<JerkModel, JerkFilterBank::kMaxModels> at = bank_.models();
   bool binds = false;
   for (std::size_t i = 0; i < bank_.size(); ++i) {
     predict(at[i], bank_.q(i), dt);
-    binds = binds || JerkFilterBank::near_bounds(at[i], low, high, r_bound, kBindingSigmas);
+    binds = binds ||
+            JerkFilterBank::near_bounds(at[i], low - slack, high + slack, r_bound, kBindingSigmas);
   }
   const double predicted = bank_.combined(at)[0];
   const bool outside = predicted < low || predicted > high;
@@ -205,7 +243,7 @@ void EdgeKalmanEstimator::estimate_at(const Sample& sample, Estimate& out,
     // so the axis slowed or turned. That is a measurement, and the bank keeps it (it moves to
     // the sample instant; the next edge is later, and two predictions compose exactly).
     bank_.advance(dt);
-    bank_.constrain(low, high, r_bound);
+    bank_.constrain(low - slack, high + slack, r_bound);
     filter_ticks_ = sample.sample_ticks;
     x = bank_.combined();
   } else {

@@ -25,6 +25,7 @@ struct EdgeKalmanConfig {
   std::uint32_t models = 7;               // q levels between them
   double switch_s = 0.5;                  // mean time the motion keeps one jerk level
   double max_gap_s = 1.0;                 // no edge for this long: start again at rest
+  bool adapt_edge_error = true;           // edge variance from the innovations
   bool calibrate = true;                  // learn edge offsets (edge_calibration.hpp)
   EdgeCalibrationConfig calibration{};
 };
@@ -51,9 +52,8 @@ class EdgeKalmanEstimator final : public Estimator {
   void measure_edge(std::int64_t edge, std::int64_t ticks, bool learn) noexcept;
   // The estimate at the sample instant: predicted, constrained to the count interval.
   void estimate_at(const Sample& sample, Estimate& out, std::uint32_t& status) noexcept;
-  double offset_counts(std::int64_t edge) const noexcept {
-    return calibration_ != nullptr ? calibration_->offset_counts(edge) : 0.0;
-  }
+  // The learned offset of an edge, or 0 when it is not plausible (see kMaxOffsetCounts).
+  double offset_counts(std::int64_t edge) const noexcept;
   // Variance of an edge's position [counts^2]: the table's accuracy once it has calibrated
   // the edge, the uncalibrated edge error before.
   double edge_variance(std::int64_t edge) const noexcept;
@@ -78,6 +78,8 @@ class EdgeKalmanEstimator final : public Estimator {
   // count's resolution; moved when the axis has gone kRebaseCounts away.
   std::int64_t base_edge_ = 0;
   std::uint64_t edges_seen_ = 0;
+  bool adapt_ = true;    // edge variance from the innovations (config_.adapt_edge_error)
+  double r_edge_ = 0.0;  // its running estimate [counts^2]
   Estimate last_estimate_{};
 };
 

@@ -111,14 +111,18 @@ class JerkFilterBank {
   }
 
   // One edge: every model updated with z, r; the mode probabilities by each model's
-  // innovation likelihood N(y; 0, S).
-  void measure(double z, double r) noexcept {
+  // innovation likelihood N(y; 0, S). Returns the measurement variance the innovations show,
+  // sum mu_i (y_i^2 - (S_i - r)) (covariance matching: E[y^2] = P00 + r), for the caller's
+  // running estimate of r.
+  double measure(double z, double r) noexcept {
     std::array<double, kMaxModels> log_l{};
     double best = -HUGE_VAL;
+    double shown = 0.0;
     for (std::size_t i = 0; i < count_; ++i) {
       const Innovation in = update(models_[i], z, r);
       log_l[i] = -0.5 * (in.residual * in.residual / in.variance + std::log(in.variance));
       if (log_l[i] > best) best = log_l[i];
+      shown += mu_[i] * (in.residual * in.residual - (in.variance - r));
     }
     double sum = 0.0;
     std::array<double, kMaxModels> w{};
@@ -126,8 +130,10 @@ class JerkFilterBank {
       w[i] = mu_[i] * std::exp(log_l[i] - best);
       sum += w[i];
     }
-    if (!(sum > 0.0) || !std::isfinite(sum)) return;  // keep the prior probabilities
-    for (std::size_t i = 0; i < count_; ++i) mu_[i] = std::max(w[i] / sum, kMinProbability);
+    if (sum > 0.0 && std::isfinite(sum)) {  // else keep the prior probabilities
+      for (std::size_t i = 0; i < count_; ++i) mu_[i] = std::max(w[i] / sum, kMinProbability);
+    }
+    return shown;
   }
 
   // The counter's interval [low, high] as what it is, an inequality: each model's Gaussian

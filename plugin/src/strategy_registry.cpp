@@ -85,6 +85,8 @@ constexpr ParameterSpec kEdgeKalmanParameters[] = {
      .meaning = "mean time the motion keeps one jerk level"},
     {.key = "max_gap_s", .kind = Kind::kReal, .fallback = 1.0, .min = 1e-6, .max = 3600.0,
      .meaning = "no edge for this long: start again at rest"},
+    {.key = "adapt_edge_error", .kind = Kind::kBoolean, .fallback = 1,
+     .meaning = "edge variance from the innovations; edge_error_counts only starts it"},
     {.key = "calibrate", .kind = Kind::kBoolean, .fallback = 1,
      .meaning = "learn each edge's position offset online, correct events"},
     {.key = "counts_per_rev", .kind = Kind::kInteger, .min = 4, .max = 16'777'216,
@@ -218,6 +220,7 @@ std::unique_ptr<Estimator> make_edge_kalman(const Axis& axis, ParameterValues& v
   config.models = static_cast<std::uint32_t>(values.integer("models"));
   config.switch_s = values.real("switch_s");
   config.max_gap_s = values.real("max_gap_s");
+  config.adapt_edge_error = values.boolean("adapt_edge_error");
   config.calibrate = values.boolean("calibrate");
   EdgeCalibrationConfig& calibration = config.calibration;
   const bool counts_given = values.given("counts_per_rev");
