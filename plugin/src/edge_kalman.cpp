@@ -26,11 +26,13 @@ constexpr double kBindingSigmas = 0.0;
 // truncating a high-q model at every sample where its prediction grazes the bound cost 24x
 // its unconstrained error on an ideal-encoder sine (0.33 -> 7.9 counts/s at q = 1e10).
 constexpr double kBoundSlackSd = 1.0;
+constexpr double kReversalWidths = 4.0;
 // Covariance matching: edges averaged, and the range of the edge variance [counts^2] (0.003
 // to 0.5 counts RMS).
 constexpr double kAdaptEdges = 64.0;
 constexpr double kMinEdgeVariance = 1e-5;
 constexpr double kMaxEdgeVariance = 0.25;
+constexpr double kAdaptClip = 9.0;
 
 // Largest edge offset taken from the calibration table [counts]. The datasheet maxima of a
 // HEDS-5540 (pulse width 30, cycle 5.5 degrees electrical) put an edge at most about 0.2
@@ -55,6 +57,7 @@ void EdgeKalmanEstimator::reset() noexcept {
   history_.reset();  // the edge table is the encoder's, not the motion's: it is kept
   started_ = false;
   have_edge_ = false;
+  contradicted_ = false;
   edges_seen_ = 0;
   last_estimate_ = Estimate{};
 }
@@ -197,12 +200,16 @@ void EdgeKalmanEstimator::measure_edge(std::int64_t edge, std::int64_t ticks, bo
       // Without it, a configured error larger than the encoder's made every q level equally
       // likely on an ideal encoder (the IMM mixed in the lagging low-q models: 3.0 counts/s
       // on a sine where q = 1e10 alone has 0.33).
-      r_edge_ += (std::clamp(shown, kMinEdgeVariance, kMaxEdgeVariance) - r_edge_) / kAdaptEdges;
+      // Clipped at kAdaptClip times the current estimate: a manoeuvre's innovations are the
+      // model's lag, not the encoder's error, and must not blind the likelihoods to it.
+      const double bounded = std::min(shown, kAdaptClip * r_edge_);
+      r_edge_ += (std::clamp(bounded, kMinEdgeVariance, kMaxEdgeVariance) - r_edge_) / kAdaptEdges;
     }
   }
   filter_ticks_ = ticks;
   last_event_ticks_ = ticks;
   have_edge_ = true;
+  contradicted_ = false;
   ++edges_seen_;
   if (learn && calibration_ != nullptr) {
     history_.push({ticks, edge});
@@ -236,7 +243,9 @@ void EdgeKalmanEstimator::estimate_at(const Sample& sample, Estimate& out,
             JerkFilterBank::near_bounds(at[i], low - slack, high + slack, r_bound, kBindingSigmas);
   }
   const double predicted = bank_.combined(at)[0];
-  const bool outside = predicted < low || predicted > high;
+  // Contradicted: the prediction left the interval by more than an edge may be off. Then the
+  // axis has slowed or stopped, until the next edge (as time_stamping does).
+  contradicted_ = contradicted_ || predicted < low - slack || predicted > high + slack;
   std::array<double, 3> x{};
   if (binds && dt < config_.max_gap_s) {
     // The counter says where the axis is not: no edge came where the prediction had one due,
@@ -258,10 +267,24 @@ void EdgeKalmanEstimator::estimate_at(const Sample& sample, Estimate& out,
     out.position = std::clamp(out.position, lo, hi);
     status |= status::kClamped;
   }
-  if (outside) {
+  if (contradicted_) {
     const double since_edge =
         static_cast<double>(wrapping_sub(sample.sample_ticks, last_event_ticks_)) / axis_.clock_hz;
-    bound_to_standstill(since_edge, high - low, out, status);
+    // A reversal inside the interval is allowed: a parabola that leaves an edge and comes back
+    // to it within dt peaks at a dt^2 / 8 <= w, so returns with |v| = a dt / 2 <= 4 w / dt:
+    // the monotonic bound w / dt, 4 times wider. With w / dt itself, sines lost 2-4x at
+    // every turnaround.
+    const double w = kReversalWidths * (high - low);
+    std::uint32_t bound = 0;
+    bound_to_standstill(since_edge, w, out, bound);
+    if (bound != 0 && since_edge > 0.0) {
+      // The bank too: a model that keeps a velocity the interval rules out drifts against
+      // the bound through a whole dwell (+-10 counts/s swinging on an ideal trapezoid's
+      // 0.5 s dwell) and reports it as soon as the bound lets go.
+      bank_.limit(kStandstillVelocityCounts * w / since_edge,
+                  kStandstillAccelerationCounts * w / (since_edge * since_edge));
+    }
+    status |= bound;
   }
 }
 

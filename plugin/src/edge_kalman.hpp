@@ -70,6 +70,7 @@ class EdgeKalmanEstimator final : public Estimator {
 
   bool started_ = false;
   bool have_edge_ = false;
+  bool contradicted_ = false;  // the prediction left the interval since the newest edge
   std::int64_t last_sample_ticks_ = 0;
   std::int64_t last_count_ = 0;        // counter value after the newest accepted event
   std::int64_t last_event_ticks_ = 0;  // time of the newest accepted edge

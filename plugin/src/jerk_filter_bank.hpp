@@ -176,6 +176,15 @@ class JerkFilterBank {
     return x;
   }
 
+  // Clamps every model's velocity to +-v_max and acceleration to +-a_max (a standstill
+  // bound, estimate_guard.hpp); the covariance is left as it is.
+  void limit(double v_max, double a_max) noexcept {
+    for (std::size_t i = 0; i < count_; ++i) {
+      models_[i].x[1] = std::clamp(models_[i].x[1], -v_max, v_max);
+      models_[i].x[2] = std::clamp(models_[i].x[2], -a_max, a_max);
+    }
+  }
+
   // Moves the origin of positions by dx counts (re-basing on a new reference edge).
   void shift(double dx) noexcept {
     for (std::size_t i = 0; i < count_; ++i) models_[i].x[0] -= dx;
