@@ -168,20 +168,31 @@ double EdgeKalmanEstimator::edge_position(std::int64_t edge) const noexcept {
   return static_cast<double>(wrapping_sub(edge, base_edge_)) + offset_counts(edge);
 }
 
-void EdgeKalmanEstimator::start_bank(std::int64_t edge, std::int64_t ticks) noexcept {
+void EdgeKalmanEstimator::start_bank(std::int64_t edge, std::int64_t ticks, double gap) noexcept {
   base_edge_ = edge;
-  if (!have_edge_) r_edge_ = config_.edge_error_counts * config_.edge_error_counts;
-  bank_.start(edge_position(edge), edge_variance(edge), kStartVelocitySd * kStartVelocitySd,
-              kStartAccelerationSd * kStartAccelerationSd);
+  double v_sd = kStartVelocitySd;
+  double a_sd = kStartAccelerationSd;
+  if (!have_edge_) {
+    r_edge_ = config_.edge_error_counts * config_.edge_error_counts;
+  } else if (gap > 0.0) {
+    // After a gap of `gap` s without an edge the axis was at rest within the reversal-safe
+    // standstill bound (estimate_at): a diffuse prior here made the next edges' velocity
+    // 1 / (their spacing), 20x the error of not restarting on a trapezoid's dwell.
+    v_sd = std::min(v_sd, kReversalWidths * kStandstillVelocityCounts / gap);
+    a_sd = std::min(a_sd, kReversalWidths * kStandstillAccelerationCounts / (gap * gap));
+  }
+  bank_.start(edge_position(edge), edge_variance(edge), v_sd * v_sd, a_sd * a_sd);
   filter_ticks_ = ticks;
 }
 
 void EdgeKalmanEstimator::measure_edge(std::int64_t edge, std::int64_t ticks, bool learn) noexcept {
   const double dt = static_cast<double>(wrapping_sub(ticks, filter_ticks_)) / axis_.clock_hz;
-  if (!have_edge_ || dt > config_.max_gap_s || !bank_.finite()) {
+  // The gap since the newest edge, not since the bank's instant (which the interval moves).
+  const double gap = static_cast<double>(wrapping_sub(ticks, last_event_ticks_)) / axis_.clock_hz;
+  if (!have_edge_ || gap > config_.max_gap_s || !bank_.finite()) {
     // First edge, or after a long standstill (the state says nothing of the motion now, and
     // q dt^5 would dwarf everything): start again at rest on this edge.
-    start_bank(edge, ticks);
+    start_bank(edge, ticks, gap);
   } else {
     if (wrapping_sub(edge, base_edge_) > kRebaseCounts ||
         wrapping_sub(edge, base_edge_) < -kRebaseCounts) {

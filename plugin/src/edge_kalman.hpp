@@ -20,9 +20,9 @@ struct EdgeKalmanConfig {
   double edge_error_counts = 0.05;        // RMS error of an uncalibrated edge
   double calibrated_error_counts = 0.02;  // RMS error of an edge the table has calibrated
   double time_error_ticks = 0.5;          // RMS time-stamp error (quantisation, jitter)
-  double q_min = 1e2;                     // lowest jerk spectral density, counts^2/s^5
+  double q_min = 1.0;                     // lowest jerk spectral density, counts^2/s^5
   double q_max = 1e14;                    // highest
-  std::uint32_t models = 7;               // q levels between them
+  std::uint32_t models = 12;              // q levels between them
   double switch_s = 0.5;                  // mean time the motion keeps one jerk level
   double max_gap_s = 1.0;                 // no edge for this long: start again at rest
   bool adapt_edge_error = true;           // edge variance from the innovations
@@ -59,7 +59,8 @@ class EdgeKalmanEstimator final : public Estimator {
   double edge_variance(std::int64_t edge) const noexcept;
   // Position of edge `edge` relative to base_edge_, with its learned offset.
   double edge_position(std::int64_t edge) const noexcept;
-  void start_bank(std::int64_t edge, std::int64_t ticks) noexcept;
+  // Starts the bank at rest on `edge`; `gap` s since the previous edge (0 for the first).
+  void start_bank(std::int64_t edge, std::int64_t ticks, double gap) noexcept;
 
   Axis axis_;
   EdgeKalmanConfig config_;

@@ -79,7 +79,7 @@ inline Innovation update(JerkModel& m, double z, double r) noexcept {
 
 class JerkFilterBank {
  public:
-  static constexpr std::size_t kMaxModels = 8;
+  static constexpr std::size_t kMaxModels = 12;
 
   // q levels geometric from q_min to q_max; `switch_s` is the mean time the motion keeps one
   // jerk level (the Markov chain's sojourn time, so the switching does not depend on how
