@@ -9,6 +9,7 @@
 #include <numbers>
 #include <vector>
 
+#include "edge_kalman.hpp"
 #include "edgestamp/sim/encoder_simulator.hpp"
 #include "strategy_registry.hpp"
 #include "trajectory_events.hpp"
@@ -39,10 +40,10 @@ double rms_velocity_error(Estimator& estimator, const std::vector<sim::Batch>& b
   return std::sqrt(sum / static_cast<double>(batches.size() - skip));
 }
 
-// DISABLED: the claim does not hold yet. On this ideal-encoder dither the filter's
-// RMS velocity error is 0.95 rad/s against 0.36 for the order-2 PLL at its default (2.6x
-// worse; robustness.yaml's dither_2counts: 2.63x). Enable once edge_kalman closes the gap.
-TEST(EdgeKalman, DISABLED_BeatsThePllOnATwoCountDither) {
+// Failed before the edge variance was adapted from the innovations and implausible table
+// offsets were ignored (0.95 rad/s against the PLL's 0.36): the table learned +-0.5 counts
+// on this dither.
+TEST(EdgeKalman, BeatsThePllOnATwoCountDither) {
   // A position loop holding still: a 2-count sine at 5 Hz (robustness.yaml's dither_2counts),
   // a few edges per cycle and a reversal every 100 ms. Untuned defaults against the PLL at
   // its defaults and at the best bandwidth of the suite's grid, both orders.
@@ -181,6 +182,31 @@ TEST(EdgeKalman, ParametersAreChecked) {
   EXPECT_THROW(create_strategy("edge_kalman", Axis{20e6, 0.3}, nullptr, 0), ParameterError);
   EXPECT_TRUE(create_strategy("edge_kalman", Axis{20e6, 0.3},
                               std::vector<edgestamp_param>{{"calibrate", "false"}}.data(), 1));
+}
+
+TEST(EdgeKalman, TableDefaultsAreTheEstimatorsOwn) {
+  const EdgeKalmanConfig config;
+  const auto table = strategy_parameters("edge_kalman");
+  const auto fallback = [&](std::string_view key) {
+    for (const ParameterSpec& spec : table) {
+      if (spec.key == key) return spec.fallback;
+    }
+    ADD_FAILURE() << "no key " << key;
+    return 0.0;
+  };
+  EXPECT_EQ(fallback("edge_error_counts"), config.edge_error_counts);
+  EXPECT_EQ(fallback("calibrated_error_counts"), config.calibrated_error_counts);
+  EXPECT_EQ(fallback("time_error_ticks"), config.time_error_ticks);
+  EXPECT_EQ(fallback("q_min"), config.q_min);
+  EXPECT_EQ(fallback("q_max"), config.q_max);
+  EXPECT_EQ(fallback("models"), config.models);
+  EXPECT_EQ(fallback("switch_s"), config.switch_s);
+  EXPECT_EQ(fallback("max_gap_s"), config.max_gap_s);
+  EXPECT_EQ(fallback("adapt_edge_error"), config.adapt_edge_error ? 1.0 : 0.0);
+  EXPECT_EQ(fallback("calibrate"), config.calibrate ? 1.0 : 0.0);
+  EXPECT_EQ(fallback("calibration_events"), config.calibration.window_events);
+  EXPECT_EQ(fallback("calibration_memory"), config.calibration.memory);
+  EXPECT_EQ(fallback("calibration_learns_per_update"), config.calibration.learns_per_update);
 }
 
 }  // namespace

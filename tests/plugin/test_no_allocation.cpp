@@ -173,7 +173,9 @@ TEST(NoAllocation, EdgeKalmanDirectAndThroughThePlugin) {
   const auto full_fifo = sim::simulate_batches(fast, 1.0, sim::CardTiming{20e6, 1e3}, 300);
   const Axis axis{20e6, 1.0};
   const std::vector<std::vector<edgestamp_param>> configs = {
-      {{"counts_per_rev", "400"}}, {{"calibrate", "false"}}, {{"models", "8"}}};
+      {{"counts_per_rev", "400"}},
+      {{"calibrate", "false"}},
+      {{"models", "1"}, {"counts_per_rev", "400"}}};
   for (const auto& params : configs) {
     auto direct = create_strategy("edge_kalman", axis, params.data(), params.size());
     ASSERT_TRUE(direct);

@@ -175,7 +175,8 @@ TEST(Parameters, TheListingShowsEveryKeyOfTheTableAndCreateAcceptsItsListedDefau
       ++accepted;
     }
   }
-  EXPECT_EQ(accepted, 14);  // all but counts_per_rev, whose default is derived
+  // All but counts_per_rev (time_stamping, edge_kalman), whose default is derived.
+  EXPECT_EQ(accepted, 14 + 13);
 }
 
 TEST(Parameters, EveryTableEntryRefusesAValueOutsideItsBoundsNamingTheKey) {
@@ -213,7 +214,9 @@ TEST(Parameters, EveryTableEntryRefusesAValueOutsideItsBoundsNamingTheKey) {
       }
     }
   }
-  EXPECT_EQ(refused, 2 * 14 + 1);  // below and above for each number, a non-boolean
+  // Below and above for each number, a non-boolean: time_stamping, pll and edge_time 14
+  // numbers and 1 boolean, edge_kalman 12 and 2.
+  EXPECT_EQ(refused, 2 * 14 + 1 + 2 * 12 + 2);
 }
 
 TEST(Parameters, TableDefaultsAreTheEstimatorsOwn) {
