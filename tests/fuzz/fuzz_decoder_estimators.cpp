@@ -104,6 +104,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   strategies.push_back({"pll", edgestamp::create_strategy("pll", axis, nullptr, 0)});
   strategies.push_back({"pll(order=3)", edgestamp::create_strategy("pll", axis, pll3.data(), 1)});
   strategies.push_back({"edge_time", edgestamp::create_strategy("edge_time", axis, nullptr, 0)});
+  const std::array<edgestamp_param, 1> counts{{{"counts_per_rev", counts_text.c_str()}}};
+  strategies.push_back(
+      {"edge_kalman", edgestamp::create_strategy("edge_kalman", axis, counts.data(), 1)});
 
   std::vector<edgestamp::RawEvent> raw;
   std::vector<edgestamp::Event> out(out_capacity);
