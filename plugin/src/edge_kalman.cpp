@@ -26,6 +26,7 @@ constexpr double kBindingSigmas = 0.0;
 // truncating a high-q model at every sample where its prediction grazes the bound cost 24x
 // its unconstrained error on an ideal-encoder sine (0.33 -> 7.9 counts/s at q = 1e10).
 constexpr double kBoundSlackSd = 1.0;
+constexpr std::uint32_t kMaxFusedEvents = 16;
 constexpr double kReversalWidths = 4.0;
 // Covariance matching: edges averaged, and the range of the edge variance [counts^2] (0.003
 // to 0.5 counts RMS).
@@ -66,6 +67,7 @@ Estimate EdgeKalmanEstimator::update(const Sample& sample) noexcept {
   std::uint32_t status = 0;
   Estimate out{};
   learns_left_ = config_.calibration.learns_per_update;
+  interacted_ = false;
 
   const std::uint32_t event_count = sample.events != nullptr ? sample.event_count : 0;
   if (started_ && sample.sample_ticks <= last_sample_ticks_) {
@@ -91,6 +93,7 @@ Estimate EdgeKalmanEstimator::update(const Sample& sample) noexcept {
   } else {
     take_event_stream(sample, event_count, out, status);
   }
+  bank_.commit();
   estimate_at(sample, out, status);
   if (edges_seen_ < kWarmEdges) status |= status::kWarmingUp;
 
@@ -107,6 +110,7 @@ void EdgeKalmanEstimator::take_event_stream(const Sample& sample, std::uint32_t 
   // A lost event costs this filter nothing but the information it carried: each edge is a
   // position on its own. The calibration's history must not join edges across the gap.
   if (lost && history_.capacity() > 0) history_.push_lost(sample.overflow_count);
+  const std::uint32_t stride = (event_count + kMaxFusedEvents - 1) / kMaxFusedEvents;
   for (std::uint32_t i = 0; i < event_count; ++i) {
     const Event& event = sample.events[i];
     const std::int64_t step = wrapping_sub(event.count, last_count_);
@@ -117,7 +121,10 @@ void EdgeKalmanEstimator::take_event_stream(const Sample& sample, std::uint32_t 
     }
     if ((step > 1 || step < -1) && !(lost && i == 0)) status |= status::kBadInput;
     // The edge crossed: c-1 -> c and c -> c-1 both cross edge c (time_stamping.cpp).
-    measure_edge(step > 0 ? event.count : wrapping_add(event.count, 1), event.ticks, true);
+    // At most kMaxFusedEvents a sample, evenly spread and always the newest: a full FIFO's
+    // 64 edges of a fast axis say little more than 16 of them, at 4 times the cost.
+    const bool fuse = (event_count - 1 - i) % stride == 0;
+    measure_edge(step > 0 ? event.count : wrapping_add(event.count, 1), event.ticks, true, fuse);
     last_count_ = event.count;
     ++out.events_used;
   }
@@ -142,7 +149,7 @@ void EdgeKalmanEstimator::take_register_file(const Sample& sample, std::uint32_t
     }
     previous = event.ticks;
     if (have_edge_ && event.ticks <= last_event_ticks_) continue;  // fused already
-    measure_edge(event.count, event.ticks, false);
+    measure_edge(event.count, event.ticks, false, true);
     ++out.events_used;
   }
   if (out.events_rejected > 0) status |= status::kBadInput;
@@ -185,7 +192,8 @@ void EdgeKalmanEstimator::start_bank(std::int64_t edge, std::int64_t ticks, doub
   filter_ticks_ = ticks;
 }
 
-void EdgeKalmanEstimator::measure_edge(std::int64_t edge, std::int64_t ticks, bool learn) noexcept {
+void EdgeKalmanEstimator::measure_edge(std::int64_t edge, std::int64_t ticks, bool learn,
+                                       bool fuse) noexcept {
   const double dt = static_cast<double>(wrapping_sub(ticks, filter_ticks_)) / axis_.clock_hz;
   // The gap since the newest edge, not since the bank's instant (which the interval moves).
   const double gap = static_cast<double>(wrapping_sub(ticks, last_event_ticks_)) / axis_.clock_hz;
@@ -193,13 +201,15 @@ void EdgeKalmanEstimator::measure_edge(std::int64_t edge, std::int64_t ticks, bo
     // First edge, or after a long standstill (the state says nothing of the motion now, and
     // q dt^5 would dwarf everything): start again at rest on this edge.
     start_bank(edge, ticks, gap);
-  } else {
+    fuse = true;
+  } else if (fuse) {
     if (wrapping_sub(edge, base_edge_) > kRebaseCounts ||
         wrapping_sub(edge, base_edge_) < -kRebaseCounts) {
       bank_.shift(static_cast<double>(wrapping_sub(edge, base_edge_)));
       base_edge_ = edge;
     }
-    bank_.advance(dt);
+    bank_.advance(dt, !interacted_);
+    interacted_ = true;
     // The time stamp's error moves the edge by v * dt_err: r = r_edge + (v t_err / f)^2.
     const double v = bank_.combined()[1];
     const double time_error = v * config_.time_error_ticks / axis_.clock_hz;
@@ -217,11 +227,13 @@ void EdgeKalmanEstimator::measure_edge(std::int64_t edge, std::int64_t ticks, bo
       r_edge_ += (std::clamp(bounded, kMinEdgeVariance, kMaxEdgeVariance) - r_edge_) / kAdaptEdges;
     }
   }
-  filter_ticks_ = ticks;
+  if (fuse) {
+    filter_ticks_ = ticks;
+    ++edges_seen_;
+  }
   last_event_ticks_ = ticks;
   have_edge_ = true;
   contradicted_ = false;
-  ++edges_seen_;
   if (learn && calibration_ != nullptr) {
     history_.push({ticks, edge});
     if (learns_left_ > 0) {
@@ -262,7 +274,7 @@ void EdgeKalmanEstimator::estimate_at(const Sample& sample, Estimate& out,
     // The counter says where the axis is not: no edge came where the prediction had one due,
     // so the axis slowed or turned. That is a measurement, and the bank keeps it (it moves to
     // the sample instant; the next edge is later, and two predictions compose exactly).
-    bank_.advance(dt);
+    bank_.advance(dt, !interacted_);
     bank_.constrain(low - slack, high + slack, r_bound);
     filter_ticks_ = sample.sample_ticks;
     x = bank_.combined();

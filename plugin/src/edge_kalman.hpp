@@ -48,8 +48,9 @@ class EdgeKalmanEstimator final : public Estimator {
                          std::uint32_t& status) noexcept;
   void take_register_file(const Sample& sample, std::uint32_t event_count, Estimate& out,
                           std::uint32_t& status) noexcept;
-  // Fuses the edge `edge` crossed at `ticks` (already validated).
-  void measure_edge(std::int64_t edge, std::int64_t ticks, bool learn) noexcept;
+  // Takes the edge `edge` crossed at `ticks` (already validated): fused into the bank when
+  // `fuse` (or when the bank must start on it), learned from when `learn`.
+  void measure_edge(std::int64_t edge, std::int64_t ticks, bool learn, bool fuse) noexcept;
   // The estimate at the sample instant: predicted, constrained to the count interval.
   void estimate_at(const Sample& sample, Estimate& out, std::uint32_t& status) noexcept;
   // The learned offset of an edge, or 0 when it is not plausible (see kMaxOffsetCounts).
@@ -68,6 +69,7 @@ class EdgeKalmanEstimator final : public Estimator {
   EventHistory history_;  // consecutive events for the calibration's fits
   std::unique_ptr<EdgeCalibration> calibration_;
   std::uint32_t learns_left_ = 0;
+  bool interacted_ = false;  // the bank's IMM interaction ran in this update
 
   bool started_ = false;
   bool have_edge_ = false;

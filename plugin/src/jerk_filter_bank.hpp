@@ -101,28 +101,52 @@ class JerkFilterBank {
       models_[i].p[1][1] = var_v;
       models_[i].p[2][2] = var_a;
       mu_[i] = 1.0 / static_cast<double>(count_);
+      quadratic_[i] = 0.0;
+      log_variance_[i] = 0.0;
+      variance_product_[i] = 1.0;
     }
+    pending_ = false;
   }
 
-  // Mixes (IMM interaction) and predicts every model over dt.
-  void advance(double dt) noexcept {
-    if (count_ > 1 && dt > 0.0) mix(1.0 - std::exp(-dt / switch_s_));
+  // Predicts every model over dt, after the IMM interaction when `interact` (once per
+  // controller sample: mixing per event cost a full FIFO 3x the time for the same chain).
+  void advance(double dt, bool interact = true) noexcept {
+    if (interact && count_ > 1 && dt > 0.0) mix(1.0 - std::exp(-dt / switch_s_));
     for (std::size_t i = 0; i < count_; ++i) predict(models_[i], q_[i], dt);
   }
 
-  // One edge: every model updated with z, r; the mode probabilities by each model's
-  // innovation likelihood N(y; 0, S). Returns the measurement variance the innovations show,
+  // One edge: every model updated with z, r, and its innovation likelihood N(y; 0, S) kept
+  // for commit(). Returns the measurement variance the innovations show,
   // sum mu_i (y_i^2 - (S_i - r)) (covariance matching: E[y^2] = P00 + r), for the caller's
   // running estimate of r.
   double measure(double z, double r) noexcept {
-    std::array<double, kMaxModels> log_l{};
-    double best = -HUGE_VAL;
     double shown = 0.0;
     for (std::size_t i = 0; i < count_; ++i) {
       const Innovation in = update(models_[i], z, r);
-      log_l[i] = -0.5 * (in.residual * in.residual / in.variance + std::log(in.variance));
-      if (log_l[i] > best) best = log_l[i];
+      quadratic_[i] += in.residual * in.residual / in.variance;
+      // The product of the S, its log taken only when it leaves [1e-100, 1e100]: one log per
+      // model per event was a third of a full FIFO's update.
+      variance_product_[i] *= in.variance;
+      if (!(variance_product_[i] > 1e-100 && variance_product_[i] < 1e100)) fold_log(i);
       shown += mu_[i] * (in.residual * in.residual - (in.variance - r));
+    }
+    pending_ = true;
+    return shown;
+  }
+
+  // The mode probabilities from the likelihoods of the edges measured since the last commit
+  // (their product: the models ran independently between two interactions).
+  void commit() noexcept {
+    if (!pending_) return;
+    pending_ = false;
+    std::array<double, kMaxModels> log_l{};
+    double best = -HUGE_VAL;
+    for (std::size_t i = 0; i < count_; ++i) {
+      fold_log(i);
+      log_l[i] = -0.5 * (quadratic_[i] + log_variance_[i]);
+      if (log_l[i] > best) best = log_l[i];
+      quadratic_[i] = 0.0;
+      log_variance_[i] = 0.0;
     }
     double sum = 0.0;
     std::array<double, kMaxModels> w{};
@@ -133,7 +157,6 @@ class JerkFilterBank {
     if (sum > 0.0 && std::isfinite(sum)) {  // else keep the prior probabilities
       for (std::size_t i = 0; i < count_; ++i) mu_[i] = std::max(w[i] / sum, kMinProbability);
     }
-    return shown;
   }
 
   // The counter's interval [low, high] as what it is, an inequality: each model's Gaussian
@@ -275,7 +298,18 @@ class JerkFilterBank {
     mu_ = c;
   }
 
+  void fold_log(std::size_t i) noexcept {
+    log_variance_[i] += std::log(variance_product_[i]);
+    variance_product_[i] = 1.0;
+  }
+
   std::size_t count_ = 1;
+  // Likelihood terms of the edges since the last commit: sum y^2 / S, and log prod S as a
+  // folded log and a running product.
+  std::array<double, kMaxModels> quadratic_{};
+  std::array<double, kMaxModels> log_variance_{};
+  std::array<double, kMaxModels> variance_product_{};
+  bool pending_ = false;
   std::array<double, kMaxModels> q_{};
   std::array<double, kMaxModels> mu_{};
   std::array<JerkModel, kMaxModels> models_{};

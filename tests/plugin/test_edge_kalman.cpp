@@ -92,6 +92,21 @@ TEST(EdgeKalman, TracksARamp) {
   }
 }
 
+TEST(EdgeKalman, AFullFifoEverySampleIsTracked) {
+  // 60 000 counts/s accelerating at 6000 counts/s^2: 60 to 63 events a sample, of which at
+  // most 16 are fused (the bound on a full FIFO's work).
+  const sim::PolynomialProfile profile({0.3, 60000.0, 3000.0});
+  const auto batches = sim::simulate_batches(profile, 1.0, kTiming, 500);
+  auto kalman = create("edge_kalman", {{"counts_per_rev", "400"}}, Axis{kTiming.clock_hz, 1.0});
+  const std::vector<Estimate> estimates = test::run(*kalman, batches);
+  ASSERT_GE(batches[100].events.size(), 60u);
+  for (std::size_t k = 100; k < estimates.size(); ++k) {
+    const double v = batches[k].truth.velocity_rad_s;
+    EXPECT_NEAR(estimates[k].velocity, v, 1e-4 * v) << "sample " << k;
+    EXPECT_NEAR(estimates[k].acceleration, 6000.0, 300.0) << "sample " << k;
+  }
+}
+
 TEST(EdgeKalman, ResetForgetsTheMotion) {
   const sim::ConstantVelocityProfile profile(5.0, 0.0);
   const auto batches = sim::simulate_batches(profile, 1.0 / kRadPerCount, kTiming, 500);
