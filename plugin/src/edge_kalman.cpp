@@ -28,6 +28,11 @@ constexpr double kBindingSigmas = 0.0;
 constexpr double kBoundSlackSd = 1.0;
 constexpr std::uint32_t kMaxFusedEvents = 16;
 constexpr double kReversalWidths = 4.0;
+// Taken as stopped when no edge came for this many times the time a reversal inside the
+// interval would take. 1.0 is the bound itself (sines fine, suite trapezoid 1.19x); at 0.7
+// the bank's acceleration, a little high at a turnaround, cut the suite's sines 3-4x: 1.5
+// keeps a margin (trapezoid 1.30x).
+constexpr double kStopAfterReversals = 1.5;
 // Covariance matching: edges averaged, and the range of the edge variance [counts^2] (0.003
 // to 0.5 counts RMS).
 constexpr double kAdaptEdges = 64.0;
@@ -268,7 +273,10 @@ void EdgeKalmanEstimator::estimate_at(const Sample& sample, Estimate& out,
   const double predicted = bank_.combined(at)[0];
   // Contradicted: the prediction left the interval by more than an edge may be off. Then the
   // axis has slowed or stopped, until the next edge (as time_stamping does).
-  contradicted_ = contradicted_ || predicted < low - slack || predicted > high + slack;
+  if (!contradicted_ && (predicted < low - slack || predicted > high + slack)) {
+    contradicted_ = true;
+    contradicted_acceleration_ = std::fabs(bank_.combined(at)[2]);
+  }
   std::array<double, 3> x{};
   if (binds && dt < config_.max_gap_s) {
     // The counter says where the axis is not: no edge came where the prediction had one due,
@@ -297,7 +305,14 @@ void EdgeKalmanEstimator::estimate_at(const Sample& sample, Estimate& out,
     // to it within dt peaks at a dt^2 / 8 <= w, so returns with |v| = a dt / 2 <= 4 w / dt:
     // the monotonic bound w / dt, 4 times wider. With w / dt itself, sines lost 2-4x at
     // every turnaround.
-    const double w = kReversalWidths * (high - low);
+    // A reversal inside the interval at the acceleration a the bank had when contradicted
+    // brings the axis back to the edge within sqrt(8 w / a); no edge long after that, and it
+    // stopped instead: the monotonic bound w / dt holds.
+    const double reversal_s = contradicted_acceleration_ > 0.0
+                                  ? std::sqrt(8.0 * (high - low) / contradicted_acceleration_)
+                                  : std::numeric_limits<double>::infinity();
+    const double w =
+        (since_edge > kStopAfterReversals * reversal_s ? 1.0 : kReversalWidths) * (high - low);
     std::uint32_t bound = 0;
     bound_to_standstill(since_edge, w, out, bound);
     if (bound != 0 && since_edge > 0.0) {

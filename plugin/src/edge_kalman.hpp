@@ -73,7 +73,9 @@ class EdgeKalmanEstimator final : public Estimator {
 
   bool started_ = false;
   bool have_edge_ = false;
-  bool contradicted_ = false;  // the prediction left the interval since the newest edge
+  bool contradicted_ = false;
+  double contradicted_acceleration_ = 0.0;  // |a| of the bank when it was contradicted  // the
+                                            // prediction left the interval since the newest edge
   std::int64_t last_sample_ticks_ = 0;
   std::int64_t last_count_ = 0;        // counter value after the newest accepted event
   std::int64_t last_event_ticks_ = 0;  // time of the newest accepted edge
