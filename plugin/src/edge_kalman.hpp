@@ -17,8 +17,8 @@
 namespace edgestamp {
 
 struct EdgeKalmanConfig {
-  double edge_error_counts = 0.05;        // RMS error of an uncalibrated edge
-  double calibrated_error_counts = 0.02;  // RMS error of an edge the table has calibrated
+  double edge_error_counts = 0.05;        // RMS edge error (start of the adapted one)
+  double calibrated_error_counts = 0.02;  // not adapted: RMS error of a calibrated edge
   double time_error_ticks = 0.5;          // RMS time-stamp error (quantisation, jitter)
   double q_min = 1.0;                     // lowest jerk spectral density, counts^2/s^5
   double q_max = 1e14;                    // highest

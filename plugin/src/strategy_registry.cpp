@@ -67,10 +67,10 @@ constexpr ParameterSpec kPllParameters[] = {
 
 constexpr ParameterSpec kEdgeKalmanParameters[] = {
     {.key = "edge_error_counts", .kind = Kind::kReal, .fallback = 0.05, .min = 1e-4, .max = 10.0,
-     .meaning = "RMS error of an uncalibrated edge"},
+     .meaning = "RMS edge error: start of the adapted one; fixed if adapt_edge_error false"},
     {.key = "calibrated_error_counts", .kind = Kind::kReal, .fallback = 0.02, .min = 1e-4,
      .max = 10.0,
-     .meaning = "RMS error of an edge the calibration has learned (calibrate)"},
+     .meaning = "adapt_edge_error false: RMS error of a calibrated edge"},
     {.key = "time_error_ticks", .kind = Kind::kReal, .fallback = 0.5, .min = 0.0, .max = 1e6,
      .meaning = "RMS time-stamp error (quantisation, jitter)"},
     {.key = "q_min", .kind = Kind::kReal, .fallback = 1.0, .min = 1e-9, .max = 1e24,
