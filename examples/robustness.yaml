@@ -3,8 +3,8 @@
 # 500 and 2500 lines, an A/B phase error four times the duty-cycle error, a random width per
 # slit, once- and twice-per-revolution eccentricity, a 1 MHz / 16-bit capture timer with
 # jitter, and 4 kHz and 20 kHz controllers (where most samples see no new edge). Another seed.
-# Tuned parameters (σ, PLL bandwidth) are tuned per scenario as in the suite; `ts_auto` and
-# `pll_default` run untuned.
+# Tuned parameters (σ, PLL bandwidth) are tuned per scenario as in the suite; `ts_auto`,
+# `pll_default` and `edge_kalman` run untuned.
 #
 #   ./build/bin/edgestamp compare examples/robustness.yaml
 #
@@ -38,6 +38,8 @@ estimators:
   - {name: pll, type: pll, order: 2, bandwidth_hz: 20, rate_hz: 4000}   # bandwidth tuned below
   - {name: pll3, type: pll, order: 3, bandwidth_hz: 20, rate_hz: 4000}
   - {name: edge_time, type: edge_time}
+  # The event-driven Kalman filter on the edges (issue 17), defaults only.
+  - {name: edge_kalman, type: edge_kalman}
 
 tune:
   estimators.ts.skip: [0, 1, 2, 3, 4, 5, 7, 10, 15, 31]

@@ -32,6 +32,8 @@ estimators:
   - {name: pll, type: pll, order: 2, bandwidth_hz: 20}  # bandwidth tuned below; no acceleration
   - {name: pll3, type: pll, order: 3, bandwidth_hz: 20}  # with an acceleration state
   - {name: edge_time, type: edge_time}
+  # The event-driven Kalman filter on the edges (issue 17), defaults only.
+  - {name: edge_kalman, type: edge_kalman}
 
 tune:
   estimators.ts.skip: [0, 1, 2, 3, 4, 5, 7, 10, 15]

@@ -219,7 +219,9 @@ void AutoSkip::update_targets(const EventHistory& history, double clock_hz) noex
   }
 }
 
-std::uint32_t AutoSkip::update(const EventHistory& history, double clock_hz) noexcept {
+std::uint32_t AutoSkip::update(const EventHistory& history, double clock_hz,
+                               const EdgeCalibration* calibration) noexcept {
+  pattern_.analyse_if_due(history, clock_hz, calibration);
   const std::size_t held = history.size();
   if (held < 2) {
     stride_ = 1;

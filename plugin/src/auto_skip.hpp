@@ -79,17 +79,16 @@ class AutoSkip {
   }
 
   // Every accepted event, once it is in `history`: the edge-error pattern is measured from
-  // them (edge_error_pattern.hpp). With a calibration table, on corrected positions.
-  void observe_event(const EventHistory& history, double clock_hz,
-                     const EdgeCalibration* calibration) noexcept {
-    pattern_.observe(history, clock_hz, calibration);
-  }
+  // them (edge_error_pattern.hpp), at the next update().
+  void count_event() noexcept { pattern_.count_event(); }
 
   // σ for the next sample from the events held: O(n) work (one fit of order m + 1 through
   // at most 2n - 1 events and three binary searches, only when a new event arrived, then at
   // most seven candidate strides). It depends on the events only, not on the sample instant
   // (update() in auto_skip.cpp says why).
-  std::uint32_t update(const EventHistory& history, double clock_hz) noexcept;
+  // With a calibration table, the pattern is measured on corrected positions.
+  std::uint32_t update(const EventHistory& history, double clock_hz,
+                       const EdgeCalibration* calibration = nullptr) noexcept;
 
   std::uint32_t skip() const noexcept { return stride_ - 1; }
   // The target span T of the chosen stride's residue class, s, and the |x^(m+1)| estimate,

@@ -18,9 +18,9 @@ constexpr std::uint32_t kFitOrder = 4;
 
 }  // namespace
 
-void EdgeErrorPattern::observe(const EventHistory& history, double clock_hz,
-                               const EdgeCalibration* calibration) noexcept {
-  if (++events_since_ < kEventsPerAnalysis) return;
+void EdgeErrorPattern::analyse_if_due(const EventHistory& history, double clock_hz,
+                                      const EdgeCalibration* calibration) noexcept {
+  if (events_since_ < kEventsPerAnalysis) return;
   events_since_ = 0;
   Analysis analysis;
   if (!analyse(history, clock_hz, calibration, analysis)) return;

@@ -47,10 +47,20 @@ class EdgeErrorPattern {
     median_ = {};
   }
 
-  // Called once per accepted event (after it is in `history`); analyses every fourth. With a
-  // calibration table, the corrected positions: what is left of the errors is what K sees.
+  // Counts an accepted event (after it is in the history).
+  void count_event() noexcept { ++events_since_; }
+  // Analyses the newest window when kEventsPerAnalysis events have arrived since the last
+  // analysis: at most once per update, so that a full FIFO costs one analysis, not sixteen.
+  // With a calibration table, the corrected positions: what is left of the errors is what K
+  // sees.
+  void analyse_if_due(const EventHistory& history, double clock_hz,
+                      const EdgeCalibration* calibration) noexcept;
+  // Both: an event, then an analysis if due (one event per call; for tests and tools).
   void observe(const EventHistory& history, double clock_hz,
-               const EdgeCalibration* calibration) noexcept;
+               const EdgeCalibration* calibration) noexcept {
+    count_event();
+    analyse_if_due(history, clock_hz, calibration);
+  }
 
   bool ready() const noexcept { return analyses_ >= kReadyAnalyses; }
   std::uint32_t analyses() const noexcept { return analyses_; }

@@ -74,8 +74,8 @@ class EdgeKalmanEstimator final : public Estimator {
   bool started_ = false;
   bool have_edge_ = false;
   bool contradicted_ = false;
-  double contradicted_acceleration_ = 0.0;  // |a| of the bank when it was contradicted  // the
-                                            // prediction left the interval since the newest edge
+  // |a| of the bank when the prediction left the count interval since the newest edge.
+  double contradicted_acceleration_ = 0.0;
   std::int64_t last_sample_ticks_ = 0;
   std::int64_t last_count_ = 0;        // counter value after the newest accepted event
   std::int64_t last_event_ticks_ = 0;  // time of the newest accepted edge

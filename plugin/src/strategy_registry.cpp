@@ -276,7 +276,11 @@ struct Strategy {
   std::unique_ptr<Estimator> (*factory)(const Axis&, ParameterValues&);
 };
 
-constexpr std::array<Strategy, 5> kStrategies{{
+// An alias's summary starts with "alias of <strategy>:" (docs/plugins.md): tools report what
+// it resolves to (edgestamp plugins, parameters.csv). `recommended` is the default the README
+// recommends ("Which to run"), so a config that wants the best default keeps working as the
+// default improves; it resolves to that strategy with its defaults, and takes its keys.
+constexpr std::array<Strategy, 6> kStrategies{{
     {"naive_difference",
      "counter sampled at the controller rate; backward differences for v and a",
      {},
@@ -291,6 +295,10 @@ constexpr std::array<Strategy, 5> kStrategies{{
     {"edge_kalman",
      "Kalman filter on the time-stamped edges; jerk level mixed by IMM, count interval as a "
      "constraint",
+     kEdgeKalmanParameters, make_edge_kalman},
+    {"recommended",
+     "alias of edge_kalman: the recommended default (README, \"Which to run\"), followed as it "
+     "improves",
      kEdgeKalmanParameters, make_edge_kalman},
 }};
 

@@ -153,7 +153,7 @@ bool TimeStampingEstimator::accept_event(const Event& event, bool after_lost_eve
       --learns_left_;
       calibration_->learn(history_, axis_.clock_hz);
     }
-    if (config_.auto_skip) auto_skip_.observe_event(history_, axis_.clock_hz, calibration_.get());
+    if (config_.auto_skip) auto_skip_.count_event();
   }
   last_count_ = event.count;
   last_event_ticks_ = event.ticks;
@@ -162,7 +162,7 @@ bool TimeStampingEstimator::accept_event(const Event& event, bool after_lost_eve
 }
 
 std::uint32_t TimeStampingEstimator::select_auto_skip() {
-  const std::uint32_t skip = auto_skip_.update(history_, axis_.clock_hz);
+  const std::uint32_t skip = auto_skip_.update(history_, axis_.clock_hz, calibration_.get());
   stride_ = skip + 1;
   auto_k_.select(history_, stride_, config_.events);
   return skip;

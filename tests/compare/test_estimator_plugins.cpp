@@ -194,6 +194,30 @@ axes:
       {path + ":16: axes[1].estimators[1].plugin: plugin '", "libnone.so", "no such file"});
 }
 
+// type: recommended runs what the README recommends, which changes as the defaults improve:
+// parameters.csv says what it resolved to (issue 17).
+TEST_F(EstimatorPlugins, ParametersCsvNamesWhatAnAliasResolvedTo) {
+  const CompareConfig config = load(kCard + R"(
+estimators:
+  - {name: best, type: recommended}
+scenarios:
+  - {name: fast, card: {profile: {frequency_hz: 2}}}
+)");
+  const auto builtin = PluginLibrary::open_shared(EDGESTAMP_PLUGIN_PATH);
+  EXPECT_EQ(builtin->alias_target("recommended"), "edge_kalman");
+  EXPECT_EQ(builtin->alias_target("edge_kalman"), "");
+  EXPECT_EQ(builtin->alias_target("no_such_strategy"), "");
+  const std::vector<ScenarioRun> runs{run_scenario(config.scenarios.at(0), config, *builtin)};
+  const fs::path out = dir_.path() / "out";
+  write_results(out.string(), config, runs);
+  const std::string builtin_path = EDGESTAMP_PLUGIN_PATH;
+  EXPECT_EQ(test::file_text(out / "parameters.csv"),
+            "scenario,estimator,key,value,plugin\n"
+            "fast,,frequency_hz,2,\n"
+            "fast,best,strategy,recommended," +
+                builtin_path + "\nfast,best,resolves_to,edge_kalman," + builtin_path + "\n");
+}
+
 TEST_F(EstimatorPlugins, ParametersCsvEndsWithThePluginOfEachEstimator) {
   const CompareConfig config = load(kCard + R"(
 estimators:

@@ -7,6 +7,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "edge_kalman.hpp"
@@ -222,6 +223,33 @@ TEST(EdgeKalman, TableDefaultsAreTheEstimatorsOwn) {
   EXPECT_EQ(fallback("calibration_events"), config.calibration.window_events);
   EXPECT_EQ(fallback("calibration_memory"), config.calibration.memory);
   EXPECT_EQ(fallback("calibration_learns_per_update"), config.calibration.learns_per_update);
+}
+
+// type: recommended is the README's default (issue 17): an alias the plugin resolves to a
+// strategy and its defaults, named in its summary for tools to report, with the same keys.
+TEST(EdgeKalman, RecommendedIsAnAliasOfItWithItsDefaults) {
+  const sim::SineProfile profile(std::numbers::pi / 2.0, 1.0, 0.0);
+  const auto batches = sim::simulate_batches(profile, 1.0 / kRadPerCount, kTiming, 1500);
+  auto alias = create("recommended");
+  auto kalman = create("edge_kalman");
+  const std::vector<Estimate> a = test::run(*alias, batches);
+  const std::vector<Estimate> b = test::run(*kalman, batches);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    ASSERT_EQ(a[k].velocity, b[k].velocity) << k;
+    ASSERT_EQ(a[k].acceleration, b[k].acceleration) << k;
+    ASSERT_EQ(a[k].status, b[k].status) << k;
+  }
+  std::string summary;
+  for (const edgestamp_strategy_info& info : strategy_infos()) {
+    if (std::string(info.name) == "recommended") summary = info.summary;
+  }
+  EXPECT_EQ(summary.rfind("alias of edge_kalman:", 0), 0u) << summary;
+  // Its keys are the target's: a key edge_kalman does not know is refused the same way.
+  std::vector<edgestamp_param> wrong{{"skip", "3"}};
+  EXPECT_THROW(create_strategy("recommended", Axis{kTiming.clock_hz, kRadPerCount}, wrong.data(),
+                               wrong.size()),
+               ParameterError);
 }
 
 }  // namespace

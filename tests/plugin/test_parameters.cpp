@@ -175,8 +175,9 @@ TEST(Parameters, TheListingShowsEveryKeyOfTheTableAndCreateAcceptsItsListedDefau
       ++accepted;
     }
   }
-  // All but counts_per_rev (time_stamping, edge_kalman), whose default is derived.
-  EXPECT_EQ(accepted, 14 + 13);
+  // All but counts_per_rev (time_stamping, edge_kalman and its alias recommended), whose
+  // default is derived.
+  EXPECT_EQ(accepted, 14 + 13 + 13);
 }
 
 TEST(Parameters, EveryTableEntryRefusesAValueOutsideItsBoundsNamingTheKey) {
@@ -215,8 +216,8 @@ TEST(Parameters, EveryTableEntryRefusesAValueOutsideItsBoundsNamingTheKey) {
     }
   }
   // Below and above for each number, a non-boolean: time_stamping, pll and edge_time 14
-  // numbers and 1 boolean, edge_kalman 12 and 2.
-  EXPECT_EQ(refused, 2 * 14 + 1 + 2 * 12 + 2);
+  // numbers and 1 boolean, edge_kalman and its alias recommended 12 and 2 each.
+  EXPECT_EQ(refused, 2 * 14 + 1 + 2 * (2 * 12 + 2));
 }
 
 TEST(Parameters, TableDefaultsAreTheEstimatorsOwn) {

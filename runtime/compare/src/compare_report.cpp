@@ -154,6 +154,13 @@ void write_results(const std::string& dir, const CompareConfig& config,
       for (const auto& [key, value] : e.parameters) {
         parameters.line(field(runs[s].name) + "," + field(e.spec.name) + "," + field(key) + "," +
                         field(value) + "," + plugin_field);
+        // An alias (type: recommended) names what it ran as: the default changes over time.
+        const std::string target =
+            key == "strategy" && plugin != nullptr ? plugin->alias_target(value) : "";
+        if (!target.empty()) {
+          parameters.line(field(runs[s].name) + "," + field(e.spec.name) + ",resolves_to," +
+                          field(target) + "," + plugin_field);
+        }
       }
     }
   }

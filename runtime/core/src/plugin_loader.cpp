@@ -187,6 +187,19 @@ bool PluginLibrary::has_strategy(const std::string& name) const {
   return false;
 }
 
+std::string PluginLibrary::alias_target(const std::string& name) const {
+  static constexpr std::string_view kPrefix = "alias of ";
+  for (std::uint32_t i = 0; i < descriptor_->strategy_count; ++i) {
+    const edgestamp_strategy_info& info = descriptor_->strategies[i];
+    if (name != info.name || info.summary == nullptr) continue;
+    const std::string_view summary = info.summary;
+    const std::size_t colon = summary.find(':');
+    if (summary.substr(0, kPrefix.size()) != kPrefix || colon == std::string_view::npos) return {};
+    return std::string(summary.substr(kPrefix.size(), colon - kPrefix.size()));
+  }
+  return {};
+}
+
 std::unique_ptr<Estimator> PluginLibrary::create(const std::string& estimator_name,
                                                  const std::string& strategy, const Axis& axis,
                                                  const std::vector<Parameter>& parameters) const {

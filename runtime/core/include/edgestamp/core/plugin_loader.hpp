@@ -61,6 +61,9 @@ class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
   const edgestamp_plugin_descriptor& descriptor() const { return *descriptor_; }
   std::vector<std::string> strategy_names() const;
   bool has_strategy(const std::string& name) const;
+  // What an alias strategy resolves to: its summary begins "alias of <strategy>:"
+  // (docs/plugins.md); "" for a strategy that is no alias or an unknown name.
+  std::string alias_target(const std::string& name) const;
 
   // Creates a configured instance. `estimator_name` is the user's name for it (e.g. from the
   // config) and prefixes every message. Throws edgestamp::Error for an unknown strategy
