@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "edge_kalman.hpp"
 #include "edge_time.hpp"
@@ -120,6 +121,52 @@ void validate_axis(const Axis& axis) {
   }
 }
 
+// The edge-calibration keys of a strategy with `calibrate` (time_stamping, edge_kalman).
+// Without it they are refused, with `other_key` (the strategy's own key that needs it too, or
+// null); with it, counts_per_rev comes from the axis unless given (a rotary axis of N counts
+// per revolution has rad_per_count = 2 pi / N, the host's rule), `not_whole_hint` ending the
+// message when it cannot.
+void read_calibration(const Axis& axis, ParameterValues& values, bool calibrate,
+                      const char* other_key, const char* not_whole_hint,
+                      EdgeCalibrationConfig& calibration) {
+  const bool counts_given = values.given("counts_per_rev");
+  if (!calibrate) {
+    std::vector<const char*> keys{"counts_per_rev", "calibration_events", "calibration_memory",
+                                  "calibration_learns_per_update"};
+    if (other_key != nullptr) keys.push_back(other_key);
+    bool given = false;
+    std::string listed;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      given = given || values.given(keys[i]);
+      listed += std::string(i == 0                 ? ""
+                            : i + 1 == keys.size() ? " and "
+                                                   : ", ") +
+                "'" + keys[i] + "'";
+    }
+    if (given) throw ParameterError("keys " + listed + " need 'calibrate' = true");
+    return;
+  }
+  const ParameterSpec& counts = values.spec("counts_per_rev");
+  const double derived = 2.0 * std::numbers::pi / std::fabs(axis.rad_per_count);
+  const bool whole = std::fabs(derived - std::round(derived)) <= 1e-9 * derived &&
+                     derived >= counts.min && derived <= counts.max;
+  if (!counts_given && !whole) {
+    throw ParameterError(
+        "calibrate needs key 'counts_per_rev': 2 pi / rad_per_count = " + std::to_string(derived) +
+        " is not a whole number of counts" + not_whole_hint);
+  }
+  calibration.counts_per_rev =
+      counts_given ? values.integer("counts_per_rev") : std::llround(derived);
+  calibration.window_events = static_cast<std::uint32_t>(values.integer("calibration_events"));
+  if (calibration.window_events % 2 == 0) {
+    throw ParameterError("key 'calibration_events' = " + std::to_string(calibration.window_events) +
+                         " must be odd: the learned event is the middle one");
+  }
+  calibration.memory = static_cast<std::uint32_t>(values.integer("calibration_memory"));
+  calibration.learns_per_update =
+      static_cast<std::uint32_t>(values.integer("calibration_learns_per_update"));
+}
+
 std::unique_ptr<Estimator> make_time_stamping(const Axis& axis, ParameterValues& values) {
   TimeStampingConfig config;
   config.order = static_cast<std::uint32_t>(values.integer("order"));
@@ -147,36 +194,7 @@ std::unique_ptr<Estimator> make_time_stamping(const Axis& axis, ParameterValues&
     auto_skip.edge_error_counts = AutoSkipConfig::kCalibratedEdgeErrorCounts;
   }
   // The learned table is kept by the host (calibration_file is a host key: docs/interface.md).
-  EdgeCalibrationConfig& calibration = config.calibration;
-  const bool counts_given = values.given("counts_per_rev");
-  if (!config.calibrate) {
-    if (counts_given || values.given("calibration_events") || values.given("calibration_memory") ||
-        values.given("calibration_learns_per_update")) {
-      throw ParameterError(
-          "keys 'counts_per_rev', 'calibration_events', 'calibration_memory' and "
-          "'calibration_learns_per_update' need 'calibrate' = true");
-    }
-    return std::make_unique<TimeStampingEstimator>(axis, config);
-  }
-  // A rotary axis of N counts per revolution has rad_per_count = 2 pi / N (the host's rule).
-  const ParameterSpec& counts = values.spec("counts_per_rev");
-  const double derived = 2.0 * std::numbers::pi / std::fabs(axis.rad_per_count);
-  const bool whole = std::fabs(derived - std::round(derived)) <= 1e-9 * derived &&
-                     derived >= counts.min && derived <= counts.max;
-  if (!counts_given && !whole) {
-    throw ParameterError("calibrate needs key 'counts_per_rev': 2 pi / rad_per_count = " +
-                         std::to_string(derived) + " is not a whole number of counts");
-  }
-  calibration.counts_per_rev =
-      counts_given ? values.integer("counts_per_rev") : std::llround(derived);
-  calibration.window_events = static_cast<std::uint32_t>(values.integer("calibration_events"));
-  if (calibration.window_events % 2 == 0) {
-    throw ParameterError("key 'calibration_events' = " + std::to_string(calibration.window_events) +
-                         " must be odd: the learned event is the middle one");
-  }
-  calibration.memory = static_cast<std::uint32_t>(values.integer("calibration_memory"));
-  calibration.learns_per_update =
-      static_cast<std::uint32_t>(values.integer("calibration_learns_per_update"));
+  read_calibration(axis, values, config.calibrate, nullptr, "", config.calibration);
   return std::make_unique<TimeStampingEstimator>(axis, config);
 }
 
@@ -223,38 +241,8 @@ std::unique_ptr<Estimator> make_edge_kalman(const Axis& axis, ParameterValues& v
   config.max_gap_s = values.real("max_gap_s");
   config.adapt_edge_error = values.boolean("adapt_edge_error");
   config.calibrate = values.boolean("calibrate");
-  EdgeCalibrationConfig& calibration = config.calibration;
-  const bool counts_given = values.given("counts_per_rev");
-  if (!config.calibrate) {
-    if (counts_given || values.given("calibration_events") || values.given("calibration_memory") ||
-        values.given("calibration_learns_per_update") || values.given("calibrated_error_counts")) {
-      throw ParameterError(
-          "keys 'counts_per_rev', 'calibration_events', 'calibration_memory', "
-          "'calibration_learns_per_update' and 'calibrated_error_counts' need 'calibrate' = "
-          "true");
-    }
-    return std::make_unique<EdgeKalmanEstimator>(axis, config);
-  }
-  // As time_stamping: a rotary axis of N counts per revolution has rad_per_count = 2 pi / N.
-  const ParameterSpec& counts = values.spec("counts_per_rev");
-  const double derived = 2.0 * std::numbers::pi / std::fabs(axis.rad_per_count);
-  const bool whole = std::fabs(derived - std::round(derived)) <= 1e-9 * derived &&
-                     derived >= counts.min && derived <= counts.max;
-  if (!counts_given && !whole) {
-    throw ParameterError(
-        "calibrate needs key 'counts_per_rev': 2 pi / rad_per_count = " + std::to_string(derived) +
-        " is not a whole number of counts (or set 'calibrate' = false)");
-  }
-  calibration.counts_per_rev =
-      counts_given ? values.integer("counts_per_rev") : std::llround(derived);
-  calibration.window_events = static_cast<std::uint32_t>(values.integer("calibration_events"));
-  if (calibration.window_events % 2 == 0) {
-    throw ParameterError("key 'calibration_events' = " + std::to_string(calibration.window_events) +
-                         " must be odd: the learned event is the middle one");
-  }
-  calibration.memory = static_cast<std::uint32_t>(values.integer("calibration_memory"));
-  calibration.learns_per_update =
-      static_cast<std::uint32_t>(values.integer("calibration_learns_per_update"));
+  read_calibration(axis, values, config.calibrate, "calibrated_error_counts",
+                   " (or set 'calibrate' = false)", config.calibration);
   return std::make_unique<EdgeKalmanEstimator>(axis, config);
 }
 
