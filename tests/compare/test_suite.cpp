@@ -50,8 +50,10 @@ TEST(Suite, ListsTheEstimatorsAndScenariosOfTheIssue) {
       kinds.insert(s);
     }
   }
-  EXPECT_EQ(kinds, (std::set<std::string>{"naive_difference", "ts tuned skip", "ts skip auto",
-                                          "ts calibrated", "pll tuned", "edge_time"}));
+  // edge_kalman: issue 17's event-driven Kalman filter, beside the others.
+  EXPECT_EQ(kinds,
+            (std::set<std::string>{"naive_difference", "ts tuned skip", "ts skip auto",
+                                   "ts calibrated", "pll tuned", "edge_time", "edge_kalman"}));
 
   std::set<std::string> profiles;
   std::set<double> paper_amplitudes;
