@@ -22,7 +22,24 @@ using Kind = ParameterKind;
 
 // One entry per key, laid out as the table it is.
 // clang-format off
-constexpr ParameterSpec kTimeStampingParameters[] = {
+// The keys of the online edge calibration (edge_calibration.hpp), read by
+// read_calibration() for time_stamping and edge_kalman alike.
+constexpr ParameterSpec kCalibrationParameters[] = {
+    {.key = "counts_per_rev", .kind = Kind::kInteger, .min = 4, .max = 16'777'216,
+     .shown_default = "2pi/rad_per_count",
+     .meaning = "calibrate: edges per revolution"},
+    {.key = "calibration_events", .kind = Kind::kInteger, .fallback = 33, .min = 13, .max = 129,
+     .note = "odd",
+     .meaning = "calibrate: consecutive events per learning fit"},
+    {.key = "calibration_memory", .kind = Kind::kInteger, .fallback = 64, .min = 8,
+     .max = 1'000'000,
+     .meaning = "calibrate: updates per edge averaged"},
+    {.key = "calibration_learns_per_update", .kind = Kind::kInteger, .fallback = 4, .min = 1,
+     .max = 64,
+     .meaning = "calibrate: events learned from per update"},
+};
+
+constexpr ParameterSpec kTimeStampingOwnParameters[] = {
     {.key = "events", .kind = Kind::kInteger, .fallback = 5, .min = 2, .max = kMaxFitEvents,
      .note = "order + 1 .. 64", .derived = true,
      .meaning = "n, events in the fit"},
@@ -39,18 +56,6 @@ constexpr ParameterSpec kTimeStampingParameters[] = {
      .meaning = "skip auto: largest sigma"},
     {.key = "calibrate", .kind = Kind::kBoolean, .fallback = 0,
      .meaning = "learn each edge's position offset online, correct events"},
-    {.key = "counts_per_rev", .kind = Kind::kInteger, .min = 4, .max = 16'777'216,
-     .shown_default = "2pi/rad_per_count",
-     .meaning = "calibrate: edges per revolution"},
-    {.key = "calibration_events", .kind = Kind::kInteger, .fallback = 33, .min = 13, .max = 129,
-     .note = "odd",
-     .meaning = "calibrate: consecutive events per learning fit"},
-    {.key = "calibration_memory", .kind = Kind::kInteger, .fallback = 64, .min = 8,
-     .max = 1'000'000,
-     .meaning = "calibrate: updates per edge averaged"},
-    {.key = "calibration_learns_per_update", .kind = Kind::kInteger, .fallback = 4, .min = 1,
-     .max = 64,
-     .meaning = "calibrate: events learned from per update"},
 };
 
 constexpr ParameterSpec kPllParameters[] = {
@@ -66,7 +71,7 @@ constexpr ParameterSpec kPllParameters[] = {
      .meaning = "controller rate, for the stability check"},
 };
 
-constexpr ParameterSpec kEdgeKalmanParameters[] = {
+constexpr ParameterSpec kEdgeKalmanOwnParameters[] = {
     {.key = "edge_error_counts", .kind = Kind::kReal, .fallback = 0.05, .min = 1e-4, .max = 10.0,
      .meaning = "RMS edge error: start of the adapted one; fixed if adapt_edge_error false"},
     {.key = "calibrated_error_counts", .kind = Kind::kReal, .fallback = 0.02, .min = 1e-4,
@@ -90,18 +95,6 @@ constexpr ParameterSpec kEdgeKalmanParameters[] = {
      .meaning = "edge variance from the innovations; edge_error_counts only starts it"},
     {.key = "calibrate", .kind = Kind::kBoolean, .fallback = 1,
      .meaning = "learn each edge's position offset online, correct events"},
-    {.key = "counts_per_rev", .kind = Kind::kInteger, .min = 4, .max = 16'777'216,
-     .shown_default = "2pi/rad_per_count",
-     .meaning = "calibrate: edges per revolution"},
-    {.key = "calibration_events", .kind = Kind::kInteger, .fallback = 33, .min = 13, .max = 129,
-     .note = "odd",
-     .meaning = "calibrate: consecutive events per learning fit"},
-    {.key = "calibration_memory", .kind = Kind::kInteger, .fallback = 64, .min = 8,
-     .max = 1'000'000,
-     .meaning = "calibrate: updates per edge averaged"},
-    {.key = "calibration_learns_per_update", .kind = Kind::kInteger, .fallback = 4, .min = 1,
-     .max = 64,
-     .meaning = "calibrate: events learned from per update"},
 };
 
 constexpr ParameterSpec kEdgeTimeParameters[] = {
@@ -109,6 +102,19 @@ constexpr ParameterSpec kEdgeTimeParameters[] = {
      .meaning = "no edge for this long: velocity 0"},
 };
 // clang-format on
+
+// A strategy's own keys followed by a shared block, as one table.
+template <std::size_t kOwn, std::size_t kShared>
+constexpr std::array<ParameterSpec, kOwn + kShared> joined(const ParameterSpec (&own)[kOwn],
+                                                           const ParameterSpec (&shared)[kShared]) {
+  std::array<ParameterSpec, kOwn + kShared> table{};
+  for (std::size_t i = 0; i < kOwn; ++i) table[i] = own[i];
+  for (std::size_t i = 0; i < kShared; ++i) table[kOwn + i] = shared[i];
+  return table;
+}
+
+constexpr auto kTimeStampingParameters = joined(kTimeStampingOwnParameters, kCalibrationParameters);
+constexpr auto kEdgeKalmanParameters = joined(kEdgeKalmanOwnParameters, kCalibrationParameters);
 
 void validate_axis(const Axis& axis) {
   if (!(std::isfinite(axis.clock_hz) && axis.clock_hz > 0.0)) {

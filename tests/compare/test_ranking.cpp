@@ -125,6 +125,23 @@ TEST(Ranking, AZeroBestErrorGivesAnInfiniteRatioToEveryoneElse) {
   EXPECT_TRUE(std::isinf(ranked[1].velocity_ratio));
 }
 
+// An order-2 PLL reports no acceleration and is exact on a constant velocity: no scale for
+// the others' acceleration errors there, so no ratio, and the overall mean is over the rest.
+TEST(Ranking, AZeroBestAccelerationErrorLeavesTheRatioUndefinedAndOutOfTheMean) {
+  const std::vector<ScenarioRanking> scenarios = {
+      {"constant", rank_by_velocity({candidate("pll", 0.2, 0.0), candidate("kf", 0.1, 3.0)})},
+      {"sine", rank_by_velocity({candidate("pll", 0.2, 8.0), candidate("kf", 0.1, 2.0)})}};
+  for (const RankedEstimator& r : scenarios[0].ranked) {
+    EXPECT_TRUE(std::isnan(r.acceleration_ratio)) << r.estimator;
+  }
+  const std::vector<OverallRanking> overall = overall_ranking(scenarios);
+  ASSERT_EQ(overall.size(), 2u);
+  EXPECT_EQ(overall[0].estimator, "kf");
+  EXPECT_DOUBLE_EQ(overall[0].geomean_acceleration_ratio, 1.0);
+  EXPECT_DOUBLE_EQ(overall[1].geomean_acceleration_ratio, 4.0);  // the sine only
+  EXPECT_EQ(overall[1].scenarios, 2u);
+}
+
 TEST(Ranking, OverallIsTheGeometricMeanOfRatiosToEachScenariosBest) {
   // Scenario 1: a best, b 4x worse, c 2x. Scenario 2: b best, a 2x, c 8x (errors 100x larger,
   // which must not matter). Scenario 3: only a and b, b best, a 2x.

@@ -24,20 +24,41 @@ namespace {
 constexpr double kClockHz = 20e6;
 const sim::CardTiming kTiming{kClockHz, 1e3};
 
-// σ reported over the second half of 1 s at constant velocity, typical HEDS-5540 errors.
-std::set<std::uint32_t> steady_skips(double counts_per_s, std::uint32_t max_skip) {
-  sim::EncoderErrors typical;  // cycle 3, pulse width 7, phase 2 °e
-  const sim::EncoderModel model(100, typical);
-  const sim::ConstantVelocityProfile profile(counts_per_s / model.counts_per_rad(), 0.3);
-  const auto batches = sim::simulate_batches(profile, model, kTiming, 1000);
+// The estimates of time stamping with skip: auto (at most `max_skip`) on `profile` over
+// `samples` periods of a 1 kHz controller, with the batches they came from.
+struct AutoRun {
+  std::vector<sim::Batch> batches;
+  std::vector<Estimate> estimates;
+};
+AutoRun run_auto(const sim::EncoderModel& model, const sim::MotionProfile& profile,
+                 std::size_t samples, std::uint32_t max_skip = AutoSkipConfig{}.max_skip) {
+  AutoRun run{sim::simulate_batches(profile, model, kTiming, samples), {}};
   TimeStampingConfig config;
   config.auto_skip = true;
   config.auto_skip_config.max_skip = max_skip;
   TimeStampingEstimator estimator(Axis{kClockHz, 1.0 / model.counts_per_rad()}, config);
-  const auto estimates = test::run(estimator, batches);
+  run.estimates = test::run(estimator, run.batches);
+  return run;
+}
+
+// σ reported over the second half of a run at a constant `counts_per_s` on a disc of 100
+// lines with `errors`.
+std::set<std::uint32_t> steady_skips(const sim::EncoderErrors& errors, double counts_per_s,
+                                     std::size_t samples,
+                                     std::uint32_t max_skip = AutoSkipConfig{}.max_skip) {
+  const sim::EncoderModel model(100, errors);
+  const sim::ConstantVelocityProfile profile(counts_per_s / model.counts_per_rad(), 0.3);
+  const AutoRun run = run_auto(model, profile, samples, max_skip);
   std::set<std::uint32_t> skips;
-  for (std::size_t k = 500; k < estimates.size(); ++k) skips.insert(estimates[k].skip);
+  for (std::size_t k = samples / 2; k < run.estimates.size(); ++k) {
+    skips.insert(run.estimates[k].skip);
+  }
   return skips;
+}
+
+// σ over the second half of 1 s at constant velocity, typical HEDS-5540 errors.
+std::set<std::uint32_t> steady_skips(double counts_per_s, std::uint32_t max_skip) {
+  return steady_skips(sim::EncoderErrors{}, counts_per_s, 1000, max_skip);  // cycle 3, pw 7, ph 2
 }
 
 AutoSkipConfig with_max_skip(std::uint32_t max_skip) {
@@ -46,19 +67,9 @@ AutoSkipConfig with_max_skip(std::uint32_t max_skip) {
   return config;
 }
 
-// σ reported over the second half of 3 s at a constant `counts_per_s` on a disc of 100 lines
-// with `errors` (every other error 0), seen from a 1 kHz controller.
+// σ over the second half of 3 s at a constant `counts_per_s` with `errors` (every other 0).
 std::set<std::uint32_t> steady_skips_with(const sim::EncoderErrors& errors, double counts_per_s) {
-  const sim::EncoderModel model(100, errors);
-  const sim::ConstantVelocityProfile profile(counts_per_s / model.counts_per_rad(), 0.3);
-  const auto batches = sim::simulate_batches(profile, model, kTiming, 3000);
-  TimeStampingConfig config;
-  config.auto_skip = true;
-  TimeStampingEstimator estimator(Axis{kClockHz, 1.0 / model.counts_per_rad()}, config);
-  const auto estimates = test::run(estimator, batches);
-  std::set<std::uint32_t> skips;
-  for (std::size_t k = 1500; k < estimates.size(); ++k) skips.insert(estimates[k].skip);
-  return skips;
+  return steady_skips(errors, counts_per_s, 3000);
 }
 
 sim::EncoderErrors only(double cycle_deg, double pulse_width_deg, double phase_deg) {
@@ -223,16 +234,12 @@ TEST(AutoSkip, PicksLargerSigmaAtHigherEventRates) {
 double median_stride_at_peak_speed(double counts, double hz) {
   const sim::EncoderModel model(100, only(3.0, 7.0, 2.0));
   const sim::SineProfile profile(counts / model.counts_per_rad(), hz, 0.0);
-  const auto batches = sim::simulate_batches(profile, model, kTiming, 3000);
-  TimeStampingConfig config;
-  config.auto_skip = true;
-  TimeStampingEstimator estimator(Axis{kClockHz, 1.0 / model.counts_per_rad()}, config);
-  const auto estimates = test::run(estimator, batches);
+  const AutoRun run = run_auto(model, profile, 3000);
   std::vector<std::uint32_t> strides;
-  for (std::size_t k = 1000; k < estimates.size(); ++k) {
-    const double half_cycles = 2.0 * hz * batches[k].t_s;
+  for (std::size_t k = 1000; k < run.estimates.size(); ++k) {
+    const double half_cycles = 2.0 * hz * run.batches[k].t_s;
     if (std::fabs(half_cycles - std::round(half_cycles)) > 0.04) continue;
-    strides.push_back(estimates[k].skip + 1);
+    strides.push_back(run.estimates[k].skip + 1);
   }
   std::sort(strides.begin(), strides.end());
   return strides.empty() ? 0.0 : strides[strides.size() / 2];

@@ -19,7 +19,16 @@ double ratio_to_best(double x, double best) {
   return x == 0.0 ? 1.0 : std::numeric_limits<double>::infinity();
 }
 
+// The acceleration ratio has no scale when the best acceleration error is exactly 0: an
+// order-2 PLL, which reports no acceleration, is exact on a constant velocity, and every
+// estimator that does estimate it would be "inf" times worse. Undefined (NaN) there, left
+// out of the overall mean.
+double acceleration_ratio_to_best(double x, double best) {
+  return best > 0.0 ? x / best : std::numeric_limits<double>::quiet_NaN();
+}
+
 std::string ratio_text(double ratio) {
+  if (std::isnan(ratio)) return "n/a";
   return std::isfinite(ratio) ? format("%.2f", ratio) : std::string("inf");
 }
 
@@ -41,7 +50,7 @@ std::vector<RankedEstimator> rank_by_velocity(std::vector<RankedEstimator> candi
     RankedEstimator& c = candidates[i];
     c.rank = i + 1;
     c.velocity_ratio = ratio_to_best(c.rms_velocity, best_velocity);
-    c.acceleration_ratio = ratio_to_best(c.rms_acceleration, best_acceleration);
+    c.acceleration_ratio = acceleration_ratio_to_best(c.rms_acceleration, best_acceleration);
   }
   return candidates;
 }
@@ -80,6 +89,7 @@ std::vector<OverallRanking> overall_ranking(const std::vector<ScenarioRanking>& 
     std::size_t count = 0;
     double log_velocity = 0.0;
     double log_acceleration = 0.0;
+    std::size_t acceleration_count = 0;  // scenarios with an acceleration ratio
     double rank = 0.0;
     std::size_t wins = 0;
   };
@@ -92,7 +102,10 @@ std::vector<OverallRanking> overall_ranking(const std::vector<ScenarioRanking>& 
       ++sum.count;
       // log(inf) = inf propagates: never best is worse than any finite ratio.
       sum.log_velocity += std::log(r.velocity_ratio);
-      sum.log_acceleration += std::log(r.acceleration_ratio);
+      if (!std::isnan(r.acceleration_ratio)) {
+        sum.log_acceleration += std::log(r.acceleration_ratio);
+        ++sum.acceleration_count;
+      }
       sum.rank += static_cast<double>(r.rank);
       sum.wins += r.rank == 1 ? 1 : 0;
     }
@@ -100,9 +113,13 @@ std::vector<OverallRanking> overall_ranking(const std::vector<ScenarioRanking>& 
   std::vector<std::pair<std::size_t, OverallRanking>> rows;
   for (const auto& [name, sum] : sums) {
     const auto n = static_cast<double>(sum.count);
+    const double acceleration =
+        sum.acceleration_count > 0
+            ? std::exp(sum.log_acceleration / static_cast<double>(sum.acceleration_count))
+            : std::numeric_limits<double>::quiet_NaN();
     rows.push_back({sum.first_seen,
-                    {name, 0, sum.count, std::exp(sum.log_velocity / n),
-                     std::exp(sum.log_acceleration / n), sum.rank / n, sum.wins}});
+                    {name, 0, sum.count, std::exp(sum.log_velocity / n), acceleration,
+                     sum.rank / n, sum.wins}});
   }
   std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
     const OverallRanking& x = a.second;
