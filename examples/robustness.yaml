@@ -33,10 +33,10 @@ estimators:
   - {name: ts, type: time_stamping, events: 5, order: 2, skip: 0}  # σ tuned below
   - {name: ts_auto, type: time_stamping, events: 5, order: 2, skip: auto}
   - {name: ts_calibrated, type: time_stamping, events: 5, order: 2, skip: 0, calibrate: true}
-  # rate_hz: the slowest controller here, for the PLL's stability check (kp*T < 1)
-  - {name: pll_default, type: pll, rate_hz: 4000}
-  - {name: pll, type: pll, order: 2, bandwidth_hz: 20, rate_hz: 4000}   # bandwidth tuned below
-  - {name: pll3, type: pll, order: 3, bandwidth_hz: 20, rate_hz: 4000}
+  # The PLL's rate_hz (its stability check, kp*T < 1) is each scenario card's rate_hz.
+  - {name: pll_default, type: pll}
+  - {name: pll, type: pll, order: 2, bandwidth_hz: 20}   # bandwidth tuned below
+  - {name: pll3, type: pll, order: 3, bandwidth_hz: 20}
   - {name: edge_time, type: edge_time}
   # The event-driven Kalman filter on the edges (issue 17), defaults only.
   - {name: edge_kalman, type: edge_kalman}

@@ -68,7 +68,7 @@ constexpr ParameterSpec kPllParameters[] = {
     {.key = "order", .kind = Kind::kInteger, .fallback = 2, .min = 2, .max = 3,
      .meaning = "3 adds an acceleration state"},
     {.key = "rate_hz", .kind = Kind::kReal, .fallback = 1000.0, .min = 1.0, .max = 1e9,
-     .meaning = "controller rate, for the stability check"},
+     .meaning = "controller rate, for the stability check (hosts pass the card's)"},
 };
 
 constexpr ParameterSpec kEdgeKalmanOwnParameters[] = {

@@ -56,7 +56,8 @@ void run_demo(const DemoOptions& options) {
   // Create every estimator before running any, so a bad parameter fails before output.
   std::vector<std::unique_ptr<Estimator>> estimators;
   for (const EstimatorSpec& spec : specs) {
-    estimators.push_back(library->create(spec.name, spec.strategy, axis, spec.parameters));
+    estimators.push_back(
+        library->create_for_host(spec.name, spec.strategy, axis, spec.parameters, timing.rate_hz));
   }
 
   std::printf("Sine A = %.4f rad, f = %.2f Hz; %d lines x4 (ideal), 50 ns clock, 1 kHz, %.1f s\n",

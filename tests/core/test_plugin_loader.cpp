@@ -180,6 +180,32 @@ TEST(PluginLoader, InvalidParameterNamesEstimatorAndKey) {
   EXPECT_TRUE(OneLine(message));
 }
 
+// A PLL's stability check needs the controller's rate: the host knows it from the card, so a
+// config need not repeat it (docs/plugins.md, "Keys the host fills in"). 100 Hz at order 2 is
+// stable at 20 kHz, not at the plugin's default 1 kHz.
+TEST(PluginLoader, TheHostFillsInTheControllerRateForAStrategyThatTakesIt) {
+  const auto library = PluginLibrary::open(EDGESTAMP_PLUGIN_PATH);
+  EXPECT_TRUE(library->takes_parameter("pll", "rate_hz"));
+  EXPECT_TRUE(library->takes_parameter("pll", "bandwidth_hz"));
+  EXPECT_FALSE(library->takes_parameter("time_stamping", "rate_hz"));
+  EXPECT_FALSE(library->takes_parameter("pll", "rate"));
+
+  const std::vector<Parameter> fast{{"bandwidth_hz", "100"}};
+  EXPECT_FALSE(error_of([&] { library->create("loop", "pll", kAxis, fast); }).empty());
+  EXPECT_NE(library->create_for_host("loop", "pll", kAxis, fast, 20000.0), nullptr);
+  const std::vector<Parameter> filled = library->host_parameters("pll", fast, 20000.0);
+  ASSERT_EQ(filled.size(), 1u);
+  EXPECT_EQ(filled[0].key, "rate_hz");
+  EXPECT_EQ(filled[0].value, "20000");
+
+  // The config's own value wins, and a strategy without the key gets nothing.
+  const std::vector<Parameter> own{{"bandwidth_hz", "100"}, {"rate_hz", "1000"}};
+  EXPECT_TRUE(library->host_parameters("pll", own, 20000.0).empty());
+  EXPECT_FALSE(error_of([&] { library->create_for_host("loop", "pll", kAxis, own, 20000.0); })
+                   .empty());
+  EXPECT_TRUE(library->host_parameters("time_stamping", {}, 20000.0).empty());
+}
+
 // Constant velocity: one count every 100 ticks, ten events per 1000-tick controller sample.
 Estimate run_constant_velocity(Estimator& estimator, int samples) {
   constexpr std::int64_t kTicksPerEvent = 100;

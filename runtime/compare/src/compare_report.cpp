@@ -162,6 +162,12 @@ void write_results(const std::string& dir, const CompareConfig& config,
                           field(target) + "," + plugin_field);
         }
       }
+      if (i < runs[s].estimators.size()) {
+        for (const Parameter& p : runs[s].estimators[i].host_parameters) {
+          parameters.line(field(runs[s].name) + "," + field(e.spec.name) + "," + field(p.key) +
+                          "," + field(p.value) + "," + plugin_field);
+        }
+      }
     }
   }
   parameters.close();

@@ -31,13 +31,14 @@ std::string where_written(const EstimatorEntry& entry, const std::string& messag
 
 std::vector<std::unique_ptr<Estimator>> create_estimators(const CompareConfig& config,
                                                           const PluginLibrary& plugin,
-                                                          const Axis& axis) {
+                                                          const CardProperties& card) {
   std::vector<std::unique_ptr<Estimator>> estimators;
   for (const EstimatorEntry& entry : config.estimators) {
     try {
-      estimators.push_back(
-          plugin_of(entry, plugin)
-              .create(entry.spec.name, entry.spec.strategy, axis, entry.spec.parameters));
+      estimators.push_back(plugin_of(entry, plugin)
+                               .create_for_host(entry.spec.name, entry.spec.strategy,
+                                                estimator_axis(card), entry.spec.parameters,
+                                                card.rate_hz));
     } catch (const Error& e) {
       throw Error(where_written(entry, e.what()) + e.what());
     }
@@ -116,7 +117,7 @@ ScenarioRun run_scenario(const ScenarioEntry& scenario, const CompareConfig& con
                          const PluginLibrary& plugin) {
   const std::unique_ptr<CounterCard> card = make_card(scenario.card);
   const CardProperties& properties = card->properties();
-  AxisChain chain(properties, create_estimators(config, plugin, estimator_axis(properties)));
+  AxisChain chain(properties, create_estimators(config, plugin, properties));
   // Learned state (edge calibration tables) is the host's to keep: loaded before the first
   // update, saved after the last, one file per estimator and scenario. Each scenario is its
   // own encoder: a table is bound to the scenario's name and its card's identity.
@@ -139,6 +140,8 @@ ScenarioRun run_scenario(const ScenarioEntry& scenario, const CompareConfig& con
     EstimatorRun& out = run.estimators.emplace_back();
     out.name = entry.spec.name;
     out.plugin = &plugin_of(entry, plugin);
+    out.host_parameters =
+        out.plugin->host_parameters(entry.spec.strategy, entry.spec.parameters, properties.rate_hz);
   }
   // Known counts are reserved: growth by doubling would need up to twice the memory.
   if (const auto known = samples_of(*card)) {

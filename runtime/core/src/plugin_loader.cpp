@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -198,6 +199,54 @@ std::string PluginLibrary::alias_target(const std::string& name) const {
     return std::string(summary.substr(kPrefix.size(), colon - kPrefix.size()));
   }
   return {};
+}
+
+bool PluginLibrary::takes_parameter(const std::string& strategy, const std::string& key) const {
+  for (std::uint32_t i = 0; i < descriptor_->strategy_count; ++i) {
+    const edgestamp_strategy_info& info = descriptor_->strategies[i];
+    if (strategy != info.name || info.parameters == nullptr) continue;
+    const std::string_view listing = info.parameters;
+    for (std::size_t at = 0; at < listing.size();) {
+      const std::size_t end = std::min(listing.find('\n', at), listing.size());
+      const std::string_view line = listing.substr(at, end - at);
+      const std::size_t first = line.find_first_not_of(' ');
+      if (first != std::string_view::npos) {
+        const std::string_view word = line.substr(first, line.find(' ', first) - first);
+        if (word == key) return true;
+      }
+      at = end + 1;
+    }
+  }
+  return false;
+}
+
+std::vector<Parameter> PluginLibrary::host_parameters(const std::string& strategy,
+                                                      const std::vector<Parameter>& configured,
+                                                      double controller_rate_hz) const {
+  std::vector<Parameter> added;
+  const auto configured_key = [&](const std::string& key) {
+    return std::any_of(configured.begin(), configured.end(),
+                       [&](const Parameter& p) { return p.key == key; });
+  };
+  if (controller_rate_hz > 0.0 && takes_parameter(strategy, "rate_hz") &&
+      !configured_key("rate_hz")) {
+    std::array<char, 32> text{};
+    std::snprintf(text.data(), text.size(), "%.17g", controller_rate_hz);
+    added.push_back({"rate_hz", text.data()});
+  }
+  return added;
+}
+
+std::unique_ptr<Estimator> PluginLibrary::create_for_host(const std::string& estimator_name,
+                                                          const std::string& strategy,
+                                                          const Axis& axis,
+                                                          const std::vector<Parameter>& parameters,
+                                                          double controller_rate_hz) const {
+  std::vector<Parameter> all = parameters;
+  for (Parameter& p : host_parameters(strategy, parameters, controller_rate_hz)) {
+    all.push_back(std::move(p));
+  }
+  return create(estimator_name, strategy, axis, all);
 }
 
 std::unique_ptr<Estimator> PluginLibrary::create(const std::string& estimator_name,

@@ -83,9 +83,9 @@ std::unique_ptr<AxisChain> AxisPipeline::build(const CardProperties& card) const
   std::vector<std::unique_ptr<Estimator>> estimators;
   for (const EstimatorConfig& e : specs_) {
     try {
-      estimators.push_back(
-          plugin_of(e, plugin_)
-              .create(e.spec.name, e.spec.strategy, estimator_axis(card), e.spec.parameters));
+      estimators.push_back(plugin_of(e, plugin_)
+                               .create_for_host(e.spec.name, e.spec.strategy, estimator_axis(card),
+                                                e.spec.parameters, card.rate_hz));
     } catch (const Error& error) {
       throw Error(e.location + error.what());
     }

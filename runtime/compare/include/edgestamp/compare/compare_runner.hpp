@@ -27,6 +27,9 @@ struct EstimatorRun {
   // The plugin that made it: its own `plugin:` or the command's. Alive as long as the
   // config and the command's library are.
   const PluginLibrary* plugin = nullptr;
+  // What the host filled in that the config left out (rate_hz: the card's), for
+  // parameters.csv.
+  std::vector<Parameter> host_parameters;
   std::vector<Estimate> estimates;  // positions in the card's frame (initial_position_rad)
   ErrorMetrics metrics;
   std::size_t not_valid = 0;  // samples without the VALID bit

@@ -64,6 +64,14 @@ class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
   // What an alias strategy resolves to: its summary begins "alias of <strategy>:"
   // (docs/plugins.md); "" for a strategy that is no alias or an unknown name.
   std::string alias_target(const std::string& name) const;
+  // Whether `strategy` lists `key` among its parameters (its listing's first column).
+  bool takes_parameter(const std::string& strategy, const std::string& key) const;
+  // The keys the host fills in from what it knows of the axis when the config leaves them
+  // out (docs/plugins.md, "Keys the host fills in"): today `rate_hz`, the rate the host
+  // updates the estimator at, for a strategy that takes it. Returns only the added ones.
+  std::vector<Parameter> host_parameters(const std::string& strategy,
+                                         const std::vector<Parameter>& configured,
+                                         double controller_rate_hz) const;
 
   // Creates a configured instance. `estimator_name` is the user's name for it (e.g. from the
   // config) and prefixes every message. Throws edgestamp::Error for an unknown strategy
@@ -71,6 +79,11 @@ class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
   std::unique_ptr<Estimator> create(const std::string& estimator_name, const std::string& strategy,
                                     const Axis& axis,
                                     const std::vector<Parameter>& parameters) const;
+  // The same, with host_parameters() added for a host updating it at `controller_rate_hz`.
+  std::unique_ptr<Estimator> create_for_host(const std::string& estimator_name,
+                                             const std::string& strategy, const Axis& axis,
+                                             const std::vector<Parameter>& parameters,
+                                             double controller_rate_hz) const;
 
  private:
   PluginLibrary(std::string path, void* handle, const edgestamp_plugin_descriptor* descriptor);
