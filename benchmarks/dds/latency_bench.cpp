@@ -279,7 +279,10 @@ void run_block(Path& p, std::size_t count, const LatencyOptions& o) {
   for (std::size_t k = first; k < p.next; ++k) note(p.receiver->wait(k, last_write + timeout));
 }
 
-LatencyStats collect(const Path& p, Transport transport, const LatencyOptions& o) {
+// The statistics of repeats [first, first + count): each repeat is o.warmup batches
+// (discarded) and then o.samples measured ones, in blocks of o.block.
+LatencyStats collect(const Path& p, Transport transport, const LatencyOptions& o, std::size_t first,
+                     std::size_t count) {
   const auto timeout_ns = static_cast<long long>(o.timeout_s * 1e9);
   std::vector<double> latency_us;
   std::vector<double> host_us;
@@ -287,18 +290,23 @@ LatencyStats collect(const Path& p, Transport transport, const LatencyOptions& o
   std::vector<double> block_us;
   std::size_t lost = 0;
   const std::size_t block = std::min(o.block, o.samples);
-  for (std::size_t k = o.warmup; k < p.next; ++k) {
-    const auto [latency_ns, host_ns] = p.receiver->result(k);
-    if (latency_ns == kNotYet || latency_ns > timeout_ns) {
-      ++lost;
-    } else {
-      latency_us.push_back(static_cast<double>(latency_ns) / 1e3);
-      host_us.push_back(static_cast<double>(host_ns) / 1e3);
-      block_us.push_back(latency_us.back());
-    }
-    if ((k - o.warmup + 1) % block == 0 || k + 1 == p.next) {
-      block_p99_us.push_back(percentile(block_us, 0.99));  // NaN for a block without samples
-      block_us.clear();
+  const std::size_t per_repeat = o.warmup + o.samples;
+  for (std::size_t r = first; r < first + count; ++r) {
+    const std::size_t begin = r * per_repeat + o.warmup;
+    const std::size_t end = std::min((r + 1) * per_repeat, p.next);
+    for (std::size_t k = begin; k < end; ++k) {
+      const auto [latency_ns, host_ns] = p.receiver->result(k);
+      if (latency_ns == kNotYet || latency_ns > timeout_ns) {
+        ++lost;
+      } else {
+        latency_us.push_back(static_cast<double>(latency_ns) / 1e3);
+        host_us.push_back(static_cast<double>(host_ns) / 1e3);
+        block_us.push_back(latency_us.back());
+      }
+      if ((k - begin + 1) % block == 0 || k + 1 == end) {
+        block_p99_us.push_back(percentile(block_us, 0.99));  // NaN for a block without samples
+        block_us.clear();
+      }
     }
   }
   LatencyStats s = latency_stats(p.name, transport_name(transport), std::move(latency_us), lost,
@@ -343,7 +351,9 @@ LatencyStats latency_stats(std::string path, std::string transport, std::vector<
 }
 
 LatencyReport run_latency(const LatencyOptions& o) {
-  if (o.samples == 0 || o.block == 0) throw Error("latency: samples and block must be >= 1");
+  if (o.samples == 0 || o.block == 0 || o.repeat == 0) {
+    throw Error("latency: samples, block and repeat must be >= 1");
+  }
   if (!(o.rate_hz >= 0.0) || !std::isfinite(o.rate_hz)) throw Error("latency: rate must be >= 0");
   if (!(o.timeout_s > 0.0)) throw Error("latency: the timeout must be > 0");
   RuntimeConfig config = load_runtime_config(benchmark_config(o.config, o.overrides));
@@ -357,11 +367,16 @@ LatencyReport run_latency(const LatencyOptions& o) {
   report.warmup = o.warmup;
   report.samples = o.samples;
   report.block = std::min(o.block, o.samples);
+  report.repeat = o.repeat;
+  report.repeats.resize(o.repeat);
   report.timeout_s = o.timeout_s;
-  report.order = "per transport: " + std::to_string(o.warmup) +
-                 " warm-up batches per path (discarded), then blocks of " +
-                 std::to_string(report.block) + " alternating raw, pipeline" +
-                 (o.zero_copy ? ", pipeline-zero-copy" : "");
+  report.order =
+      "per transport: " + std::to_string(o.warmup) +
+      " warm-up batches per path (discarded), then blocks of " + std::to_string(report.block) +
+      " alternating raw, pipeline" + (o.zero_copy ? ", pipeline-zero-copy" : "") +
+      (o.repeat > 1
+           ? "; all of it " + std::to_string(o.repeat) + " times in a row on the same participants"
+           : std::string());
   // UDP first: Fast DDS numbers a process's participants without reusing numbers, and UDP
   // discovery (unicast peers at the ports of the first 16) never finds the 17th on.
   std::vector<Transport> transports = o.transports;
@@ -372,7 +387,7 @@ LatencyReport run_latency(const LatencyOptions& o) {
     // All paths alive at once, on topics of their own, so that they take turns in blocks
     // under the same machine load; the transports run one after the other because Fast
     // DDS's intraprocess switch is process-wide.
-    const std::size_t batches = o.warmup + o.samples;
+    const std::size_t batches = o.repeat * (o.warmup + o.samples);
     std::vector<std::unique_ptr<Path>> owned;
     owned.push_back(make_path("raw", transport, false, report.domain_id, config, nullptr, batches));
     owned.push_back(
@@ -383,11 +398,16 @@ LatencyReport run_latency(const LatencyOptions& o) {
     }
     std::vector<Path*> paths;
     for (const auto& p : owned) paths.push_back(p.get());
-    for (Path* p : paths) run_block(*p, o.warmup, o);
-    for (std::size_t done = 0; done < o.samples; done += report.block) {
-      for (Path* p : paths) run_block(*p, std::min(report.block, o.samples - done), o);
+    for (std::size_t r = 0; r < o.repeat; ++r) {
+      for (Path* p : paths) run_block(*p, o.warmup, o);
+      for (std::size_t done = 0; done < o.samples; done += report.block) {
+        for (Path* p : paths) run_block(*p, std::min(report.block, o.samples - done), o);
+      }
     }
-    for (Path* p : paths) report.rows.push_back(collect(*p, transport, o));
+    for (Path* p : paths) report.rows.push_back(collect(*p, transport, o, 0, o.repeat));
+    for (std::size_t r = 0; r < o.repeat; ++r) {
+      for (Path* p : paths) report.repeats[r].push_back(collect(*p, transport, o, r, 1));
+    }
   }
   report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return report;

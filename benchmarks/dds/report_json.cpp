@@ -19,6 +19,42 @@ Json distribution(const Distribution& d) {
   return {{"p50", d.p50_us}, {"p99", d.p99_us}, {"max", d.max_us}, {"mean", d.mean_us}};
 }
 
+Json latency_rows(const std::vector<LatencyStats>& rows) {
+  Json results = Json::array();
+  for (const LatencyStats& s : rows) {
+    results.push_back({{"path", s.path},
+                       {"transport", s.transport},
+                       {"samples", s.samples},
+                       {"lost", s.lost},
+                       {"min_us", s.min_us},
+                       {"mean_us", s.mean_us},
+                       {"stdev_us", s.stdev_us},
+                       {"p50_us", s.p50_us},
+                       {"p90_us", s.p90_us},
+                       {"p99_us", s.p99_us},
+                       {"p9999_us", s.p9999_us},
+                       {"max_us", s.max_us},
+                       {"host_p50_us", s.host_p50_us}});
+  }
+  return results;
+}
+
+Json latency_ratio_list(const std::vector<LatencyStats>& rows) {
+  Json ratios = Json::array();
+  for (const LatencyRatio& ratio : latency_ratios(rows)) {
+    ratios.push_back({{"path", ratio.path},
+                      {"transport", ratio.transport},
+                      {"p50", ratio.p50},
+                      {"p99", ratio.p99},
+                      {"p99_block_median", ratio.p99_block_median}});
+  }
+  return ratios;
+}
+
+Json spread(const RatioSpread& s) {
+  return {{"median", s.median}, {"min", s.min}, {"max", s.max}, {"repeats", s.repeats}};
+}
+
 }  // namespace
 
 std::string latency_json(const LatencyReport& r) {
@@ -36,30 +72,22 @@ std::string latency_json(const LatencyReport& r) {
       {"domain_id", r.domain_id},
       {"fifo_priority", r.fifo_priority},
       {"order", r.order},
+      {"repeat", r.repeat},
       {"seconds", r.seconds},
-      {"results", Json::array()},
-      {"ratios", Json::array()}};
-  for (const LatencyStats& s : r.rows) {
-    json["results"].push_back({{"path", s.path},
-                               {"transport", s.transport},
-                               {"samples", s.samples},
-                               {"lost", s.lost},
-                               {"min_us", s.min_us},
-                               {"mean_us", s.mean_us},
-                               {"stdev_us", s.stdev_us},
-                               {"p50_us", s.p50_us},
-                               {"p90_us", s.p90_us},
-                               {"p99_us", s.p99_us},
-                               {"p9999_us", s.p9999_us},
-                               {"max_us", s.max_us},
-                               {"host_p50_us", s.host_p50_us}});
+      {"results", latency_rows(r.rows)},
+      {"ratios", latency_ratio_list(r.rows)},
+      {"ratio_spread", Json::array()},
+      {"repeats", Json::array()}};
+  for (const LatencyRatioSpread& s : latency_ratio_spreads(r)) {
+    json["ratio_spread"].push_back({{"path", s.path},
+                                    {"transport", s.transport},
+                                    {"p50", spread(s.p50)},
+                                    {"p99", spread(s.p99)},
+                                    {"p99_block_median", spread(s.p99_block_median)}});
   }
-  for (const LatencyRatio& ratio : latency_ratios(r)) {
-    json["ratios"].push_back({{"path", ratio.path},
-                              {"transport", ratio.transport},
-                              {"p50", ratio.p50},
-                              {"p99", ratio.p99},
-                              {"p99_block_median", ratio.p99_block_median}});
+  for (const std::vector<LatencyStats>& rows : r.repeats) {
+    json["repeats"].push_back(
+        {{"results", latency_rows(rows)}, {"ratios", latency_ratio_list(rows)}});
   }
   return text(json);
 }

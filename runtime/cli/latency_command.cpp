@@ -68,6 +68,16 @@ std::string format_table(const LatencyReport& r) {
            ", p99 " + cell(ratio.p99, "%.2f") + " (median over block pairs " +
            cell(ratio.p99_block_median, "%.2f") + ")\n";
   }
+  if (r.repeat > 1) {
+    const auto text = [](const RatioSpread& s) {
+      return cell(s.median, "%.2f") + " [" + cell(s.min, "%.2f") + ", " + cell(s.max, "%.2f") + "]";
+    };
+    out += "over " + std::to_string(r.repeat) + " repeats, median [min, max]:\n";
+    for (const LatencyRatioSpread& s : latency_ratio_spreads(r)) {
+      out += "  " + s.path + "/raw " + s.transport + ": p50 " + text(s.p50) + ", p99 " +
+             text(s.p99) + ", p99 per-block median " + text(s.p99_block_median) + "\n";
+    }
+  }
   std::snprintf(line, sizeof line, "domain %d, timeout %.3g s per sample, %s, run time %.1f s\n",
                 r.domain_id, r.timeout_s,
                 r.fifo_priority > 0
@@ -91,7 +101,8 @@ void run_latency_command(const LatencyCli& cli) {
   }
   if (options.rate_hz > 0.0) {
     const double paths = options.zero_copy ? 3.0 : 2.0;
-    const double seconds = paths * static_cast<double>(options.warmup + options.samples) *
+    const double seconds = paths * static_cast<double>(options.repeat) *
+                           static_cast<double>(options.warmup + options.samples) *
                            static_cast<double>(options.transports.size()) / options.rate_hz;
     std::fprintf(stderr, "edgestamp: latency: about %.0f s at %.0f Hz\n", seconds, options.rate_hz);
   }
@@ -130,6 +141,10 @@ void add_latency_command(CLI::App& app) {
       ->check(edgestamp::whole_number(0, 1e8));
   c->add_option("--block", o.block, "Samples per block; raw and pipeline alternate (default 1000)")
       ->check(edgestamp::whole_number(1, 1e8));
+  c->add_option("--repeat", o.repeat,
+                "Run the whole alternation this many times; report each ratio's median and range "
+                "(default 1)")
+      ->check(edgestamp::whole_number(1, 1000));
   c->add_option("--timeout", o.timeout_s, "Seconds after which a sample is lost (default 0.5)")
       ->check(edgestamp::positive_seconds());
   c->add_option("--transport", cli->transports,

@@ -43,7 +43,7 @@ nlohmann::json parsed_with_every_key(const std::string& text) {
   EXPECT_NO_THROW(json = nlohmann::json::parse(text)) << text;
   for (const char* key : {"benchmark", "measure", "mode", "rate_hz", "warmup", "samples", "block",
                           "timeout_s", "estimates_per_batch", "domain_id", "fifo_priority", "order",
-                          "seconds", "results", "ratios"}) {
+                          "repeat", "seconds", "results", "ratios", "ratio_spread", "repeats"}) {
     EXPECT_TRUE(json.contains(key)) << key << " missing in\n" << text;
   }
   for (const auto& row : json.value("results", nlohmann::json::array())) {
@@ -109,6 +109,63 @@ TEST(LatencyBench, ShortPingPongRunMeasuresBothPathsOverShmAndIntraprocessLosing
   EXPECT_EQ(row(report, "raw", "shm")->host_p50_us, 0.0);
   EXPECT_EQ(latency_ratios(report).size(), 2u);
   parsed_with_every_key(latency_json(report));
+}
+
+// --repeat N: the whole alternation N times on the same participants; each repeat's rows on
+// their own, the pooled rows over all of them, and every ratio's median and range.
+TEST(LatencyBench, RepeatRunsTheAlternationAgainAndReportsTheSpreadOfEachRatio) {
+  LatencyOptions options;
+  options.plugin = EDGESTAMP_PLUGIN_PATH;
+  options.transports = {Transport::kSharedMemory};
+  options.rate_hz = 0.0;
+  options.warmup = 20;
+  options.samples = 100;
+  options.block = 50;
+  options.timeout_s = 5.0;
+  options.repeat = 3;
+  options.domain_id = test::unique_domain_id();
+  const LatencyReport report = run_latency(options);
+
+  ASSERT_EQ(report.repeat, 3u);
+  ASSERT_EQ(report.repeats.size(), 3u);
+  ASSERT_EQ(report.rows.size(), 2u);
+  for (const LatencyStats& pooled : report.rows) {
+    EXPECT_EQ(pooled.samples + pooled.lost, 300u) << pooled.path;
+    EXPECT_EQ(pooled.block_p99_us.size(), 6u);  // 2 blocks of 50 per repeat
+  }
+  for (const std::vector<LatencyStats>& rows : report.repeats) {
+    ASSERT_EQ(rows.size(), 2u);
+    for (const LatencyStats& s : rows) {
+      EXPECT_EQ(s.samples, 100u) << s.path;
+      EXPECT_EQ(s.lost, 0u) << s.path;
+      EXPECT_EQ(s.block_p99_us.size(), 2u);
+    }
+  }
+  const std::vector<LatencyRatioSpread> spreads = latency_ratio_spreads(report);
+  ASSERT_EQ(spreads.size(), 1u);
+  EXPECT_EQ(spreads[0].path, "pipeline");
+  for (const RatioSpread* s : {&spreads[0].p50, &spreads[0].p99, &spreads[0].p99_block_median}) {
+    EXPECT_EQ(s->repeats, 3u);
+    EXPECT_LE(s->min, s->median);
+    EXPECT_LE(s->median, s->max);
+    EXPECT_GT(s->min, 0.0);
+  }
+  const nlohmann::json json = parsed_with_every_key(latency_json(report));
+  EXPECT_EQ(json["repeats"].size(), 3u);
+  EXPECT_EQ(json["ratio_spread"][0]["p50"]["repeats"], 3);
+}
+
+TEST(LatencyBench, ARatiosSpreadIsMedianMinAndMaxOverTheRepeatsThatHaveIt) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const RatioSpread even = ratio_spread({1.2, 0.9, nan, 1.0, 1.1});
+  EXPECT_EQ(even.repeats, 4u);
+  EXPECT_DOUBLE_EQ(even.median, 1.05);
+  EXPECT_DOUBLE_EQ(even.min, 0.9);
+  EXPECT_DOUBLE_EQ(even.max, 1.2);
+  EXPECT_DOUBLE_EQ(ratio_spread({3.0, 1.0, 2.0}).median, 2.0);
+  const RatioSpread none = ratio_spread({nan});
+  EXPECT_EQ(none.repeats, 0u);
+  EXPECT_TRUE(std::isnan(none.median));
 }
 
 // Fast DDS names a data-sharing segment fast_datasharing_<GUID prefix>_<entity>, the prefix as

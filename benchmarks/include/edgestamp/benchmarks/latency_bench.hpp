@@ -32,6 +32,10 @@ struct LatencyOptions {
   // Also run "pipeline-zero-copy": the pipeline with dds.zero_copy (data-sharing, loans),
   // against the same raw relay with the default QoS. raw and pipeline never use it.
   bool zero_copy = false;
+  // The whole alternation (warm-up and measured blocks of every path) this many times per
+  // transport, on the same participants: the spread of the ratios over the repeats says how
+  // far one run's ratio can be trusted on this machine.
+  std::size_t repeat = 1;
   const std::atomic<bool>* stop = nullptr;  // set: abandon the run (throws Error)
 };
 
@@ -50,11 +54,14 @@ struct LatencyStats {
 };
 
 struct LatencyReport {
-  std::vector<LatencyStats> rows;       // per transport: raw, pipeline[, pipeline-zero-copy]
+  // Per transport: raw, pipeline[, pipeline-zero-copy], over the samples of every repeat.
+  std::vector<LatencyStats> rows;
+  // The same rows for each repeat alone (repeats[r][i] is rows[i]'s path in repeat r).
+  std::vector<std::vector<LatencyStats>> repeats;
   std::size_t estimates_per_batch = 0;  // the pipeline's estimators = the relay's replies
   int domain_id = 0;
   double rate_hz = 0.0;
-  std::size_t warmup = 0, samples = 0, block = 0;
+  std::size_t warmup = 0, samples = 0, block = 0, repeat = 1;
   double timeout_s = 0.0;
   double seconds = 0.0;   // wall time of the whole run
   std::string order;      // how the paths alternated
@@ -86,11 +93,11 @@ int default_latency_domain();
 
 // Reading a report needs no DDS: the ratios are header-only.
 
-inline std::vector<LatencyRatio> latency_ratios(const LatencyReport& report) {
+inline std::vector<LatencyRatio> latency_ratios(const std::vector<LatencyStats>& rows) {
   std::vector<LatencyRatio> ratios;
-  for (const LatencyStats& raw : report.rows) {
+  for (const LatencyStats& raw : rows) {
     if (raw.path != "raw") continue;
-    for (const LatencyStats& s : report.rows) {
+    for (const LatencyStats& s : rows) {
       if (s.path == "raw" || s.transport != raw.transport) continue;
       std::vector<double> pairs;
       for (std::size_t b = 0; b < std::min(s.block_p99_us.size(), raw.block_p99_us.size()); ++b) {
@@ -108,6 +115,58 @@ inline std::vector<LatencyRatio> latency_ratios(const LatencyReport& report) {
     }
   }
   return ratios;
+}
+
+inline std::vector<LatencyRatio> latency_ratios(const LatencyReport& report) {
+  return latency_ratios(report.rows);
+}
+
+// A ratio's median and range over the repeats of a run (NaN-free: repeats where the ratio is
+// NaN are left out; all NaN when none has it).
+struct RatioSpread {
+  double median = 0.0, min = 0.0, max = 0.0;
+  std::size_t repeats = 0;  // repeats that had the ratio
+};
+struct LatencyRatioSpread {
+  std::string path;
+  std::string transport;
+  RatioSpread p50, p99, p99_block_median;
+};
+
+inline RatioSpread ratio_spread(std::vector<double> values) {
+  values.erase(std::remove_if(values.begin(), values.end(), [](double v) { return std::isnan(v); }),
+               values.end());
+  RatioSpread s;
+  s.repeats = values.size();
+  if (values.empty()) {
+    s.median = s.min = s.max = std::numeric_limits<double>::quiet_NaN();
+    return s;
+  }
+  std::sort(values.begin(), values.end());
+  const std::size_t h = values.size() / 2;
+  s.median = values.size() % 2 == 1 ? values[h] : 0.5 * (values[h - 1] + values[h]);
+  s.min = values.front();
+  s.max = values.back();
+  return s;
+}
+
+// Every ratio of latency_ratios() with its median and range over report.repeats.
+inline std::vector<LatencyRatioSpread> latency_ratio_spreads(const LatencyReport& report) {
+  std::vector<LatencyRatioSpread> spreads;
+  for (const LatencyRatio& pooled : latency_ratios(report.rows)) {
+    std::vector<double> p50, p99, block;
+    for (const std::vector<LatencyStats>& rows : report.repeats) {
+      for (const LatencyRatio& r : latency_ratios(rows)) {
+        if (r.path != pooled.path || r.transport != pooled.transport) continue;
+        p50.push_back(r.p50);
+        p99.push_back(r.p99);
+        block.push_back(r.p99_block_median);
+      }
+    }
+    spreads.push_back(
+        {pooled.path, pooled.transport, ratio_spread(p50), ratio_spread(p99), ratio_spread(block)});
+  }
+  return spreads;
 }
 
 // The report as JSON (nlohmann::json, so every number reads back as written): the run's
