@@ -93,6 +93,7 @@ edgestamp_add_layer(dds
     dds/src/card_node.cpp
     dds/src/chain_builder.cpp
     dds/src/dds_context.cpp
+    dds/src/reader_thread.cpp
     dds/src/estimate_monitor.cpp
     dds/src/estimator_host.cpp
     dds/src/frames.cpp

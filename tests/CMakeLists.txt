@@ -119,6 +119,7 @@ edgestamp_add_test(test_dds
   dds/test_dds_nodes.cpp
   dds/test_frames.cpp
   dds/test_latency_window.cpp
+  dds/test_low_latency.cpp
   dds/test_per_axis.cpp
   dds/test_recording_writer.cpp
   dds/test_ros2_naming.cpp

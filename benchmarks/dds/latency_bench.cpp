@@ -25,6 +25,7 @@
 #include "edgestamp/dds/card_node.hpp"
 #include "edgestamp/dds/dds_context.hpp"
 #include "edgestamp/dds/estimator_host.hpp"
+#include "edgestamp/dds/reader_thread.hpp"
 
 namespace edgestamp {
 
@@ -56,9 +57,15 @@ class Receiver final : public dds::DataReaderListener {
         count_(batches, 0),
         latency_ns_(batches, kNotYet),
         host_ns_(batches, 0) {
-    reader_ = dds.create_reader(TopicKind::kEstimates, this);
+    const bool waitset = dds.settings().reader == ReaderWakeup::kWaitSet;
+    reader_ = dds.create_reader(TopicKind::kEstimates, this, !waitset);
+    if (waitset) {
+      thread_ = std::make_unique<ReaderThread>(
+          reader_, [this](dds::DataReader* reader) { on_data_available(reader); });
+    }
   }
   ~Receiver() override {
+    thread_.reset();
     reader_->set_listener(nullptr);  // no callback may run while this object goes away
     std::lock_guard<std::mutex> lock(mutex_);
   }
@@ -123,15 +130,17 @@ class Receiver final : public dds::DataReaderListener {
   std::vector<long long> latency_ns_;
   std::vector<long long> host_ns_;
   dds::DataReader* reader_ = nullptr;
+  std::unique_ptr<ReaderThread> thread_;  // dds.reader: waitset
 };
 
 // The baseline: what Fast DDS alone costs for the same traffic. It replies from the reader's
 // callback as the host does, with as many Estimate samples as the pipeline has estimators
 // (same payloads, same keyed instances), and nothing else: no checks, decoding or estimation.
+// With the path's settings' loans and waitset it takes and writes as the host then does.
 class RawRelay final : public dds::DataReaderListener {
  public:
   RawRelay(DdsContext& dds, const std::vector<EstimatorConfig>& estimators, std::uint32_t axis)
-      : replies_(estimators.size()) {
+      : replies_(estimators.size()), loans_(dds.loans()) {
     for (std::size_t i = 0; i < replies_.size(); ++i) {
       std::array<char, 32> name{};
       std::strncpy(name.data(), estimators[i].spec.name.c_str(), name.size() - 1);
@@ -139,34 +148,58 @@ class RawRelay final : public dds::DataReaderListener {
       replies_[i].estimator(name);
     }
     writer_ = dds.create_writer(TopicKind::kEstimates);
-    reader_ = dds.create_reader(TopicKind::kEvents, this);
+    const bool waitset = dds.settings().reader == ReaderWakeup::kWaitSet;
+    reader_ = dds.create_reader(TopicKind::kEvents, this, !waitset);
+    if (waitset) {
+      thread_ = std::make_unique<ReaderThread>(
+          reader_, [this](dds::DataReader* reader) { on_data_available(reader); });
+    }
   }
   ~RawRelay() override {
+    thread_.reset();
     reader_->set_listener(nullptr);
     std::lock_guard<std::mutex> lock(mutex_);
   }
 
   void on_data_available(dds::DataReader* reader) override {
-    dds::SampleInfo info;
     std::lock_guard<std::mutex> lock(mutex_);  // as the host holds its own: same cost
-    while (reader->take_next_sample(&batch_, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      for (msg::Estimate& reply : replies_) {
-        reply.source_sequence_number(batch_.sequence_number());
-        reply.source_publish_time_ns(batch_.publish_time_ns());
-        writer_->write(&reply);
+    if (loans_) {
+      FASTDDS_SEQUENCE(BatchSeq, msg::EncoderEventBatch);
+      BatchSeq batches;
+      dds::SampleInfoSeq infos;
+      while (reader->take(batches, infos) == ReturnCode_t::RETCODE_OK) {
+        for (dds::LoanableCollection::size_type i = 0; i < batches.length(); ++i) {
+          if (infos[i].valid_data)
+            reply(batches[i].sequence_number(), batches[i].publish_time_ns());
+        }
+        reader->return_loan(batches, infos);
       }
+      return;
+    }
+    dds::SampleInfo info;
+    while (reader->take_next_sample(&batch_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) reply(batch_.sequence_number(), batch_.publish_time_ns());
     }
   }
   dds::DataReader* reader() const { return reader_; }
   dds::DataWriter* writer() const { return writer_; }
 
  private:
+  void reply(std::uint64_t sequence, long long publish_ns) {
+    for (msg::Estimate& r : replies_) {
+      r.source_sequence_number(sequence);
+      r.source_publish_time_ns(publish_ns);
+      write_sample(writer_, loans_, r, [&](msg::Estimate& m) { m = r; });
+    }
+  }
+
   std::mutex mutex_;
   msg::EncoderEventBatch batch_;
   std::vector<msg::Estimate> replies_;
+  bool loans_ = false;
   dds::DataWriter* writer_ = nullptr;
   dds::DataReader* reader_ = nullptr;
+  std::unique_ptr<ReaderThread> thread_;  // dds.reader: waitset
 };
 
 // One path's three roles, each its own participant. The contexts are declared first so
@@ -187,7 +220,14 @@ struct Path {
   std::size_t lost_in_row = 0;
 };
 
-std::unique_ptr<Path> make_path(const std::string& name, Transport transport, bool zero_copy,
+// How a path's DDS differs from the configuration's.
+enum class PathDds {
+  kConfigured,  // the config's QoS, copies, its reader wake-up: raw and pipeline
+  kZeroCopy,    // that, with data-sharing and loans (--zero-copy)
+  kLowLatency,  // dds.profile: low_latency on top of the config (--profile low_latency)
+};
+
+std::unique_ptr<Path> make_path(const std::string& name, Transport transport, PathDds kind,
                                 int domain, const RuntimeConfig& config,
                                 const std::shared_ptr<const PluginLibrary>& plugin,
                                 std::size_t batches) {
@@ -195,7 +235,9 @@ std::unique_ptr<Path> make_path(const std::string& name, Transport transport, bo
   s.domain_id = domain;
   s.transport = transport;
   // Per path, whatever the configuration says: raw and pipeline are the default path.
-  s.zero_copy = zero_copy;
+  s.zero_copy = kind == PathDds::kZeroCopy;
+  if (kind == PathDds::kLowLatency) s = with_profile(s, DdsProfile::kLowLatency);
+  const bool zero_copy = s.zero_copy;
   if (zero_copy) {
     // Keyless topics keep `depth` samples for the whole topic, not per instance, and the
     // writer's pool is the only buffer (no transport queue behind it): the same history per
@@ -212,7 +254,9 @@ std::unique_ptr<Path> make_path(const std::string& name, Transport transport, bo
   p->receiver = std::make_unique<Receiver>(*p->receiver_dds, config.estimators.size(), batches);
   p->middle_dds = std::make_unique<DdsContext>(s, role + "_host", config.rate_hz);
   if (plugin) {
-    p->host = std::make_unique<EstimatorHost>(config, plugin, *p->middle_dds);
+    RuntimeConfig host_config = config;
+    host_config.dds = s;  // the host reads its reader wake-up and liveliness from here
+    p->host = std::make_unique<EstimatorHost>(host_config, plugin, *p->middle_dds);
   } else {
     p->relay = std::make_unique<RawRelay>(*p->middle_dds, config.estimators, config.axes[0].id);
   }
@@ -374,6 +418,7 @@ LatencyReport run_latency(const LatencyOptions& o) {
       "per transport: " + std::to_string(o.warmup) +
       " warm-up batches per path (discarded), then blocks of " + std::to_string(report.block) +
       " alternating raw, pipeline" + (o.zero_copy ? ", pipeline-zero-copy" : "") +
+      (o.low_latency ? ", raw-low_latency, low_latency" : "") +
       (o.repeat > 1
            ? "; all of it " + std::to_string(o.repeat) + " times in a row on the same participants"
            : std::string());
@@ -389,11 +434,19 @@ LatencyReport run_latency(const LatencyOptions& o) {
     // DDS's intraprocess switch is process-wide.
     const std::size_t batches = o.repeat * (o.warmup + o.samples);
     std::vector<std::unique_ptr<Path>> owned;
-    owned.push_back(make_path("raw", transport, false, report.domain_id, config, nullptr, batches));
+    const int domain = report.domain_id;
     owned.push_back(
-        make_path("pipeline", transport, false, report.domain_id, config, plugin, batches));
+        make_path("raw", transport, PathDds::kConfigured, domain, config, nullptr, batches));
+    owned.push_back(
+        make_path("pipeline", transport, PathDds::kConfigured, domain, config, plugin, batches));
     if (o.zero_copy) {
-      owned.push_back(make_path("pipeline-zero-copy", transport, true, report.domain_id, config,
+      owned.push_back(make_path("pipeline-zero-copy", transport, PathDds::kZeroCopy, domain, config,
+                                plugin, batches));
+    }
+    if (o.low_latency) {
+      owned.push_back(make_path("raw-low_latency", transport, PathDds::kLowLatency, domain, config,
+                                nullptr, batches));
+      owned.push_back(make_path("low_latency", transport, PathDds::kLowLatency, domain, config,
                                 plugin, batches));
     }
     std::vector<Path*> paths;

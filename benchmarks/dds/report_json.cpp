@@ -43,6 +43,7 @@ Json latency_ratio_list(const std::vector<LatencyStats>& rows) {
   Json ratios = Json::array();
   for (const LatencyRatio& ratio : latency_ratios(rows)) {
     ratios.push_back({{"path", ratio.path},
+                      {"baseline", ratio.baseline},
                       {"transport", ratio.transport},
                       {"p50", ratio.p50},
                       {"p99", ratio.p99},
@@ -80,6 +81,7 @@ std::string latency_json(const LatencyReport& r) {
       {"repeats", Json::array()}};
   for (const LatencyRatioSpread& s : latency_ratio_spreads(r)) {
     json["ratio_spread"].push_back({{"path", s.path},
+                                    {"baseline", s.baseline},
                                     {"transport", s.transport},
                                     {"p50", spread(s.p50)},
                                     {"p99", spread(s.p99)},

@@ -26,6 +26,7 @@ struct LatencyCli {
   std::vector<std::string> transports{"intraprocess", "shm", "udp"};
   int fifo = 0;  // SCHED_FIFO priority; 0: the default scheduler
   std::string json;
+  std::string profile = "default";
 };
 
 // Percentiles beyond the sample count are just the maximum: below this, p99.99 says nothing.
@@ -64,9 +65,9 @@ std::string format_table(const LatencyReport& r) {
     out += "\n";
   }
   for (const LatencyRatio& ratio : latency_ratios(r)) {
-    out += "ratio " + ratio.path + "/raw " + ratio.transport + ": p50 " + cell(ratio.p50, "%.2f") +
-           ", p99 " + cell(ratio.p99, "%.2f") + " (median over block pairs " +
-           cell(ratio.p99_block_median, "%.2f") + ")\n";
+    out += "ratio " + ratio.path + "/" + ratio.baseline + " " + ratio.transport + ": p50 " +
+           cell(ratio.p50, "%.2f") + ", p99 " + cell(ratio.p99, "%.2f") +
+           " (median over block pairs " + cell(ratio.p99_block_median, "%.2f") + ")\n";
   }
   if (r.repeat > 1) {
     const auto text = [](const RatioSpread& s) {
@@ -74,8 +75,8 @@ std::string format_table(const LatencyReport& r) {
     };
     out += "over " + std::to_string(r.repeat) + " repeats, median [min, max]:\n";
     for (const LatencyRatioSpread& s : latency_ratio_spreads(r)) {
-      out += "  " + s.path + "/raw " + s.transport + ": p50 " + text(s.p50) + ", p99 " +
-             text(s.p99) + ", p99 per-block median " + text(s.p99_block_median) + "\n";
+      out += "  " + s.path + "/" + s.baseline + " " + s.transport + ": p50 " + text(s.p50) +
+             ", p99 " + text(s.p99) + ", p99 per-block median " + text(s.p99_block_median) + "\n";
     }
   }
   std::snprintf(line, sizeof line, "domain %d, timeout %.3g s per sample, %s, run time %.1f s\n",
@@ -89,6 +90,7 @@ std::string format_table(const LatencyReport& r) {
 
 void run_latency_command(const LatencyCli& cli) {
   LatencyOptions options = cli.options;
+  options.low_latency = cli.profile == "low_latency";
   options.transports.clear();
   for (const std::string& name : cli.transports) {
     options.transports.push_back(parse_transport(name));
@@ -100,7 +102,7 @@ void run_latency_command(const LatencyCli& cli) {
                  kSamplesForP9999);
   }
   if (options.rate_hz > 0.0) {
-    const double paths = options.zero_copy ? 3.0 : 2.0;
+    const double paths = 2.0 + (options.zero_copy ? 1.0 : 0.0) + (options.low_latency ? 2.0 : 0.0);
     const double seconds = paths * static_cast<double>(options.repeat) *
                            static_cast<double>(options.warmup + options.samples) *
                            static_cast<double>(options.transports.size()) / options.rate_hz;
@@ -157,6 +159,11 @@ void add_latency_command(CLI::App& app) {
   c->add_flag("--zero-copy", o.zero_copy,
               "Also run the pipeline on data-sharing with loaned samples (pipeline-zero-copy), "
               "against the same raw relay with the default QoS");
+  c->add_option("--profile", cli->profile,
+                "low_latency: also run the pipeline with dds.profile: low_latency (best-effort, "
+                "data-sharing with loans, a waitset thread) beside a raw relay with the same QoS "
+                "(default: default)")
+      ->check(CLI::IsMember({"default", "low_latency"}));
   edgestamp::add_fifo_option(*c, cli->fifo, "every thread");
   c->add_option("--json", cli->json, "Also write the results as JSON to this file");
   c->callback([cli] { edgestamp::run_latency_command(*cli); });

@@ -15,6 +15,10 @@ void report(const CardNodeStats& s, const CardNode& card) {
       static_cast<unsigned long long>(s.late_periods), static_cast<unsigned long long>(s.events),
       static_cast<unsigned long long>(s.events_lost),
       static_cast<unsigned long long>(s.write_failures), static_cast<unsigned long long>(s.stalls));
+  if (s.loans_refused > 0) {
+    std::fprintf(stderr, "card: %llu writes copied: no free loan in the writer's pool\n",
+                 static_cast<unsigned long long>(s.loans_refused));
+  }
   for (const std::string& line : card.driver_statistics()) {
     std::fprintf(stderr, "card driver: %s\n", line.c_str());
   }
@@ -42,6 +46,10 @@ void report(const HostStats& s) {
       static_cast<unsigned long long>(s.starting_batches),
       static_cast<unsigned long long>(s.state_refused), static_cast<unsigned long long>(s.late),
       static_cast<unsigned long long>(s.axes_with_two_cards));
+  if (s.loans_refused > 0) {
+    std::fprintf(stderr, "host: %llu estimates copied: no free loan in the writer's pool\n",
+                 static_cast<unsigned long long>(s.loans_refused));
+  }
 }
 
 }  // namespace edgestamp

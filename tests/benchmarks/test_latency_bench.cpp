@@ -21,6 +21,7 @@
 #include "edgestamp/config/runtime_config.hpp"
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/dds/dds_context.hpp"
+#include "shm_segments.hpp"
 
 namespace edgestamp {
 namespace {
@@ -168,20 +169,6 @@ TEST(LatencyBench, ARatiosSpreadIsMedianMinAndMaxOverTheRepeatsThatHaveIt) {
   EXPECT_TRUE(std::isnan(none.median));
 }
 
-// Fast DDS names a data-sharing segment fast_datasharing_<GUID prefix>_<entity>, the prefix as
-// "01.0f.hh.hh.pp.pp...": bytes 4 and 5 are the low 16 bits of the process id.
-std::vector<std::string> own_datasharing_segments() {
-  char mine[32];
-  const unsigned pid = static_cast<unsigned>(::getpid());
-  std::snprintf(mine, sizeof mine, ".%02x.%02x.", pid & 0xffu, (pid >> 8) & 0xffu);
-  std::vector<std::string> found;
-  for (const auto& entry : std::filesystem::directory_iterator("/dev/shm")) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("fast_datasharing_", 0) == 0 && name.find(mine) == 28) found.push_back(name);
-  }
-  return found;
-}
-
 TEST(LatencyBench, ZeroCopyAddsAPipelineOnDataSharingThatLosesNothingAndLeavesNoSegment) {
   LatencyOptions options;
   options.plugin = EDGESTAMP_PLUGIN_PATH;
@@ -213,7 +200,7 @@ TEST(LatencyBench, ZeroCopyAddsAPipelineOnDataSharingThatLosesNothingAndLeavesNo
   EXPECT_EQ(json["results"][2]["path"], "pipeline-zero-copy");
   EXPECT_EQ(json["results"][2]["transport"], "shm");
   // Every entity is deleted with its path: the writers' pools are gone from /dev/shm.
-  EXPECT_TRUE(own_datasharing_segments().empty()) << own_datasharing_segments().front();
+  EXPECT_TRUE(test::own_datasharing_segments().empty()) << test::own_datasharing_segments().front();
 
   // The check above can see a pool: a zero-copy writer has one while it lives, a default
   // one never (keyed types, data-sharing off).
@@ -224,9 +211,48 @@ TEST(LatencyBench, ZeroCopyAddsAPipelineOnDataSharingThatLosesNothingAndLeavesNo
     s.zero_copy = zero_copy;
     DdsContext dds(s, "edgestamp_zero_copy_probe", 1000.0);
     dds.create_writer(TopicKind::kEvents);
-    EXPECT_EQ(own_datasharing_segments().empty(), !zero_copy) << zero_copy;
+    EXPECT_EQ(test::own_datasharing_segments().empty(), !zero_copy) << zero_copy;
   }
-  EXPECT_TRUE(own_datasharing_segments().empty());
+  EXPECT_TRUE(test::own_datasharing_segments().empty());
+}
+
+// --profile low_latency: the pipeline on best-effort data-sharing with loans, beside a raw
+// relay with the same QoS, loans and wake-up; ratios to both relays; nothing left in /dev/shm.
+TEST(LatencyBench, TheLowLatencyProfileRunsBesideARawRelayOfTheSameQosLosingNothing) {
+  LatencyOptions options;
+  options.plugin = EDGESTAMP_PLUGIN_PATH;
+  options.transports = {Transport::kSharedMemory, Transport::kIntraprocess};
+  options.rate_hz = 0.0;
+  options.warmup = 50;
+  options.samples = 300;
+  options.block = 100;
+  options.timeout_s = 5.0;
+  options.domain_id = test::unique_domain_id();
+  options.low_latency = true;
+  const LatencyReport report = run_latency(options);
+
+  ASSERT_EQ(report.rows.size(), 8u);
+  for (const char* transport : {"shm", "intraprocess"}) {
+    for (const char* path : {"raw", "pipeline", "raw-low_latency", "low_latency"}) {
+      const LatencyStats* s = row(report, path, transport);
+      ASSERT_NE(s, nullptr) << path << " " << transport;
+      SCOPED_TRACE(std::string(path) + " " + transport);
+      expect_every_sample_and_ordered(*s);
+    }
+    EXPECT_GT(row(report, "low_latency", transport)->host_p50_us, 0.0);
+    EXPECT_EQ(row(report, "raw-low_latency", transport)->host_p50_us, 0.0);
+  }
+  std::vector<std::string> pairs;
+  for (const LatencyRatio& r : latency_ratios(report)) {
+    pairs.push_back(r.path + "/" + r.baseline + " " + r.transport);
+  }
+  EXPECT_EQ(pairs, (std::vector<std::string>{
+                       "pipeline/raw shm", "low_latency/raw shm", "low_latency/raw-low_latency shm",
+                       "pipeline/raw intraprocess", "low_latency/raw intraprocess",
+                       "low_latency/raw-low_latency intraprocess"}));
+  const nlohmann::json json = parsed_with_every_key(latency_json(report));
+  EXPECT_EQ(json["ratios"][2]["baseline"], "raw-low_latency");
+  EXPECT_TRUE(test::own_datasharing_segments().empty()) << test::own_datasharing_segments().front();
 }
 
 TEST(LatencyBench, ZeroCopyIsADdsSettingOffUnlessSetToABoolean) {

@@ -60,6 +60,8 @@ struct DdsTestConfig {
   std::string topic_prefix;  // dds.topic_prefix; "": the default
   // The keys of the card section, indented two spaces, instead of the simulated card's.
   std::string card;
+  // More keys of the dds section, each line indented two spaces ("  profile: low_latency\n").
+  std::string dds_extra;
 };
 
 // The configuration as YAML, for ConfigNode::from_string or a file for the CLI.
@@ -92,6 +94,7 @@ inline std::string dds_test_yaml(const DdsTestConfig& c) {
   if (c.depth > 0) {
     y << "  events: {depth: " << c.depth << "}\n  estimates: {depth: " << c.depth << "}\n";
   }
+  y << c.dds_extra;
   return y.str();
 }
 

@@ -23,11 +23,11 @@ std::vector<std::string> text_list(const ConfigNode& parent, const std::string& 
   return out;
 }
 
-TopicQos read_qos(const ConfigNode& dds, const std::string& key) {
-  TopicQos qos;
+TopicQos read_qos(const ConfigNode& dds, const std::string& key, TopicQos qos) {
   const auto node = dds.optional_child(key);
   if (!node) return qos;
-  qos.reliable = node->choice("reliability", "reliable", {"reliable", "best_effort"}) == "reliable";
+  qos.reliable = node->choice("reliability", qos.reliable ? "reliable" : "best_effort",
+                              {"reliable", "best_effort"}) == "reliable";
   qos.depth = static_cast<int>(node->integer("depth", qos.depth, 1, 10'000));
   qos.deadline_periods = node->number("deadline_periods", qos.deadline_periods);
   if (!(qos.deadline_periods >= 0.0) || !std::isfinite(qos.deadline_periods)) {
@@ -184,9 +184,33 @@ std::vector<std::string> transport_names(std::initializer_list<Transport> transp
   return names_of(transports);
 }
 
+const char* profile_name(DdsProfile profile) {
+  return profile == DdsProfile::kLowLatency ? "low_latency" : "default";
+}
+
+DdsSettings with_profile(DdsSettings s, DdsProfile profile) {
+  s.profile = profile;
+  if (profile != DdsProfile::kLowLatency) return s;
+  // A sample repaired after a lost packet arrives a period or more late, when the controller
+  // has used the next one: best-effort drops it instead, and the host counts the gap.
+  s.events.reliable = false;
+  s.estimates.reliable = false;
+  // Loans need plain types: per_period frames hold sequences (docs/runtime.md).
+  s.zero_copy = !s.per_period();
+  return s;
+}
+
 DdsSettings read_dds_settings(const std::optional<ConfigNode>& dds) {
   DdsSettings s;
   if (!dds) return s;
+  // The profile and the layout first: the profile's defaults depend on the layout, and every
+  // other key overrides them.
+  s.samples = dds->choice("samples", "per_axis", {"per_axis", "per_period"}) == "per_period"
+                  ? SampleLayout::kPerPeriod
+                  : SampleLayout::kPerAxis;
+  s = with_profile(s, dds->choice("profile", "default", {"default", "low_latency"}) == "low_latency"
+                          ? DdsProfile::kLowLatency
+                          : DdsProfile::kDefault);
   // Fast DDS's own tests keep ids <= 232 so that every port they derive stays valid.
   s.domain_id = static_cast<int>(dds->integer("domain_id", 0, 0, 232));
   s.transport = parse_transport(dds->choice("transport", "shm", transport_names()));
@@ -202,16 +226,17 @@ DdsSettings read_dds_settings(const std::optional<ConfigNode>& dds) {
   if (s.transport == Transport::kXml && s.profiles_file.empty()) {
     dds->fail_at("transport", "'xml' needs dds.profiles_file");
   }
-  s.events = read_qos(*dds, "events");
-  s.estimates = read_qos(*dds, "estimates");
+  s.events = read_qos(*dds, "events", s.events);
+  s.estimates = read_qos(*dds, "estimates", s.estimates);
   s.zero_copy = dds->boolean("zero_copy", s.zero_copy);
+  s.reader = dds->choice("reader", s.reader == ReaderWakeup::kWaitSet ? "waitset" : "listener",
+                         {"listener", "waitset"}) == "waitset"
+                 ? ReaderWakeup::kWaitSet
+                 : ReaderWakeup::kListener;
   s.stale_after_periods = dds->number("stale_after_periods", s.stale_after_periods);
   if (!(s.stale_after_periods >= 0.0) || !std::isfinite(s.stale_after_periods)) {
     dds->fail_at("stale_after_periods", "must be a number >= 0 (0: never)");
   }
-  s.samples = dds->choice("samples", "per_axis", {"per_axis", "per_period"}) == "per_period"
-                  ? SampleLayout::kPerPeriod
-                  : SampleLayout::kPerAxis;
   if (s.zero_copy && s.per_period()) {
     dds->fail_at("zero_copy", "needs samples: per_axis (frames hold sequences: not plain types)");
   }

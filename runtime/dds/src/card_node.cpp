@@ -79,25 +79,30 @@ CardNode::Period CardNode::publish_batches(CardNodeStats& stats) {
     any = true;
     std::uint32_t events = 0;
     std::uint32_t lost = 0;
-    const bool written =
-        write_sample(events_writer_, loans_, message_, [&](msg::EncoderEventBatch& m) {
+    const bool written = write_sample(
+        events_writer_, loans_, message_,
+        [&](msg::EncoderEventBatch& m) {
           to_message(axis.id, batch_, axis.card->properties(), m);
           m.publish_time_ns(steady_now_ns());
           events = m.event_count();
           lost = m.overflow_count();
-        });
+        },
+        &stats.loans_refused);
     ++(written ? stats.batches : stats.write_failures);
     stats.events += events;
     stats.events_lost += lost;
     if (batch_.truth) {
-      write_sample(truth_writer_, loans_, truth_, [&](msg::GroundTruth& t) {
-        t.axis(axis.id);
-        t.sequence_number(batch_.sequence);
-        t.sample_time_s(batch_.t_s);
-        t.position(batch_.truth->position_rad);
-        t.velocity(batch_.truth->velocity_rad_s);
-        t.acceleration(batch_.truth->acceleration_rad_s2);
-      });
+      write_sample(
+          truth_writer_, loans_, truth_,
+          [&](msg::GroundTruth& t) {
+            t.axis(axis.id);
+            t.sequence_number(batch_.sequence);
+            t.sample_time_s(batch_.t_s);
+            t.position(batch_.truth->position_rad);
+            t.velocity(batch_.truth->velocity_rad_s);
+            t.acceleration(batch_.truth->acceleration_rad_s2);
+          },
+          &stats.loans_refused);
     }
   }
   return any ? Period::kPublished : stalled ? Period::kStalled : Period::kEnded;

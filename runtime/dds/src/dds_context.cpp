@@ -170,8 +170,11 @@ void apply(const TopicQos& t, double rate_hz, bool frame, bool intraprocess, Qos
   // writer a reader knows, a killed node's too (eProsima/Fast-DDS#4373, fixed after 2.9.1),
   // so a dead host stayed alive for the 20 s participant lease while its card ran. Readers
   // keep requesting AUTOMATIC, the weakest kind, so that they match any writer's.
+  // A best-effort writer has no heartbeat to carry a manual assertion (Fast DDS 2.9 logs
+  // "Could not assert liveliness" at every write): AUTOMATIC there, with the caveat above;
+  // the host's own watchdog (stale_after_periods) still flags a silent card.
   if constexpr (std::is_same_v<Qos, dds::DataWriterQos>) {
-    qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+    if (t.reliable) qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
   }
 }
 
@@ -349,13 +352,19 @@ dds::DataWriter* DdsContext::create_writer(TopicKind topic, dds::DataWriterListe
   return writer;
 }
 
-dds::DataReader* DdsContext::create_reader(TopicKind topic, dds::DataReaderListener* listener) {
+dds::DataReader* DdsContext::create_reader(TopicKind topic, dds::DataReaderListener* listener,
+                                           bool data_on_listener) {
   dds::DataReaderQos qos = subscriber_->get_default_datareader_qos();
   apply(qos_of(topic), rate_hz_, is_frame(topic), settings_.transport == Transport::kIntraprocess,
         qos);
   apply_sharing(settings_.zero_copy, qos);
+  // Without data_on_listener the reader's status condition reports data_available to a
+  // waitset (ReaderThread) instead, and the listener gets every other status.
+  const dds::StatusMask mask = data_on_listener
+                                   ? dds::StatusMask::all()
+                                   : dds::StatusMask::all() >> dds::StatusMask::data_available();
   dds::DataReader* reader =
-      subscriber_->create_datareader(topics_[static_cast<std::size_t>(topic)], qos, listener);
+      subscriber_->create_datareader(topics_[static_cast<std::size_t>(topic)], qos, listener, mask);
   if (reader == nullptr) {
     throw RuntimeFailure(std::string("Fast DDS refused a reader on ") +
                          topics_[static_cast<std::size_t>(topic)]->get_name() + sharing_hint());

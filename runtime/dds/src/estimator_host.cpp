@@ -91,13 +91,21 @@ EstimatorHost::EstimatorHost(const RuntimeConfig& config,
     pipeline->flag_late_after(config.dds.stale_after_periods);
   }
   writer_ = dds.create_writer(per_period_ ? TopicKind::kEstimateFrames : TopicKind::kEstimates);
-  reader_ = dds.create_reader(per_period_ ? TopicKind::kEventFrames : TopicKind::kEvents, this);
+  const bool waitset = config.dds.reader == ReaderWakeup::kWaitSet;
+  reader_ =
+      dds.create_reader(per_period_ ? TopicKind::kEventFrames : TopicKind::kEvents, this, !waitset);
+  if (waitset) {
+    reader_thread_ = std::make_unique<ReaderThread>(
+        reader_, [this](eprosima::fastdds::dds::DataReader* reader) { on_data_available(reader); });
+  }
   const auto ns = [](double seconds) {
     return static_cast<long long>(std::llround(seconds * 1e9));
   };
   const long long stale_after_ns = ns(config.dds.stale_after_periods / config.rate_hz);
-  const bool manual_liveliness =
-      config.dds.transport != Transport::kIntraprocess && config.dds.estimates.lease_s > 0.0;
+  // Best-effort writers have AUTOMATIC liveliness (dds_context.cpp): nothing to assert.
+  const bool manual_liveliness = config.dds.transport != Transport::kIntraprocess &&
+                                 config.dds.estimates.lease_s > 0.0 &&
+                                 config.dds.estimates.reliable;
   const long long assert_every_ns = manual_liveliness ? ns(config.dds.estimates.lease_s / 3.0) : 0;
   if (stale_after_ns > 0 || assert_every_ns > 0) {
     watchdog_ = std::thread(
@@ -106,6 +114,7 @@ EstimatorHost::EstimatorHost(const RuntimeConfig& config,
 }
 
 EstimatorHost::~EstimatorHost() {
+  reader_thread_.reset();
   {
     std::lock_guard<std::mutex> lock(mutex_);
     stopping_ = true;
@@ -338,10 +347,11 @@ void EstimatorHost::collect_stale(const std::vector<std::uint32_t>& axes, StaleW
 
 void EstimatorHost::write_stale(StaleWrites& writes) {
   if (writes.axes == 0) return;
-  std::uint64_t written = 0, failed = 0;
+  std::uint64_t written = 0, failed = 0, refused = 0;
   std::unique_lock<std::mutex> writing(write_mutex_);
   for (msg::Estimate& e : writes.estimates) {
-    if (write_sample(writer_, loans_, e, [&](msg::Estimate& sample) { sample = e; })) {
+    if (write_sample(
+            writer_, loans_, e, [&](msg::Estimate& sample) { sample = e; }, &refused)) {
       ++written;
     } else {
       ++failed;
@@ -359,6 +369,7 @@ void EstimatorHost::write_stale(StaleWrites& writes) {
   stats_.stale_axes += writes.axes;
   stats_.stale_estimates += written;
   stats_.write_failures += failed;
+  stats_.loans_refused += refused;
 }
 
 void EstimatorHost::on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) {
@@ -373,7 +384,9 @@ void EstimatorHost::write_estimates(std::size_t n, std::uint64_t& written) {
   for (std::size_t i = 0; i < n; ++i) {
     // With a loan the estimate (112 B) goes straight into the shared sample: the pipeline
     // fills out_ for all estimators at once, so it is not built there in the first place.
-    if (write_sample(writer_, loans_, out_[i], [&](msg::Estimate& e) { e = out_[i]; })) {
+    if (write_sample(
+            writer_, loans_, out_[i], [&](msg::Estimate& e) { e = out_[i]; },
+            &stats_.loans_refused)) {
       ++written;
     } else {
       ++stats_.write_failures;

@@ -32,6 +32,10 @@ struct LatencyOptions {
   // Also run "pipeline-zero-copy": the pipeline with dds.zero_copy (data-sharing, loans),
   // against the same raw relay with the default QoS. raw and pipeline never use it.
   bool zero_copy = false;
+  // Also run "low_latency": the pipeline with dds.profile: low_latency (best-effort,
+  // data-sharing with loans, a waitset thread), beside "raw-low_latency", the raw relay with
+  // the same QoS, loans and wake-up. Its ratios are to both raw relays.
+  bool low_latency = false;
   // The whole alternation (warm-up and measured blocks of every path) this many times per
   // transport, on the same participants: the spread of the ratios over the repeats says how
   // far one run's ratio can be trusted on this machine.
@@ -76,9 +80,11 @@ LatencyReport run_latency(const LatencyOptions& options);
 LatencyStats latency_stats(std::string path, std::string transport, std::vector<double> latency_us,
                            std::size_t lost, std::vector<double> host_us);
 
-// path / raw per transport, the figure that matters (NaN where a path got nothing).
+// path / baseline per transport, the figure that matters (NaN where a path got nothing).
+// Every path is compared with "raw" (the default reliable relay); a path P whose own relay
+// "raw-P" ran (low_latency) is compared with that one too.
 struct LatencyRatio {
-  std::string path;  // "pipeline" or "pipeline-zero-copy"
+  std::string path;  // "pipeline", "pipeline-zero-copy", "low_latency"
   std::string transport;
   double p50 = 0.0;
   double p99 = 0.0;
@@ -86,6 +92,7 @@ struct LatencyRatio {
   // stalls come and go (a VM), one stall lands in one path's pooled p99; this ratio is
   // robust to it. NaN when no pair has both.
   double p99_block_median = 0.0;
+  std::string baseline = "raw";  // "raw" or "raw-<path>"
 };
 
 // A domain id of this process's own in 1..232 (Fast DDS keeps every derived port valid).
@@ -93,12 +100,15 @@ int default_latency_domain();
 
 // Reading a report needs no DDS: the ratios are header-only.
 
+inline bool is_raw_path(const std::string& path) { return path.rfind("raw", 0) == 0; }
+
 inline std::vector<LatencyRatio> latency_ratios(const std::vector<LatencyStats>& rows) {
   std::vector<LatencyRatio> ratios;
   for (const LatencyStats& raw : rows) {
-    if (raw.path != "raw") continue;
+    if (!is_raw_path(raw.path)) continue;
     for (const LatencyStats& s : rows) {
-      if (s.path == "raw" || s.transport != raw.transport) continue;
+      if (is_raw_path(s.path) || s.transport != raw.transport) continue;
+      if (raw.path != "raw" && raw.path != "raw-" + s.path) continue;
       std::vector<double> pairs;
       for (std::size_t b = 0; b < std::min(s.block_p99_us.size(), raw.block_p99_us.size()); ++b) {
         const double ratio = s.block_p99_us[b] / raw.block_p99_us[b];
@@ -111,7 +121,7 @@ inline std::vector<LatencyRatio> latency_ratios(const std::vector<LatencyStats>&
         median = pairs.size() % 2 == 1 ? pairs[h] : 0.5 * (pairs[h - 1] + pairs[h]);
       }
       ratios.push_back(
-          {s.path, raw.transport, s.p50_us / raw.p50_us, s.p99_us / raw.p99_us, median});
+          {s.path, raw.transport, s.p50_us / raw.p50_us, s.p99_us / raw.p99_us, median, raw.path});
     }
   }
   return ratios;
@@ -131,6 +141,7 @@ struct LatencyRatioSpread {
   std::string path;
   std::string transport;
   RatioSpread p50, p99, p99_block_median;
+  std::string baseline = "raw";
 };
 
 inline RatioSpread ratio_spread(std::vector<double> values) {
@@ -157,14 +168,17 @@ inline std::vector<LatencyRatioSpread> latency_ratio_spreads(const LatencyReport
     std::vector<double> p50, p99, block;
     for (const std::vector<LatencyStats>& rows : report.repeats) {
       for (const LatencyRatio& r : latency_ratios(rows)) {
-        if (r.path != pooled.path || r.transport != pooled.transport) continue;
+        if (r.path != pooled.path || r.transport != pooled.transport ||
+            r.baseline != pooled.baseline) {
+          continue;
+        }
         p50.push_back(r.p50);
         p99.push_back(r.p99);
         block.push_back(r.p99_block_median);
       }
     }
-    spreads.push_back(
-        {pooled.path, pooled.transport, ratio_spread(p50), ratio_spread(p99), ratio_spread(block)});
+    spreads.push_back({pooled.path, pooled.transport, ratio_spread(p50), ratio_spread(p99),
+                       ratio_spread(block), pooled.baseline});
   }
   return spreads;
 }

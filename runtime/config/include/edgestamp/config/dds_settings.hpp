@@ -31,6 +31,18 @@ enum class Naming {
   kRos2,
 };
 
+// How a node's reader learns that samples arrived (dds.reader).
+enum class ReaderWakeup {
+  kListener,  // Fast DDS calls on_data_available on its own thread
+  kWaitSet,   // a thread of ours waits on the reader's status condition, then takes
+};
+
+// dds.profile: a set of defaults for the keys below (a key the config sets wins).
+enum class DdsProfile {
+  kDefault,     // reliable, keep last 16, listener: nothing lost that a repair can save
+  kLowLatency,  // best-effort, data-sharing with loans, a waitset thread (docs/runtime.md)
+};
+
 struct TopicQos {
   bool reliable = true;  // retransmit a lost sample while it is still in the history
   int depth = 16;        // keep-last history: bounded memory, a writer never blocks
@@ -57,6 +69,8 @@ struct DdsSettings {
   // key: every node of a domain must agree on it (a keyless endpoint never matches a keyed
   // one), and depth and deadline count for the whole topic rather than per axis.
   bool zero_copy = false;
+  DdsProfile profile = DdsProfile::kDefault;
+  ReaderWakeup reader = ReaderWakeup::kListener;
   SampleLayout samples = SampleLayout::kPerAxis;
   Naming naming = Naming::kNative;
   // The host republishes an axis's last estimates flagged STALE when its card has been
@@ -70,6 +84,12 @@ struct DdsSettings {
 
 // Reads the `dds` map (absent: the defaults). Unknown keys are errors.
 DdsSettings read_dds_settings(const std::optional<ConfigNode>& dds);
+
+// The settings `profile` gives a layout before the config's own keys: for kLowLatency
+// best-effort events and estimates, zero_copy where the layout allows loans (per_axis) and
+// the waitset reader. Everything else as `base`.
+DdsSettings with_profile(DdsSettings base, DdsProfile profile);
+const char* profile_name(DdsProfile profile);
 
 // A transport's name, as dds.transport and every --transport spell it.
 const char* transport_name(Transport transport);

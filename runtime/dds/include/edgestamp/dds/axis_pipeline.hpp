@@ -49,6 +49,8 @@ struct HostStats {
   // Axes whose batches came from two card writers at once (warned once per axis on stderr):
   // the second card's batches are counted as duplicates or out of order.
   std::uint64_t axes_with_two_cards = 0;
+  // dds.zero_copy: estimates that found no free sample in the writer's pool and were copied.
+  std::uint64_t loans_refused = 0;
 };
 
 // The two newest distinct writers (DDS publication handles) of an axis's batches, for the

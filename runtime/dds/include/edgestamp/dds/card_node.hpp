@@ -39,6 +39,8 @@ struct CardNodeStats {
   std::uint64_t write_failures = 0;
   // Reads where no card had a sample in time (a stalled driver); nothing was published.
   std::uint64_t stalls = 0;
+  // dds.zero_copy: writes that found no free sample in the writer's pool and were copied.
+  std::uint64_t loans_refused = 0;
 };
 
 // RawBatch -> wire type: at most MAX_BATCH_EVENTS events, the newest; the rest is counted

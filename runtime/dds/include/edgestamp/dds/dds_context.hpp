@@ -43,8 +43,11 @@ class DdsContext {
 
   eprosima::fastdds::dds::DataWriter* create_writer(
       TopicKind topic, eprosima::fastdds::dds::DataWriterListener* listener = nullptr);
+  // `data_on_listener` false: the listener gets every status but data_available, which a
+  // ReaderThread waits for (dds.reader: waitset).
   eprosima::fastdds::dds::DataReader* create_reader(
-      TopicKind topic, eprosima::fastdds::dds::DataReaderListener* listener);
+      TopicKind topic, eprosima::fastdds::dds::DataReaderListener* listener,
+      bool data_on_listener = true);
 
   const DdsSettings& settings() const { return settings_; }
   // Writers write loaned samples and readers take loans (settings.zero_copy).
@@ -66,9 +69,11 @@ class DdsContext {
 // Writes one sample that `fill(T&)` builds. With `loan` it is built in place in the writer's
 // own memory (with data-sharing the shared segment its readers map), so a plain type is
 // neither copied nor serialized; otherwise in `scratch`, which write() serializes. A refused
-// loan (every pooled sample still in use) falls back to the copy rather than drop the sample.
+// loan (every pooled sample still in use) falls back to the copy rather than drop the sample,
+// and is counted in *loans_refused: a reader that never returns its loans shows there.
 template <typename T, typename Fill>
-bool write_sample(eprosima::fastdds::dds::DataWriter* writer, bool loan, T& scratch, Fill&& fill) {
+bool write_sample(eprosima::fastdds::dds::DataWriter* writer, bool loan, T& scratch, Fill&& fill,
+                  std::uint64_t* loans_refused = nullptr) {
   using eprosima::fastdds::dds::DataWriter;
   void* memory = nullptr;
   // Constructed: every byte of the shared sample is defined, never a stale batch's events.
@@ -80,6 +85,7 @@ bool write_sample(eprosima::fastdds::dds::DataWriter* writer, bool loan, T& scra
     writer->discard_loan(memory);  // not published: a loan left out would shrink the pool
     return false;
   }
+  if (loan && loans_refused != nullptr) ++*loans_refused;
   fill(scratch);
   return writer->write(&scratch);
 }

@@ -21,6 +21,7 @@
 #include "edgestamp/dds/axis_pipeline.hpp"
 #include "edgestamp/dds/chain_builder.hpp"
 #include "edgestamp/dds/dds_context.hpp"
+#include "edgestamp/dds/reader_thread.hpp"
 #include "edgestamp/msg/edgestamp_types.h"
 
 namespace edgestamp {
@@ -138,6 +139,9 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
   std::thread watchdog_;
   eprosima::fastdds::dds::DataWriter* writer_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  // dds.reader: waitset: the thread that takes instead of the listener. Stopped first in
+  // the destructor, so no take runs while the rest goes away.
+  std::unique_ptr<ReaderThread> reader_thread_;
   mutable std::mutex mutex_;  // the listener thread writes stats_, others read them
   // Every write of writer_, from the listener or the watchdog. Not the data lock: the watchdog
   // writes without that one. Fast DDS 2.9's generated type support serialises every key into
