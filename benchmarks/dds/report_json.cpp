@@ -132,6 +132,7 @@ std::string scale_json(const ScaleReport& report) {
                             {"take_pct", r.take_pct},
                             {"process_pct", r.process_pct},
                             {"write_pct", r.write_pct},
+                            {"host_us_per_axis_period", r.host_us_per_axis_period()},
                             {"process_us", distribution(r.process)},
                             {"host_us", distribution(r.host)},
                             {"deliver_us", distribution(r.deliver)},

@@ -63,19 +63,20 @@ std::string format_tables(const ScaleReport& report) {
   out +=
       "host_miss: batches whose last estimate was written > 1 period after the batch's publish "
       "stamp; ctl_miss / ctl_lost: estimates the consumer took > 1 period after it / never.\n"
-      "CPU: % of one core over the window; take/proc/write: the host thread's wall time\n";
+      "CPU: % of one core over the window; take/proc/write: the host thread's wall time; "
+      "us/axis: host and Fast DDS CPU (all but card and consumer) per axis and period\n";
   std::snprintf(
       line, sizeof line,
-      "%7s %5s %9s %10s %4s %4s %4s %9s %9s %8s %8s %6s %6s %6s %6s %6s %6s %6s %6s  %s\n",
+      "%7s %5s %9s %10s %4s %4s %4s %9s %9s %8s %8s %6s %6s %6s %6s %6s %6s %6s %6s %7s  %s\n",
       "rate_Hz", "K", "batches", "estimates", "lost", "dup", "fail", "card_miss", "host_miss",
       "ctl_miss", "ctl_lost", "cpu%", "card%", "host%", "ctl%", "other%", "take%", "proc%",
-      "write%", "result");
+      "write%", "us/axis", "result");
   out += line;
   for (const ScaleRun& r : report.runs) {
     std::snprintf(
         line, sizeof line,
         "%7.0f %5zu %9llu %10llu %4llu %4llu %4llu %9llu %9llu %8s %8s %6s %6s %6s %6s %6s "
-        "%6s %6s %6s  %s\n",
+        "%6s %6s %6s %7s  %s\n",
         r.rate_hz, r.axes, static_cast<unsigned long long>(r.batches),
         static_cast<unsigned long long>(r.estimates), static_cast<unsigned long long>(r.lost),
         static_cast<unsigned long long>(r.duplicates), static_cast<unsigned long long>(r.failures),
@@ -86,6 +87,7 @@ std::string format_tables(const ScaleReport& report) {
         num(r.cpu_pct).c_str(), num(r.card_pct).c_str(), num(r.host_pct).c_str(),
         num(r.with_consumer ? r.consumer_pct : NAN).c_str(), num(other_pct(r)).c_str(),
         num(r.take_pct).c_str(), num(r.process_pct).c_str(), num(r.write_pct).c_str(),
+        num(r.host_us_per_axis_period(), "%.2f").c_str(),
         r.passed()    ? "pass"
         : r.completed ? "FAIL"
                       : "FAIL (card behind)");

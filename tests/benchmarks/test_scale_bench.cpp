@@ -258,12 +258,28 @@ TEST(ScaleBench, JsonHoldsTheSettingsEveryRunAndSearchAndNullWhereNotMeasured) {
   EXPECT_TRUE(r["consumer_us"]["p50"].is_null());
   EXPECT_EQ(r["passed"], run.passed());
   EXPECT_EQ(r["completed"], true);
-  for (const char* key : {"process_us", "deliver_us", "done_us", "cpu_pct", "write_pct"}) {
+  for (const char* key : {"process_us", "deliver_us", "done_us", "cpu_pct", "write_pct",
+                          "host_us_per_axis_period"}) {
     EXPECT_TRUE(r.contains(key)) << key;
   }
   ASSERT_EQ(json["searches"].size(), 1u);
   EXPECT_EQ(json["searches"][0]["largest_passed"], 128);
   EXPECT_EQ(json["searches"][0]["smallest_failed"], 256);
+}
+
+// 256 axes at 1 kHz with the process at 80 % of a core, the card at 30 % and the consumer at
+// 10 %: the host and Fast DDS use 40 % of a core for 256 000 axis-periods a second, 1.5625 us.
+TEST(ScaleBench, HostCpuPerAxisAndPeriodLeavesOutTheCardAndTheConsumer) {
+  ScaleRun r;
+  r.rate_hz = 1000.0;
+  r.axes = 256;
+  r.cpu_pct = 80.0;
+  r.card_pct = 30.0;
+  r.consumer_pct = 10.0;
+  r.with_consumer = true;
+  EXPECT_DOUBLE_EQ(r.host_us_per_axis_period(), 1.5625);
+  r.with_consumer = false;  // then nothing was the consumer's
+  EXPECT_DOUBLE_EQ(r.host_us_per_axis_period(), 50.0 / 100.0 * 1e6 / 256000.0);
 }
 
 TEST(ScaleBench, SearchDoublesUntilARunFailsAndHalvesWhenTheFirstFails) {

@@ -126,6 +126,13 @@ struct ScaleRun {
   // missed (or at most the allowed fraction), no batch lost, repeated or refused, every
   // period run. The consumer only times delivery: what it misses (best-effort estimates
   // may be dropped) is reported as written - received, not judged.
+  // The host's CPU and Fast DDS's (every thread but the card's and the consumer's), per axis
+  // and controller period, in microseconds: what one more axis costs the host's machine.
+  double host_us_per_axis_period() const {
+    const double pct = cpu_pct - card_pct - (with_consumer ? consumer_pct : 0.0);
+    return pct / 100.0 * 1e6 / (rate_hz * static_cast<double>(axes));
+  }
+
   bool passed() const {
     const auto within = [this](std::uint64_t misses, std::uint64_t of) {
       return static_cast<double>(misses) <= allowed_misses * static_cast<double>(of);
