@@ -29,23 +29,18 @@ Estimate EdgeTimeEstimator::update(const Sample& sample) noexcept {
   if (started_ && sample.sample_ticks <= last_sample_ticks_) {
     return hold_last(last_estimate_, sample);  // time did not advance
   }
-  std::uint32_t status = 0;
   Estimate out{};
-  const std::uint32_t event_count = sample.events != nullptr ? sample.event_count : 0;
-  if (event_count != sample.event_count) status |= status::kBadInput;  // events == nullptr
-  out.events_rejected = sample.event_count - event_count;
+  const SampleIntake in = take_in(sample);
+  const std::uint32_t event_count = in.event_count;
+  std::uint32_t status = in.status;
+  out.events_rejected = in.rejected;
   if (sample.overflow_count > 0) status |= status::kEventsLost;
 
   const bool register_file = (sample.flags & EDGESTAMP_SAMPLE_REGISTER_FILE) != 0;
   if (!started_ || register_file != register_file_) {
     // A new start, or another kind of sample: history of the other kind does not apply.
     forget_events(sample.sample_count);
-    if (!register_file && event_count > 0) {
-      // The count before the first event is unknown; assume its transition pointed the way
-      // the counter went between it and the sample (as time_stamping does).
-      const std::int64_t first = sample.events[0].count;
-      last_count_ = wrapping_add(first, sample.sample_count >= first ? -1 : 1);
-    }
+    if (!register_file) last_count_ = count_before_first_event(sample, event_count);
     register_file_ = register_file;
     started_ = true;
   }

@@ -48,6 +48,31 @@ inline void bound_to_standstill(double dt_s, double interval_counts, Estimate& o
   }
 }
 
+// What an event strategy's update() reads from a sample before anything else. Events
+// announced without an array (`events` null) are rejected: BAD_INPUT, not read.
+struct SampleIntake {
+  std::uint32_t event_count = 0;  // events that can be read
+  std::uint32_t rejected = 0;     // announced but not given
+  std::uint32_t status = 0;       // BAD_INPUT when any was
+};
+inline SampleIntake take_in(const Sample& sample) noexcept {
+  SampleIntake in;
+  in.event_count = sample.events != nullptr ? sample.event_count : 0;
+  in.rejected = sample.event_count - in.event_count;
+  if (in.rejected > 0) in.status = status::kBadInput;
+  return in;
+}
+
+// The counter value before the first event an estimator sees, which no event reports: the
+// first event's transition is taken to point the way the counter went between it and the
+// sample. Without events, the sample's count.
+inline std::int64_t count_before_first_event(const Sample& sample,
+                                             std::uint32_t event_count) noexcept {
+  if (event_count == 0) return sample.sample_count;
+  const std::int64_t first = sample.events[0].count;
+  return wrapping_add(first, sample.sample_count >= first ? -1 : 1);
+}
+
 // For a sample whose time did not advance, where nothing can be trusted: the last estimate
 // again, flagged BAD_INPUT and not VALID, with every event of the sample rejected.
 inline Estimate hold_last(const Estimate& last, const Sample& sample) noexcept {

@@ -48,21 +48,16 @@ Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
   out.skip = config_.skip;
   learns_left_ = config_.calibration.learns_per_update;
 
-  const std::uint32_t event_count = sample.events != nullptr ? sample.event_count : 0;
   if (started_ && sample.sample_ticks <= last_sample_ticks_) {
     return hold_last(last_estimate_, sample);  // time did not advance
   }
-  if (event_count != sample.event_count) status |= status::kBadInput;  // events == nullptr
-  out.events_rejected = sample.event_count - event_count;
+  const SampleIntake in = take_in(sample);
+  const std::uint32_t event_count = in.event_count;
+  status |= in.status;
+  out.events_rejected = in.rejected;
 
   if (!started_) {
-    // The count before the first event is unknown; assume its transition pointed the way
-    // the counter went between it and the sample.
-    last_count_ = sample.sample_count;
-    if (event_count > 0) {
-      const std::int64_t first = sample.events[0].count;
-      last_count_ = wrapping_add(first, sample.sample_count >= first ? -1 : 1);
-    }
+    last_count_ = count_before_first_event(sample, event_count);
     started_ = true;
   }
 
