@@ -12,6 +12,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dds_test_config.hpp"
@@ -74,16 +75,23 @@ void expect_every_sample_and_ordered(const LatencyStats& s) {
   EXPECT_LE(s.p99_us, s.max_us);
 }
 
-TEST(LatencyBench, ShortPingPongRunMeasuresBothPathsOverShmAndIntraprocessLosingNothing) {
+// A short ping-pong run on `transports` of a domain of its own: 50 warm-up batches, then
+// 300 in blocks of 100, a timeout generous enough that a loaded CI machine loses nothing.
+LatencyOptions short_ping_pong(std::vector<Transport> transports) {
   LatencyOptions options;
   options.plugin = EDGESTAMP_PLUGIN_PATH;
-  options.transports = {Transport::kSharedMemory, Transport::kIntraprocess};
+  options.transports = std::move(transports);
   options.rate_hz = 0.0;
   options.warmup = 50;
   options.samples = 300;
   options.block = 100;
-  options.timeout_s = 5.0;  // a loaded CI machine must not turn a slow sample into a loss
+  options.timeout_s = 5.0;
   options.domain_id = test::unique_domain_id();
+  return options;
+}
+
+TEST(LatencyBench, ShortPingPongRunMeasuresBothPathsOverShmAndIntraprocessLosingNothing) {
+  LatencyOptions options = short_ping_pong({Transport::kSharedMemory, Transport::kIntraprocess});
   const LatencyReport report = run_latency(options);
 
   EXPECT_EQ(report.estimates_per_batch, 3u);  // the embedded demo config's estimators
@@ -115,16 +123,11 @@ TEST(LatencyBench, ShortPingPongRunMeasuresBothPathsOverShmAndIntraprocessLosing
 // --repeat N: the whole alternation N times on the same participants; each repeat's rows on
 // their own, the pooled rows over all of them, and every ratio's median and range.
 TEST(LatencyBench, RepeatRunsTheAlternationAgainAndReportsTheSpreadOfEachRatio) {
-  LatencyOptions options;
-  options.plugin = EDGESTAMP_PLUGIN_PATH;
-  options.transports = {Transport::kSharedMemory};
-  options.rate_hz = 0.0;
+  LatencyOptions options = short_ping_pong({Transport::kSharedMemory});
   options.warmup = 20;
   options.samples = 100;
   options.block = 50;
-  options.timeout_s = 5.0;
   options.repeat = 3;
-  options.domain_id = test::unique_domain_id();
   const LatencyReport report = run_latency(options);
 
   ASSERT_EQ(report.repeat, 3u);
@@ -170,15 +173,7 @@ TEST(LatencyBench, ARatiosSpreadIsMedianMinAndMaxOverTheRepeatsThatHaveIt) {
 }
 
 TEST(LatencyBench, ZeroCopyAddsAPipelineOnDataSharingThatLosesNothingAndLeavesNoSegment) {
-  LatencyOptions options;
-  options.plugin = EDGESTAMP_PLUGIN_PATH;
-  options.transports = {Transport::kSharedMemory};
-  options.rate_hz = 0.0;
-  options.warmup = 50;
-  options.samples = 300;
-  options.block = 100;
-  options.timeout_s = 5.0;
-  options.domain_id = test::unique_domain_id();
+  LatencyOptions options = short_ping_pong({Transport::kSharedMemory});
   options.zero_copy = true;
   const LatencyReport report = run_latency(options);
 
@@ -219,15 +214,7 @@ TEST(LatencyBench, ZeroCopyAddsAPipelineOnDataSharingThatLosesNothingAndLeavesNo
 // --profile low_latency: the pipeline on best-effort data-sharing with loans, beside a raw
 // relay with the same QoS, loans and wake-up; ratios to both relays; nothing left in /dev/shm.
 TEST(LatencyBench, TheLowLatencyProfileRunsBesideARawRelayOfTheSameQosLosingNothing) {
-  LatencyOptions options;
-  options.plugin = EDGESTAMP_PLUGIN_PATH;
-  options.transports = {Transport::kSharedMemory, Transport::kIntraprocess};
-  options.rate_hz = 0.0;
-  options.warmup = 50;
-  options.samples = 300;
-  options.block = 100;
-  options.timeout_s = 5.0;
-  options.domain_id = test::unique_domain_id();
+  LatencyOptions options = short_ping_pong({Transport::kSharedMemory, Transport::kIntraprocess});
   options.low_latency = true;
   const LatencyReport report = run_latency(options);
 
