@@ -77,6 +77,7 @@ edgestamp_add_test(test_plugin
   plugin/test_pll.cpp
   plugin/test_pll_bounds.cpp
   plugin/test_polynomial_fit.cpp
+  plugin/test_sliding_fit.cpp
   plugin/test_time_stamping.cpp
 )
 # Allocation counting replaces malloc for the whole process: its own binary.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include "estimate_guard.hpp"
 #include "polynomial_fit.hpp"
@@ -12,6 +13,8 @@ namespace edgestamp {
 TimeStampingEstimator::TimeStampingEstimator(const Axis& axis, const TimeStampingConfig& config)
     : axis_(axis), config_(config) {
   window_.configure(config_.events, config_.skip);
+  sums_.configure(config_.order);
+  slide_ = config_.events >= kSlideMinEvents && !config_.calibrate;
   stride_ = config_.skip + 1;
   std::size_t history_events = 0;
   if (config_.auto_skip) {
@@ -36,6 +39,7 @@ void TimeStampingEstimator::reset() noexcept {
   auto_skip_.reset();
   if (config_.auto_skip) stride_ = 1;
   fit_ = FitCache{};
+  sums_follow_window_ = false;
   started_ = false;
   have_event_ = false;
   contradicted_ = false;
@@ -187,12 +191,15 @@ void TimeStampingEstimator::estimate_from(const EventSet& k_set, std::int64_t sa
       fit_.size != available || fit_.stride != stride_) {
     refit(k_set, available);
   }
-  if (fit_.polynomial.order < config_.order) status |= status::kWarmingUp;
+  const std::uint32_t order = fit_.exact ? fit_.reference.order : fit_.polynomial.order;
+  if (order < config_.order) status |= status::kWarmingUp;
   if (fit_.calibrated) status |= status::kCalibrated;
   PolynomialAtZero at{0.0, 0.0, 0.0};  // order 0: hold the newest edge
-  if (fit_.polynomial.order >= 1) {
-    at = evaluate(fit_.polynomial,
-                  static_cast<double>(wrapping_sub(sample_ticks, newest.ticks)) / axis_.clock_hz);
+  const auto dt_ticks = static_cast<double>(wrapping_sub(sample_ticks, newest.ticks));
+  if (fit_.exact) {
+    at = evaluate(fit_.reference, dt_ticks / axis_.clock_hz);
+  } else if (order >= 1) {
+    at = fit_.polynomial.at(dt_ticks);
   }
   if (calibration_ != nullptr) {
     out.position = (static_cast<double>(newest.edge) + offset_counts(newest.edge)) + at.position;
@@ -200,14 +207,57 @@ void TimeStampingEstimator::estimate_from(const EventSet& k_set, std::int64_t sa
     out.position = static_cast<double>(newest.edge) + at.position;
   }
   out.velocity = at.velocity;
-  out.acceleration = fit_.polynomial.order >= 2 ? at.acceleration : 0.0;
+  out.acceleration = order >= 2 ? at.acceleration : 0.0;
 }
 
 template <typename EventSet>
 void TimeStampingEstimator::refit(const EventSet& k_set, std::uint32_t available) {
-  // Times and positions relative to the newest event keep the numbers small; the fit then
-  // does not depend on the sample instant (the paper's t := t - t_c is the same polynomial,
-  // shifted), and centring and scaling in fit_polynomial keep it well conditioned.
+  // Times in ticks and positions in counts relative to the newest event keep the numbers
+  // small; the fit then does not depend on the sample instant (the paper's t := t - t_c is
+  // the same polynomial, shifted), and the centred, scaled frame of the power sums keeps it
+  // well conditioned (sliding_fit.hpp). A window too poorly conditioned for them is fitted
+  // as before issue 18, by polynomial_fit.hpp.
+  const EdgeEvent newest = k_set[0];
+  const EdgeEvent oldest = k_set[available - 1];
+  fit_.calibrated = calibration_ != nullptr;  // every event of K has a calibrated edge
+  for (std::uint32_t i = 0; fit_.calibrated && i < available; ++i) {
+    fit_.calibrated = calibration_->calibrated(k_set[i].edge);
+  }
+  fit_.exact = false;
+  std::uint32_t order = std::min(config_.order, available - 1);
+  if (!fits_by_sums(k_set)) {
+    sums_follow_window_ = false;
+    while (order >= 1 && !fit_reference(k_set, available, order)) {
+      --order;  // too few distinct time stamps for this order
+    }
+    fit_.exact = order >= 1;
+  }
+  bool have_sums = order >= 1 && fits_by_sums(k_set) && take_sums(k_set, available);
+  while (order >= 1 && fits_by_sums(k_set)) {
+    const SlidingFit::Solved solved =
+        have_sums ? sums_.solve(order, newest, oldest, axis_.clock_hz, fit_.polynomial)
+                  : SlidingFit::Solved::kUseReference;
+    if (solved == SlidingFit::Solved::kYes) break;
+    if (solved == SlidingFit::Solved::kDrifted) {
+      have_sums = accumulate_sums(k_set, available);  // in K's own frame again
+      continue;
+    }
+    if (fit_reference(k_set, available, order)) {
+      fit_.exact = true;
+      break;
+    }
+    --order;  // too few distinct time stamps for this order
+  }
+  if (order == 0) fit_.polynomial = TickPolynomial{};
+  fit_.valid = true;
+  fit_.newest = newest;
+  fit_.size = available;
+  fit_.stride = stride_;
+}
+
+template <typename EventSet>
+bool TimeStampingEstimator::fit_reference(const EventSet& k_set, std::uint32_t available,
+                                          std::uint32_t order) {
   const EdgeEvent newest = k_set[0];
   std::array<double, kMaxFitEvents> tau_s;  // only [0, available) is written and read
   std::array<double, kMaxFitEvents> x_counts;
@@ -215,27 +265,54 @@ void TimeStampingEstimator::refit(const EventSet& k_set, std::uint32_t available
     tau_s[i] = static_cast<double>(wrapping_sub(k_set[i].ticks, newest.ticks)) / axis_.clock_hz;
     x_counts[i] = static_cast<double>(wrapping_sub(k_set[i].edge, newest.edge));
   }
-  fit_.calibrated = false;
   if (calibration_ != nullptr) {
     // Corrected positions: where each edge really is (the learned table), not where it
     // should be.
     const double newest_offset = offset_counts(newest.edge);
-    fit_.calibrated = true;
     for (std::uint32_t i = 0; i < available; ++i) {
       x_counts[i] += offset_counts(k_set[i].edge) - newest_offset;
-      fit_.calibrated = fit_.calibrated && calibration_->calibrated(k_set[i].edge);
     }
   }
-  std::uint32_t order = std::min(config_.order, available - 1);
-  while (order >= 1 &&
-         !fit_polynomial(order, tau_s.data(), x_counts.data(), available, fit_.polynomial)) {
-    --order;  // too few distinct time stamps for this order
+  return fit_polynomial(order, tau_s.data(), x_counts.data(), available, fit_.reference);
+}
+
+template <typename EventSet>
+bool TimeStampingEstimator::fits_by_sums(const EventSet& /*k_set*/) const {
+  if constexpr (std::is_same_v<EventSet, FitWindow>) return slide_;
+  return false;
+}
+
+template <typename EventSet>
+bool TimeStampingEstimator::take_sums(const EventSet& k_set, std::uint32_t available) {
+  if constexpr (std::is_same_v<EventSet, FitWindow>) {
+    if (slide_) {
+      // Slide along the journal when the sums held K at its last clear.
+      const bool slid = sums_follow_window_ && sums_.follow(window_, available);
+      sums_follow_window_ = true;
+      if (slid) return true;
+      return accumulate_sums(k_set, available);
+    }
   }
-  if (order == 0) fit_.polynomial = FittedPolynomial{};
-  fit_.valid = true;
-  fit_.newest = newest;
-  fit_.size = available;
-  fit_.stride = stride_;
+  sums_follow_window_ = false;
+  return accumulate_sums(k_set, available);
+}
+
+template <typename EventSet>
+bool TimeStampingEstimator::accumulate_sums(const EventSet& k_set, std::uint32_t available) {
+  if (calibration_ == nullptr || available == 0) return sums_.rebuild(k_set, available);
+  // Corrected positions: where each edge really is (the learned table), not where it should
+  // be. Never slid: learning moves the table under the events of K.
+  const EdgeEvent newest = k_set[0];
+  const double newest_offset = offset_counts(newest.edge);
+  std::array<double, kMaxFitEvents> dt_ticks;  // only [0, available) is written and read
+  std::array<double, kMaxFitEvents> x_counts;
+  for (std::uint32_t i = 0; i < available; ++i) {
+    const EdgeEvent event = k_set[i];
+    dt_ticks[i] = static_cast<double>(wrapping_sub(event.ticks, newest.ticks));
+    x_counts[i] = static_cast<double>(wrapping_sub(event.edge, newest.edge)) +
+                  (offset_counts(event.edge) - newest_offset);
+  }
+  return sums_.rebuild(dt_ticks.data(), x_counts.data(), available, newest.ticks, newest.edge);
 }
 
 void TimeStampingEstimator::bound_to_count_interval(std::int64_t sample_ticks,

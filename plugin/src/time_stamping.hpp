@@ -11,7 +11,9 @@
 #include "edgestamp/estimator.hpp"
 #include "edgestamp/internal/skip_event_window.hpp"
 #include "event_history.hpp"
+#include "fit_window.hpp"
 #include "polynomial_fit.hpp"
+#include "sliding_fit.hpp"
 
 namespace edgestamp {
 
@@ -71,6 +73,18 @@ class TimeStampingEstimator final : public Estimator {
                      std::uint32_t& status);
   template <typename EventSet>
   void refit(const EventSet& k_set, std::uint32_t available);
+  // Whether K is fitted from the power sums (sliding_fit.hpp): window_'s K when it slides.
+  // Every other K is fitted by polynomial_fit.hpp, bit for bit as before issue 18.
+  template <typename EventSet>
+  bool fits_by_sums(const EventSet& k_set) const;
+  // The power sums of K: slid along window_'s journal when they follow it, else accumulated.
+  template <typename EventSet>
+  bool take_sums(const EventSet& k_set, std::uint32_t available);
+  template <typename EventSet>
+  bool accumulate_sums(const EventSet& k_set, std::uint32_t available);
+  // polynomial_fit.hpp's fit of K into fit_.reference, as before issue 18.
+  template <typename EventSet>
+  bool fit_reference(const EventSet& k_set, std::uint32_t available, std::uint32_t order);
   // Clamps the position to the counter's interval and, once the fit has left it since the
   // newest edge, bounds velocity and acceleration as at a standstill (estimate_guard.hpp).
   void bound_to_count_interval(std::int64_t sample_ticks, std::int64_t sample_count, Estimate& out,
@@ -84,10 +98,17 @@ class TimeStampingEstimator final : public Estimator {
   static constexpr double kUncalibratedEdgeToleranceCounts = 0.5;
   static constexpr double kCalibratedEdgeToleranceCounts = 0.1;
 
+  // K slides instead of being re-accumulated from this n on (below it, a full accumulation
+  // of n events costs no more than the two events and the transform of a slide).
+  static constexpr std::uint32_t kSlideMinEvents = 12;
+
   Axis axis_;
   TimeStampingConfig config_;
-  SkipEventWindow window_;
-  EventHistory history_;  // raw accepted events, with auto skip or calibration only
+  FitWindow window_;  // K of the event stream (eq. (5)), as SkipEventWindow selects it
+  SlidingFit sums_;
+  bool slide_ = false;               // K of window_ slides (n >= kSlideMinEvents, no calibration)
+  bool sums_follow_window_ = false;  // sums_ hold window_'s K as of its last clear_journal()
+  EventHistory history_;             // raw accepted events, with auto skip or calibration only
   AutoSkip auto_skip_;
   StrideSelection auto_k_;
   std::uint32_t stride_ = 1;  // sigma + 1 of the K in use
@@ -112,7 +133,10 @@ class TimeStampingEstimator final : public Estimator {
     std::uint32_t size = 0;
     std::uint32_t stride = 0;
     bool calibrated = false;  // every event of K has a calibrated edge
-    FittedPolynomial polynomial;
+    TickPolynomial polynomial;
+    // A window too poorly conditioned for the power sums: polynomial_fit.hpp's fit instead.
+    bool exact = false;
+    FittedPolynomial reference;
   };
   FitCache fit_;
 };

@@ -1,0 +1,356 @@
+// Time stamping's least-squares fit (eq. (4) of Merry et al.) from the power sums of its
+// centred time, kept across refits when K slides by a few events (issue 18).
+//
+// The normal equations of a polynomial of order m in u are a Hankel matrix of the power sums
+// S_k = sum u_i^k (k <= 2m) and the moments R_k = sum u_i^k x_i (k <= m): 2m + 1 + m + 1
+// numbers, against (m + 1)^2 for the outer products that polynomial_fit.hpp accumulates. When K
+// changes by adding one event and removing another (FitWindow's journal), the sums change by
+// two events' powers, whatever n. They are kept in the time frame of the last full
+// accumulation (origin t0, centre c0, half-span h0: the window then, u in [-1, 1]) and moved
+// onto the current window's own centred frame, the one polynomial_fit.hpp solves in, by the
+// binomial transform, so the solve sees the same well-conditioned matrix. Re-accumulated from
+// scratch (rebuild) when the frame has moved by more than half its half-span or its span
+// changed by more than 2x (the transform would then amplify rounding), every kMaxSlides
+// slides (rounding of the removals), and whenever FitWindow's journal is incomplete (a reset,
+// a lost event, more than a few events since the last fit). tests/plugin/test_sliding_fit.cpp
+// holds the result to polynomial_fit.hpp's within 1e-12 relative.
+//
+// The polynomial is kept in ticks since K's newest event, with the reciprocals the evaluation
+// needs, so that a sample without a new event costs a Horner evaluation and no division.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "edgestamp/estimator.hpp"
+#include "edgestamp/internal/skip_event_window.hpp"
+#include "estimate_guard.hpp"
+#include "polynomial_fit.hpp"
+
+namespace edgestamp {
+
+// p(dt) = sum_j q[j] u^j, u = (dt - centre_ticks) * inv_half_ticks, dt in ticks since K's
+// newest event; positions in counts relative to its edge.
+struct TickPolynomial {
+  std::uint32_t order = 0;
+  double centre_ticks = 0.0;
+  double inv_half_ticks = 1.0;
+  double per_second = 1.0;  // clock_hz * inv_half_ticks: du/dt in 1/s
+  std::array<double, kMaxFitOrder + 1> q{};
+
+  // Position, velocity [counts/s] and acceleration [counts/s^2] at dt ticks.
+  PolynomialAtZero at(double dt_ticks) const noexcept {
+    const double u0 = (dt_ticks - centre_ticks) * inv_half_ticks;
+    double value = 0.0;
+    double slope = 0.0;
+    double curvature = 0.0;
+    for (std::uint32_t j = order + 1; j-- > 0;) {
+      curvature = curvature * u0 + 2.0 * slope;
+      slope = slope * u0 + value;
+      value = value * u0 + q[j];
+    }
+    return {value, slope * per_second, curvature * (per_second * per_second)};
+  }
+};
+
+namespace detail {
+
+// q of order Order from the power sums s[0..2 Order] and moments r[0..Order]: LDL^T of the
+// Hankel matrix without pivoting (its first pivot S_0 = n is the largest diagonal element on
+// [-1, 1]), refused as polynomial_fit.hpp refuses it: a pivot not above kRankTolerance times
+// the largest, or a result that is not finite.
+template <std::size_t Order>
+bool solve_power_sums(const double* s, const double* r, double* q, double& condition) noexcept {
+  condition = 0.0;
+  constexpr std::size_t N = Order + 1;
+  double l[N][N];
+  double d[N];
+  double inv_d[N];
+  for (std::size_t j = 0; j < N; ++j) {
+    double dj = s[2 * j];
+    for (std::size_t k = 0; k < j; ++k) dj -= l[j][k] * l[j][k] * d[k];
+    if (!(dj > 0.0)) return false;
+    d[j] = dj;
+    inv_d[j] = 1.0 / dj;
+    for (std::size_t i = j + 1; i < N; ++i) {
+      double v = s[i + j];
+      for (std::size_t k = 0; k < j; ++k) v -= l[i][k] * l[j][k] * d[k];
+      l[i][j] = v * inv_d[j];
+    }
+  }
+  double d_min = d[0];
+  double d_max = d[0];
+  for (std::size_t j = 1; j < N; ++j) {
+    d_min = d[j] < d_min ? d[j] : d_min;
+    d_max = d[j] > d_max ? d[j] : d_max;
+  }
+  if (!(d_min > kRankTolerance * d_max)) return false;
+  // The condition number of the Hankel matrix G, within a factor N^2 above:
+  // trace(G) trace(G^-1), with G^-1 = L^-T D^-1 L^-1 (L^-1 unit lower triangular).
+  double inv_l[N][N];
+  double trace = 0.0;
+  double inv_trace = 0.0;
+  for (std::size_t i = 0; i < N; ++i) {
+    trace += s[2 * i];
+    inv_l[i][i] = 1.0;
+    double row = 1.0;
+    for (std::size_t j = 0; j < i; ++j) {
+      double v = 0.0;
+      for (std::size_t k = j; k < i; ++k) v -= l[i][k] * inv_l[k][j];
+      inv_l[i][j] = v;
+      row += v * v;
+    }
+    inv_trace += row * inv_d[i];
+  }
+  condition = trace * inv_trace;
+  double y[N];
+  for (std::size_t i = 0; i < N; ++i) {
+    double v = r[i];
+    for (std::size_t k = 0; k < i; ++k) v -= l[i][k] * y[k];
+    y[i] = v;
+  }
+  bool finite = true;
+  for (std::size_t i = N; i-- > 0;) {
+    double v = y[i] * inv_d[i];
+    for (std::size_t k = i + 1; k < N; ++k) v -= l[k][i] * q[k];
+    q[i] = v;
+    finite = finite && std::isfinite(v);
+  }
+  return finite;
+}
+
+// C(k, j) for k <= 2 kMaxFitOrder.
+inline constexpr std::array<std::array<double, 2 * kMaxFitOrder + 1>, 2 * kMaxFitOrder + 1>
+    kBinomial = [] {
+      std::array<std::array<double, 2 * kMaxFitOrder + 1>, 2 * kMaxFitOrder + 1> c{};
+      for (std::size_t k = 0; k < c.size(); ++k) {
+        c[k][0] = 1.0;
+        for (std::size_t j = 1; j <= k; ++j)
+          c[k][j] = c[k - 1][j - 1] + (j < k ? c[k - 1][j] : 0.0);
+      }
+      return c;
+    }();
+
+}  // namespace detail
+
+class SlidingFit {
+ public:
+  // Rebuild at least this often: each removal leaves the rounding of its addition behind.
+  static constexpr std::uint32_t kMaxSlides = 32;
+  // The frame may move by this many of its half-spans, and its half-span change by this
+  // factor, before the sums are re-accumulated in the window's own frame.
+  static constexpr double kMaxShift = 0.25;
+  static constexpr double kMaxScale = 1.5;
+
+  // Orders up to max_order (1..kMaxFitOrder) are solved from the sums.
+  void configure(std::uint32_t max_order) noexcept {
+    terms_ = 2 * max_order + 1;
+    moments_ = max_order + 1;
+    invalidate();
+  }
+  void invalidate() noexcept { valid_ = false; }
+  bool valid() const noexcept { return valid_; }
+
+  // Full accumulation over K's n events: dt_ticks[i] their times in ticks since K's newest
+  // event (newest_ticks), x_counts[i] their positions relative to its edge (newest_edge),
+  // oldest last. The frame is K's own: t0 = newest_ticks, u in [-1, 1]. False when all times
+  // are equal (nothing to fit through).
+  bool rebuild(const double* dt_ticks, const double* x_counts, std::uint32_t n,
+               std::int64_t newest_ticks, std::int64_t newest_edge) noexcept {
+    valid_ = false;
+    if (n == 0) return false;
+    double dt_min = dt_ticks[0];
+    double dt_max = dt_ticks[0];
+    for (std::uint32_t i = 1; i < n; ++i) {
+      dt_min = dt_ticks[i] < dt_min ? dt_ticks[i] : dt_min;
+      dt_max = dt_ticks[i] > dt_max ? dt_ticks[i] : dt_max;
+    }
+    const double half = 0.5 * (dt_max - dt_min);
+    if (!(half > 0.0)) return false;
+    t0_ = newest_ticks;
+    e0_ = newest_edge;
+    c0_ = 0.5 * (dt_min + dt_max);
+    inv_h0_ = 1.0 / half;
+    s_.fill(0.0);
+    r_.fill(0.0);
+    for (std::uint32_t i = 0; i < n; ++i) add_term((dt_ticks[i] - c0_) * inv_h0_, x_counts[i], 1.0);
+    count_ = n;
+    slides_ = 0;
+    valid_ = true;
+    return true;
+  }
+
+  // The same for an event set of uncorrected edges (K[0] the newest, K[n-1] the oldest).
+  template <typename EventSet>
+  bool rebuild(const EventSet& k_set, std::uint32_t n) noexcept {
+    if (n == 0) return valid_ = false;
+    const EdgeEvent newest = k_set[0];
+    std::array<double, kMaxFitEvents> dt_ticks;  // only [0, n) is written and read
+    std::array<double, kMaxFitEvents> x_counts;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const EdgeEvent event = k_set[i];
+      dt_ticks[i] = static_cast<double>(wrapping_sub(event.ticks, newest.ticks));
+      x_counts[i] = static_cast<double>(wrapping_sub(event.edge, newest.edge));
+    }
+    return rebuild(dt_ticks.data(), x_counts.data(), n, newest.ticks, newest.edge);
+  }
+
+  // Slides the sums along the journal of `window` (a FitWindow) and clears it. True when they
+  // now hold its K of `size` events; false when they must be rebuilt from it: they did not
+  // hold its K as of the last clear, the journal is incomplete, or a rebuild is due.
+  template <typename Window>
+  bool follow(Window& window, std::uint32_t size) noexcept {
+    bool slid = valid_ && window.journal_complete();
+    for (std::uint32_t i = 0; slid && i < window.journal_size(); ++i)
+      slid = slide(window.journal(i));
+    window.clear_journal();
+    return slid && count_ == size;
+  }
+
+  // K changed by `change` (FitWindow's journal): its added event's powers added to the sums,
+  // its removed one's subtracted, computed from their ticks and edges exactly as when they
+  // were added. False (and invalid: rebuild) when the sums are due for a rebuild.
+  template <typename Change>
+  bool slide(const Change& change) noexcept {
+    if (!valid_ || slides_ >= kMaxSlides) return valid_ = false;
+    add_term(u_of(change.added.ticks), x_of(change.added.edge), 1.0);
+    ++count_;
+    if (change.removes) {
+      add_term(u_of(change.removed.ticks), x_of(change.removed.edge), -1.0);
+      --count_;
+    }
+    ++slides_;
+    return true;
+  }
+
+  enum class Solved {
+    kYes,
+    // The window is too poorly conditioned for the sums to agree with polynomial_fit.hpp
+    // within 1e-12 (its normal equations' condition number above kMaxCondition), or the sums refuse
+    // it: fit it with polynomial_fit.hpp, which also decides whether it is determined.
+    kUseReference,
+    kDrifted,  // the frame moved too far from the sums' (now invalid): rebuild, solve again
+  };
+  // Two different roundings of a fit differ by up to its normal equations' condition number
+  // times 1e-16 of the window's positions. Above these (per order; estimated within N^2,
+  // see solve_power_sums), by more than 1e-12 happened (tests/plugin/test_sliding_fit.cpp).
+  // Evenly spread events: 4.5-5.3 (m = 1), 20-25, 106-122, 565-1090 (m = 4), n = 5..64:
+  // order 4 is always left to polynomial_fit.hpp (limit 0), order 3 and below only when the
+  // events are unevenly spread (clusters, a stall or a burst inside the window).
+  static constexpr std::array<double, kMaxFitOrder + 1> kMaxCondition{0.0, 1e3, 100.0, 200.0, 0.0};
+
+  // The fit of order `order` (<= max_order) through the count_ events the sums hold, whose
+  // newest is `newest` and oldest `oldest`, in their own centred frame as polynomial_fit.hpp
+  // solves it.
+  Solved solve(std::uint32_t order, const EdgeEvent& newest, const EdgeEvent& oldest,
+               double clock_hz, TickPolynomial& out) noexcept {
+    const double dt_old = static_cast<double>(wrapping_sub(oldest.ticks, newest.ticks));
+    const double half = -0.5 * dt_old;
+    if (!(half > 0.0)) return Solved::kUseReference;
+    std::array<double, 2 * kMaxFitOrder + 1> s;
+    std::array<double, kMaxFitOrder + 1> r;
+    double centre_ticks = 0.5 * dt_old;
+    double inv_half_ticks = 1.0 / half;
+    if (slides_ == 0) {  // the sums are in K's own frame
+      s = s_;
+      r = r_;
+      centre_ticks = c0_;
+      inv_half_ticks = inv_h0_;
+    } else if (!transform(newest, dt_old, half, s, r)) {
+      valid_ = false;
+      return Solved::kDrifted;
+    }
+    bool solved = false;
+    double condition = 0.0;
+    switch (order) {
+      case 1:
+        solved = detail::solve_power_sums<1>(s.data(), r.data(), out.q.data(), condition);
+        break;
+      case 2:
+        solved = detail::solve_power_sums<2>(s.data(), r.data(), out.q.data(), condition);
+        break;
+      case 3:
+        solved = detail::solve_power_sums<3>(s.data(), r.data(), out.q.data(), condition);
+        break;
+      case 4:
+        solved = detail::solve_power_sums<4>(s.data(), r.data(), out.q.data(), condition);
+        break;
+      default:
+        break;
+    }
+    if (!solved || !(condition <= kMaxCondition[order])) return Solved::kUseReference;
+    out.order = order;
+    out.centre_ticks = centre_ticks;
+    out.inv_half_ticks = inv_half_ticks;
+    out.per_second = clock_hz * inv_half_ticks;
+    return Solved::kYes;
+  }
+
+  std::uint32_t count() const noexcept { return count_; }
+  std::uint32_t slides() const noexcept { return slides_; }
+
+ private:
+  double u_of(std::int64_t ticks) const noexcept {
+    return (static_cast<double>(wrapping_sub(ticks, t0_)) - c0_) * inv_h0_;
+  }
+  double x_of(std::int64_t edge) const noexcept {
+    return static_cast<double>(wrapping_sub(edge, e0_));
+  }
+  void add_term(double u, double x, double sign) noexcept {
+    double power = sign;
+    for (std::uint32_t k = 0; k < terms_; ++k) {
+      s_[k] += power;
+      if (k < moments_) r_[k] += power * x;
+      power *= u;
+    }
+  }
+
+  // The sums about the current window's centre, in units of its half-span, with positions
+  // relative to its newest edge: u' = (u - a) / b, S'_k = b^-k sum_j C(k, j) (-a)^(k-j) S_j.
+  bool transform(const EdgeEvent& newest, double dt_old, double half,
+                 std::array<double, 2 * kMaxFitOrder + 1>& s,
+                 std::array<double, kMaxFitOrder + 1>& r) const noexcept {
+    const double centre = static_cast<double>(wrapping_sub(newest.ticks, t0_)) + 0.5 * dt_old;
+    const double a = (centre - c0_) * inv_h0_;
+    const double b = half * inv_h0_;
+    if (!(std::fabs(a) <= kMaxShift) || !(b <= kMaxScale) || !(b * kMaxScale >= 1.0)) {
+      return false;
+    }
+    const double inv_b = 1.0 / b;
+    std::array<double, 2 * kMaxFitOrder + 1> minus_a_power;
+    minus_a_power[0] = 1.0;
+    for (std::uint32_t k = 1; k < terms_; ++k) minus_a_power[k] = minus_a_power[k - 1] * -a;
+    double scale = 1.0;
+    for (std::uint32_t k = 0; k < terms_; ++k) {
+      double sk = 0.0;
+      double rk = 0.0;
+      for (std::uint32_t j = 0; j <= k; ++j) {
+        const double c = detail::kBinomial[k][j] * minus_a_power[k - j];
+        sk += c * s_[j];
+        if (k < moments_) rk += c * r_[j];
+      }
+      s[k] = sk * scale;
+      if (k < moments_) r[k] = rk * scale;
+      scale *= inv_b;
+    }
+    const double dx = static_cast<double>(wrapping_sub(newest.edge, e0_));
+    for (std::uint32_t k = 0; k < moments_; ++k) r[k] -= dx * s[k];
+    return true;
+  }
+
+  std::array<double, 2 * kMaxFitOrder + 1> s_{};
+  std::array<double, kMaxFitOrder + 1> r_{};
+  std::int64_t t0_ = 0;
+  std::int64_t e0_ = 0;
+  double c0_ = 0.0;
+  double inv_h0_ = 1.0;
+  std::uint32_t terms_ = 5;
+  std::uint32_t moments_ = 3;
+  std::uint32_t count_ = 0;
+  std::uint32_t slides_ = 0;
+  bool valid_ = false;
+};
+
+}  // namespace edgestamp
