@@ -121,6 +121,42 @@ bool solve_power_sums(const double* s, const double* r, double* q, double& condi
   return finite;
 }
 
+// Orders 1 and 2 in closed form (the adjugate over the determinant: one division, where the
+// LDL^T chain has three in a row), with the same condition estimate, trace(G) trace(G^-1).
+template <>
+inline bool solve_power_sums<1>(const double* s, const double* r, double* q,
+                                double& condition) noexcept {
+  condition = 0.0;
+  const double det = s[0] * s[2] - s[1] * s[1];
+  if (!(det > 0.0)) return false;
+  const double inv_det = 1.0 / det;
+  const double trace = s[0] + s[2];
+  condition = trace * trace * inv_det;
+  q[0] = (s[2] * r[0] - s[1] * r[1]) * inv_det;
+  q[1] = (s[0] * r[1] - s[1] * r[0]) * inv_det;
+  return std::isfinite(q[0]) && std::isfinite(q[1]);
+}
+
+template <>
+inline bool solve_power_sums<2>(const double* s, const double* r, double* q,
+                                double& condition) noexcept {
+  condition = 0.0;
+  const double a00 = s[2] * s[4] - s[3] * s[3];
+  const double a01 = s[2] * s[3] - s[1] * s[4];
+  const double a02 = s[1] * s[3] - s[2] * s[2];
+  const double a11 = s[0] * s[4] - s[2] * s[2];
+  const double a12 = s[1] * s[2] - s[0] * s[3];
+  const double a22 = s[0] * s[2] - s[1] * s[1];
+  const double det = s[0] * a00 + s[1] * a01 + s[2] * a02;
+  if (!(det > 0.0)) return false;
+  const double inv_det = 1.0 / det;
+  condition = (s[0] + s[2] + s[4]) * (a00 + a11 + a22) * inv_det;
+  q[0] = (a00 * r[0] + a01 * r[1] + a02 * r[2]) * inv_det;
+  q[1] = (a01 * r[0] + a11 * r[1] + a12 * r[2]) * inv_det;
+  q[2] = (a02 * r[0] + a12 * r[1] + a22 * r[2]) * inv_det;
+  return std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]);
+}
+
 // C(k, j) for k <= 2 kMaxFitOrder.
 inline constexpr std::array<std::array<double, 2 * kMaxFitOrder + 1>, 2 * kMaxFitOrder + 1>
     kBinomial = [] {
@@ -175,26 +211,59 @@ class SlidingFit {
     inv_h0_ = 1.0 / half;
     s_.fill(0.0);
     r_.fill(0.0);
-    for (std::uint32_t i = 0; i < n; ++i) add_term((dt_ticks[i] - c0_) * inv_h0_, x_counts[i], 1.0);
+    switch (moments_) {
+      case 2:
+        accumulate<1>(dt_ticks, x_counts, n);
+        break;
+      case 3:
+        accumulate<2>(dt_ticks, x_counts, n);
+        break;
+      case 4:
+        accumulate<3>(dt_ticks, x_counts, n);
+        break;
+      default:
+        accumulate<4>(dt_ticks, x_counts, n);
+        break;
+    }
     count_ = n;
     slides_ = 0;
     valid_ = true;
     return true;
   }
 
-  // The same for an event set of uncorrected edges (K[0] the newest, K[n-1] the oldest).
+  // The same for an event set of uncorrected edges (K[0] the newest, K[n-1] the oldest), in
+  // the frame of its end points: K's own for the time-ordered sets of time stamping (and a
+  // valid if less well conditioned one for any other order, which solve() then judges).
   template <typename EventSet>
   bool rebuild(const EventSet& k_set, std::uint32_t n) noexcept {
-    if (n == 0) return valid_ = false;
+    valid_ = false;
+    if (n == 0) return false;
     const EdgeEvent newest = k_set[0];
-    std::array<double, kMaxFitEvents> dt_ticks;  // only [0, n) is written and read
-    std::array<double, kMaxFitEvents> x_counts;
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const EdgeEvent event = k_set[i];
-      dt_ticks[i] = static_cast<double>(wrapping_sub(event.ticks, newest.ticks));
-      x_counts[i] = static_cast<double>(wrapping_sub(event.edge, newest.edge));
+    const double dt_old = static_cast<double>(wrapping_sub(k_set[n - 1].ticks, newest.ticks));
+    const double half = -0.5 * dt_old;
+    if (!(half > 0.0)) return false;
+    t0_ = newest.ticks;
+    e0_ = newest.edge;
+    c0_ = 0.5 * dt_old;
+    inv_h0_ = 1.0 / half;
+    switch (moments_) {
+      case 2:
+        accumulate_events<1>(k_set, n);
+        break;
+      case 3:
+        accumulate_events<2>(k_set, n);
+        break;
+      case 4:
+        accumulate_events<3>(k_set, n);
+        break;
+      default:
+        accumulate_events<4>(k_set, n);
+        break;
     }
-    return rebuild(dt_ticks.data(), x_counts.data(), n, newest.ticks, newest.edge);
+    count_ = n;
+    slides_ = 0;
+    valid_ = true;
+    return true;
   }
 
   // Slides the sums along the journal of `window` (a FitWindow) and clears it. True when they
@@ -299,10 +368,42 @@ class SlidingFit {
     return static_cast<double>(wrapping_sub(edge, e0_));
   }
   void add_term(double u, double x, double sign) noexcept {
+    switch (moments_) {
+      case 2:
+        add_term<1>(u, x, sign);
+        break;
+      case 3:
+        add_term<2>(u, x, sign);
+        break;
+      case 4:
+        add_term<3>(u, x, sign);
+        break;
+      default:
+        add_term<4>(u, x, sign);
+        break;
+    }
+  }
+  template <std::uint32_t Order, typename EventSet>
+  void accumulate_events(const EventSet& k_set, std::uint32_t n) noexcept {
+    s_.fill(0.0);
+    r_.fill(0.0);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const EdgeEvent event = k_set[i];
+      add_term<Order>(u_of(event.ticks), x_of(event.edge), 1.0);
+    }
+  }
+  template <std::uint32_t Order>
+  void accumulate(const double* dt_ticks, const double* x_counts, std::uint32_t n) noexcept {
+    for (std::uint32_t i = 0; i < n; ++i) {
+      add_term<Order>((dt_ticks[i] - c0_) * inv_h0_, x_counts[i], 1.0);
+    }
+  }
+  template <std::uint32_t Order>
+  void add_term(double u, double x, double sign) noexcept {
     double power = sign;
-    for (std::uint32_t k = 0; k < terms_; ++k) {
+    for (std::uint32_t k = 0; k <= 2 * Order; ++k) {
       s_[k] += power;
-      if (k < moments_) r_[k] += power * x;
+      if (k <= Order) r_[k] += power * x;
       power *= u;
     }
   }

@@ -321,10 +321,14 @@ void TimeStampingEstimator::bound_to_count_interval(std::int64_t sample_ticks,
   // A counter reading c means the axis is in [c, c + 1) counts: with calibration, between
   // the true positions of edges c and c + 1. An extrapolation outside it is known to be
   // wrong, so the nearest point of the interval replaces it.
-  const double low = static_cast<double>(sample_count) + offset_counts(sample_count);
-  const double high =
-      static_cast<double>(sample_count) + 1.0 + offset_counts(wrapping_add(sample_count, 1));
-  const double tolerance = interval_tolerance_counts(sample_count);
+  double low = static_cast<double>(sample_count);
+  double high = low + 1.0;
+  double tolerance = kUncalibratedEdgeToleranceCounts;
+  if (calibration_ != nullptr) {
+    low += offset_counts(sample_count);
+    high += offset_counts(wrapping_add(sample_count, 1));
+    tolerance = interval_tolerance_counts(sample_count);
+  }
   const bool contradicted = out.position < low - tolerance || out.position > high + tolerance;
   if (out.position < low || out.position > high) {
     out.position = std::clamp(out.position, low, high);

@@ -10,7 +10,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <random>
+#include <string>
 
 #include "edgestamp/internal/skip_event_window.hpp"
 #include "fit_window.hpp"
@@ -22,6 +24,12 @@ namespace {
 
 constexpr double kClockHz = 20e6;
 constexpr double kTolerance = 1e-12;
+
+std::string as_text(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", value);
+  return text;
+}
 
 // An encoder stream: edge crossings of x(t) = a sin(w t) + v t, with a drifting rate and,
 // now and then, a stall (no edge for a while) and a burst; times strictly increase.
@@ -210,18 +218,23 @@ StreamRun run_stream(std::uint32_t n, std::uint32_t order, std::uint32_t skip, s
 }
 
 TEST(SlidingFit, EqualsAFitFromScratchOnLongStreams) {
-  for (const std::uint32_t n : {12u, 33u, 64u}) {
+  double worst = 0.0;
+  for (const std::uint32_t n : {3u, 5u, 12u, 33u, 64u}) {
     for (std::uint32_t order = 1; order <= 3; ++order) {  // 4: always the reference
       for (const std::uint32_t skip : {0u, 3u}) {
         const StreamRun run = run_stream(n, order, skip, 30000, 0, 0, n + order + skip, true);
         EXPECT_LE(run.worst, kTolerance) << "n " << n << " m " << order << " skip " << skip;
-        // It slid: most refits are slides, not rebuilds.
-        EXPECT_GT(run.slid, run.rebuilt) << "n " << n << " m " << order << " skip " << skip;
+        worst = std::max(worst, run.worst);
+        // It slid: from n = 12 on (where time stamping slides) most refits are slides.
+        if (n >= 12) {
+          EXPECT_GT(run.slid, run.rebuilt) << "n " << n << " m " << order << " skip " << skip;
+        }
         EXPECT_GT(run.compared, 10000u)
             << "n " << n << " m " << order << " skip " << skip << ": referred " << run.referred;
       }
     }
   }
+  RecordProperty("worst_relative", as_text(worst));
 }
 
 TEST(SlidingFit, HugeCountsAndTimes) {
@@ -242,6 +255,7 @@ TEST(SlidingFit, NoDriftAfterAMillionSlides) {
   const StreamRun run = run_stream(64, 3, 0, 1000000, 123456789, -5000, 3, false);
   EXPECT_LE(run.worst, kTolerance);
   EXPECT_GT(run.slid, 900000u);
+  RecordProperty("worst_relative", as_text(run.worst));
 }
 
 TEST(SlidingFit, TheComparisonSeesASlideThatForgetsAnEvent) {
