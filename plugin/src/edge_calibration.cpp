@@ -62,10 +62,11 @@ EdgeCalibration::Outcome EdgeCalibration::learn_window(const EventHistory& histo
   // first fits' table. Neither uses the table it updates: an estimate from positions
   // corrected by itself would feed back, and smooth errors, which no fit can tell from
   // motion, would drift without bound.
-  std::array<double, kMaxWindowEvents> tau_s{};  // [0, w - 1) used
-  std::array<double, kMaxWindowEvents> raw_counts{};
-  std::array<double, kMaxWindowEvents> corrected_counts{};
-  std::array<std::uint8_t, kMaxWindowEvents> type{};
+  // [0, w - 1) written and read; not zeroed (3 kB per learning).
+  std::array<double, kMaxWindowEvents> tau_s;
+  std::array<double, kMaxWindowEvents> raw_counts;
+  std::array<double, kMaxWindowEvents> corrected_counts;
+  std::array<std::uint8_t, kMaxWindowEvents> type;
   const double tick_s = 1.0 / clock_hz;
   std::uint32_t points = 0;
   const std::size_t size = table_counts_.size();

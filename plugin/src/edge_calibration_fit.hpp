@@ -52,25 +52,34 @@ inline bool fit_two(const double* tau_s, const double* a, const double* b, const
   std::array<std::array<double, kPolynomialTerms>, 4> type_power_sums{};  // [t][0]: count
   std::array<double, 4> type_a{};
   std::array<double, 4> type_b{};
-  Vector rhs_a = Vector::Zero();
-  Vector rhs_b = Vector::Zero();
+  std::array<double, kPolynomialTerms> moments_a{};
+  std::array<double, kPolynomialTerms> moments_b{};
   double a_squares = 0.0;
   for (std::uint32_t i = 0; i < n; ++i) {
+    // The powers of u once, then each sum: every sum sees the same additions in the same
+    // order as a loop that interleaves them, so the result is the same to the bit.
     const double u = (tau_s[i] - centre_s) / half_span_s;
+    std::array<double, kPowers> power;
+    power[0] = 1.0;
+    for (std::size_t k = 1; k < power.size(); ++k) power[k] = power[k - 1] * u;
+    for (std::size_t k = 0; k < power.size(); ++k) power_sums[k] += power[k];
     std::array<double, kPolynomialTerms>& type_sums = type_power_sums[type[i]];
-    double power = 1.0;
-    for (int k = 0; k < kPowers; ++k) {
-      power_sums[static_cast<std::size_t>(k)] += power;
-      if (k < kPolynomialTerms) {
-        type_sums[static_cast<std::size_t>(k)] += power;
-        rhs_a[k] += power * a[i];
-        rhs_b[k] += power * b[i];
-      }
-      power *= u;
+    const double ai = a[i];
+    const double bi = b[i];
+    for (std::size_t k = 0; k < kPolynomialTerms; ++k) {
+      type_sums[k] += power[k];
+      moments_a[k] += power[k] * ai;
+      moments_b[k] += power[k] * bi;
     }
-    type_a[type[i]] += a[i];
-    type_b[type[i]] += b[i];
-    a_squares += a[i] * a[i];
+    type_a[type[i]] += ai;
+    type_b[type[i]] += bi;
+    a_squares += ai * ai;
+  }
+  Vector rhs_a = Vector::Zero();
+  Vector rhs_b = Vector::Zero();
+  for (int k = 0; k < kPolynomialTerms; ++k) {
+    rhs_a[k] = moments_a[static_cast<std::size_t>(k)];
+    rhs_b[k] = moments_b[static_cast<std::size_t>(k)];
   }
   Matrix gram = Matrix::Identity();  // the type block stays 1 with one type: q = 0 there
   for (int j = 0; j < kPolynomialTerms; ++j) {
