@@ -73,7 +73,7 @@ class EventHistory {
 
  private:
   void push_entry(const Entry& entry) noexcept {
-    newest_ = (newest_ + 1) % entries_.size();
+    newest_ = newest_ + 1 == entries_.size() ? 0 : newest_ + 1;  // no division per event
     entries_[newest_] = entry;
     if (size_ < entries_.size()) ++size_;
   }

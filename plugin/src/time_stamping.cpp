@@ -278,7 +278,9 @@ bool TimeStampingEstimator::fit_reference(const EventSet& k_set, std::uint32_t a
 
 template <typename EventSet>
 bool TimeStampingEstimator::fits_by_sums(const EventSet& /*k_set*/) const {
-  if constexpr (std::is_same_v<EventSet, FitWindow>) return slide_;
+  if constexpr (std::is_same_v<EventSet, FitWindow>) {
+    return slide_ || (kSumsForShortWindows && calibration_ == nullptr);
+  }
   return false;
 }
 

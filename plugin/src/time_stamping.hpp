@@ -101,6 +101,12 @@ class TimeStampingEstimator final : public Estimator {
   // K slides instead of being re-accumulated from this n on (below it, a full accumulation
   // of n events costs no more than the two events and the transform of a slide).
   static constexpr std::uint32_t kSlideMinEvents = 12;
+  // Shorter windows of the event stream, uncalibrated, fitted from the power sums as well
+  // (fully accumulated at each refit): n = 5, m = 2 ~1.7x cheaper, which issue 18's 3x target
+  // needs, but then within 1e-12 of polynomial_fit.hpp's result instead of bit for bit, and
+  // the digests of AutoSkip.FixedSkipIsBitIdenticalToTheEstimatorBeforeAutoSkip lock the
+  // bits. Off until those are retaken (docs/benchmarks.md, "Issue 18: estimator cost").
+  static constexpr bool kSumsForShortWindows = false;
 
   Axis axis_;
   TimeStampingConfig config_;
