@@ -43,6 +43,11 @@ struct TickPolynomial {
   // Position, velocity [counts/s] and acceleration [counts/s^2] at dt ticks.
   PolynomialAtZero at(double dt_ticks) const noexcept {
     const double u0 = (dt_ticks - centre_ticks) * inv_half_ticks;
+    if (order == 2) {  // the loop below, unrolled: the same operations but on exact zeros
+      const double inner = q[2] * u0 + q[1];
+      return {inner * u0 + q[0], (q[2] * u0 + inner) * per_second,
+              2.0 * q[2] * (per_second * per_second)};
+    }
     double value = 0.0;
     double slope = 0.0;
     double curvature = 0.0;

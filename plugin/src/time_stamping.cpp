@@ -92,8 +92,9 @@ Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
   return finish_estimate(out, status, last_estimate_);
 }
 
-void TimeStampingEstimator::take_event_stream(const Sample& sample, std::uint32_t event_count,
-                                              Estimate& out, std::uint32_t& status) {
+inline void TimeStampingEstimator::take_event_stream(const Sample& sample,
+                                                     std::uint32_t event_count, Estimate& out,
+                                                     std::uint32_t& status) {
   const bool lost = sample.overflow_count > 0;
   if (lost) {
     window_.count_lost(sample.overflow_count);
@@ -317,9 +318,9 @@ bool TimeStampingEstimator::accumulate_sums(const EventSet& k_set, std::uint32_t
   return sums_.rebuild(dt_ticks.data(), x_counts.data(), available, newest.ticks, newest.edge);
 }
 
-void TimeStampingEstimator::bound_to_count_interval(std::int64_t sample_ticks,
-                                                    std::int64_t sample_count, Estimate& out,
-                                                    std::uint32_t& status) {
+inline void TimeStampingEstimator::bound_to_count_interval(std::int64_t sample_ticks,
+                                                           std::int64_t sample_count, Estimate& out,
+                                                           std::uint32_t& status) {
   // A counter reading c means the axis is in [c, c + 1) counts: with calibration, between
   // the true positions of edges c and c + 1. An extrapolation outside it is known to be
   // wrong, so the nearest point of the interval replaces it.
