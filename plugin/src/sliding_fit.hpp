@@ -214,6 +214,7 @@ class SlidingFit {
     e0_ = newest_edge;
     c0_ = 0.5 * (dt_min + dt_max);
     inv_h0_ = 1.0 / half;
+    integer_sums_ = false;  // positions need not be whole counts: never slid
     s_.fill(0.0);
     r_.fill(0.0);
     switch (moments_) {
@@ -251,6 +252,15 @@ class SlidingFit {
     e0_ = newest.edge;
     c0_ = 0.5 * dt_old;
     inv_h0_ = 1.0 / half;
+    integer_sums_ = true;
+    sum_x_ = 0;
+    sum_x2_ = 0;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const std::int64_t x = wrapping_sub(k_set[i].edge, e0_);
+      if (x > kMaxSlidEdge || x < -kMaxSlidEdge) integer_sums_ = false;
+      sum_x_ += x;
+      sum_x2_ += x * x;
+    }
     switch (moments_) {
       case 2:
         accumulate_events<1>(k_set, n);
@@ -288,11 +298,18 @@ class SlidingFit {
   // were added. False (and invalid: rebuild) when the sums are due for a rebuild.
   template <typename Change>
   bool slide(const Change& change) noexcept {
-    if (!valid_ || slides_ >= kMaxSlides) return valid_ = false;
-    add_term(u_of(change.added.ticks), x_of(change.added.edge), 1.0);
+    if (!valid_ || !integer_sums_ || slides_ >= kMaxSlides) return valid_ = false;
+    const std::int64_t added = wrapping_sub(change.added.edge, e0_);
+    if (added > kMaxSlidEdge || added < -kMaxSlidEdge) return valid_ = false;
+    add_term(u_of(change.added.ticks), static_cast<double>(added), 1.0);
+    sum_x_ += added;
+    sum_x2_ += added * added;
     ++count_;
     if (change.removes) {
-      add_term(u_of(change.removed.ticks), x_of(change.removed.edge), -1.0);
+      const std::int64_t removed = wrapping_sub(change.removed.edge, e0_);
+      add_term(u_of(change.removed.ticks), static_cast<double>(removed), -1.0);
+      sum_x_ -= removed;
+      sum_x2_ -= removed * removed;
       --count_;
     }
     ++slides_;
@@ -355,6 +372,12 @@ class SlidingFit {
         break;
     }
     if (!solved || !(condition <= kMaxCondition[order])) return Solved::kUseReference;
+    if (slides_ > 0 && all_at(wrapping_sub(newest.edge, e0_))) {
+      // Every event on the newest one's edge (a standstill or vibration on one edge, a skip
+      // that returns to it): the fit is exactly 0 there, as polynomial_fit.hpp finds it,
+      // not the rounding the transform leaves, which would flip the count-interval clamp.
+      for (std::uint32_t j = 0; j <= order; ++j) out.q[j] = 0.0;
+    }
     out.order = order;
     out.centre_ticks = centre_ticks;
     out.inv_half_ticks = inv_half_ticks;
@@ -366,6 +389,11 @@ class SlidingFit {
   std::uint32_t slides() const noexcept { return slides_; }
 
  private:
+  // Every event the sums hold has x == dx (whole counts): sum (x - dx)^2 == 0, exactly.
+  bool all_at(std::int64_t dx) const noexcept {
+    const auto n = static_cast<std::int64_t>(count_);
+    return integer_sums_ && sum_x_ == n * dx && sum_x2_ == n * dx * dx;
+  }
   double u_of(std::int64_t ticks) const noexcept {
     return (static_cast<double>(wrapping_sub(ticks, t0_)) - c0_) * inv_h0_;
   }
@@ -454,6 +482,11 @@ class SlidingFit {
   double inv_h0_ = 1.0;
   std::uint32_t terms_ = 5;
   std::uint32_t moments_ = 3;
+  // Positions relative to e0 as whole counts, for all_at(): exact in int64 up to this.
+  static constexpr std::int64_t kMaxSlidEdge = std::int64_t{1} << 20;
+  bool integer_sums_ = false;
+  std::int64_t sum_x_ = 0;
+  std::int64_t sum_x2_ = 0;
   std::uint32_t count_ = 0;
   std::uint32_t slides_ = 0;
   bool valid_ = false;

@@ -279,6 +279,40 @@ TEST(SlidingFit, TheComparisonSeesASlideThatForgetsAnEvent) {
   EXPECT_GT(difference(ref, fit, 0.0).worst(), 1e3 * kTolerance);
 }
 
+TEST(SlidingFit, OneEdgeGivesExactlyTheConstantFit) {
+  // Vibration across one edge crosses it up and down: every event of K can be that edge. The
+  // reference then fits exactly 0, so the clamp to the count interval sees the edge itself;
+  // the slid sums must give exactly 0 too, not a rounding residue below it (which flipped
+  // CLAMPED in compare's vibration scenario at n = 64, sigma = 2). With skip 2 the stored
+  // events are one edge and the others elsewhere: the sums were last rebuilt relative to an
+  // unstored latest event 3 counts away, so the residue is not an exact power-of-two scaling.
+  FitWindow window;
+  window.configure(16, 2);
+  Follower follower;
+  follower.sums.configure(3);
+  std::mt19937 random(9);
+  std::int64_t ticks = 0;
+  const std::int64_t edge = (std::int64_t{1} << 40) + 7;
+  std::uint64_t constant_fits = 0;
+  for (int i = 0; i < 3000; ++i) {
+    ticks += 300 + static_cast<std::int64_t>(random() % 5000);
+    window.push({ticks, i % 3 == 0 ? edge : edge + 3});
+    if (window.size() < 4) continue;
+    TickPolynomial fit;
+    if (follower.fit(window, 3, fit) != SlidingFit::Solved::kYes) continue;
+    bool one_edge = true;
+    for (std::uint32_t k = 0; k < window.size(); ++k) one_edge = one_edge && window[k].edge == edge;
+    if (!one_edge) continue;
+    ++constant_fits;
+    const PolynomialAtZero at = fit.at(12345.0);
+    EXPECT_EQ(at.position, 0.0) << "event " << i;
+    EXPECT_EQ(at.velocity, 0.0) << "event " << i;
+    EXPECT_EQ(at.acceleration, 0.0) << "event " << i;
+  }
+  EXPECT_GT(constant_fits, 500u);
+  EXPECT_GT(follower.slid, follower.rebuilt);
+}
+
 TEST(SlidingFit, RefusesWhatTheReferenceRefuses) {
   // Two distinct times cannot carry an order-2 fit, nor all-equal ones an order-1 fit.
   FitWindow window;
