@@ -26,10 +26,12 @@ class FitWindow {
     bool removes;  // K was full: `removed` left it
   };
 
-  // n events in K (2..kMaxFitEvents), skip sigma >= 0.
-  void configure(std::uint32_t events, std::uint32_t skip) noexcept {
+  // n events in K (2..kMaxFitEvents), skip sigma >= 0; `journal`: keep the journal (only a
+  // sliding fit reads it).
+  void configure(std::uint32_t events, std::uint32_t skip, bool journal = true) noexcept {
     events_ = events;
     stride_ = std::uint64_t{skip} + 1;
+    journal_enabled_ = journal;
     reset();
   }
 
@@ -50,16 +52,16 @@ class FitWindow {
     // Each push adds the event to K and removes one element when K is full: the previous most
     // recent event when it was not stored (§4.2 case 1), else the oldest stored one once all
     // n registers are in K (case 2; it is evicted, or no longer among the n - 1 newest).
-    Change change{event, {}, false};
-    if (has_latest_ && !latest_is_stored_) {
-      change.removed = latest_;
-      change.removes = true;
-    } else if (stored_count_ == events_) {
-      change.removed = stored(events_ - 1);
-      change.removes = true;
-    }
-    if (journal_count_ < kJournalChanges) {
-      journal_[journal_count_++] = change;
+    if (journal_enabled_ && journal_count_ < kJournalChanges) {
+      Change& change = journal_[journal_count_++];
+      change = {event, {}, false};
+      if (has_latest_ && !latest_is_stored_) {
+        change.removed = latest_;
+        change.removes = true;
+      } else if (stored_count_ == events_) {
+        change.removed = stored(events_ - 1);
+        change.removes = true;
+      }
     } else {
       journal_complete_ = false;
     }
@@ -123,6 +125,7 @@ class FitWindow {
   std::uint64_t phase_ = 0;  // events since the start, modulo sigma + 1
   std::uint32_t journal_count_ = 0;
   bool journal_complete_ = false;
+  bool journal_enabled_ = true;
   bool has_latest_ = false;
   bool latest_is_stored_ = false;
 };

@@ -12,9 +12,9 @@ namespace edgestamp {
 
 TimeStampingEstimator::TimeStampingEstimator(const Axis& axis, const TimeStampingConfig& config)
     : axis_(axis), config_(config) {
-  window_.configure(config_.events, config_.skip);
+  slide_ = config_.events >= kSlideMinEvents && !config_.calibrate && !config_.auto_skip;
+  window_.configure(config_.events, config_.skip, slide_);
   sums_.configure(config_.order);
-  slide_ = config_.events >= kSlideMinEvents && !config_.calibrate;
   stride_ = config_.skip + 1;
   std::size_t history_events = 0;
   if (config_.auto_skip) {
