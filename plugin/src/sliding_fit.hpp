@@ -340,33 +340,36 @@ class SlidingFit {
     const double dt_old = static_cast<double>(wrapping_sub(oldest.ticks, newest.ticks));
     const double half = -0.5 * dt_old;
     if (!(half > 0.0)) return Solved::kUseReference;
-    std::array<double, 2 * kMaxFitOrder + 1> s;
-    std::array<double, kMaxFitOrder + 1> r;
-    double centre_ticks = 0.5 * dt_old;
-    double inv_half_ticks = 1.0 / half;
-    if (slides_ == 0) {  // the sums are in K's own frame
-      s = s_;
-      r = r_;
-      centre_ticks = c0_;
-      inv_half_ticks = inv_h0_;
-    } else if (!transform(newest, dt_old, half, s, r)) {
-      valid_ = false;
-      return Solved::kDrifted;
+    std::array<double, 2 * kMaxFitOrder + 1> moved_s;
+    std::array<double, kMaxFitOrder + 1> moved_r;
+    const double* s = s_.data();  // the sums are in K's own frame after a rebuild
+    const double* r = r_.data();
+    double centre_ticks = c0_;
+    double inv_half_ticks = inv_h0_;
+    if (slides_ > 0) {
+      if (!transform(newest, dt_old, half, moved_s, moved_r)) {
+        valid_ = false;
+        return Solved::kDrifted;
+      }
+      s = moved_s.data();
+      r = moved_r.data();
+      centre_ticks = 0.5 * dt_old;
+      inv_half_ticks = 1.0 / half;
     }
     bool solved = false;
     double condition = 0.0;
     switch (order) {
       case 1:
-        solved = detail::solve_power_sums<1>(s.data(), r.data(), out.q.data(), condition);
+        solved = detail::solve_power_sums<1>(s, r, out.q.data(), condition);
         break;
       case 2:
-        solved = detail::solve_power_sums<2>(s.data(), r.data(), out.q.data(), condition);
+        solved = detail::solve_power_sums<2>(s, r, out.q.data(), condition);
         break;
       case 3:
-        solved = detail::solve_power_sums<3>(s.data(), r.data(), out.q.data(), condition);
+        solved = detail::solve_power_sums<3>(s, r, out.q.data(), condition);
         break;
       case 4:
-        solved = detail::solve_power_sums<4>(s.data(), r.data(), out.q.data(), condition);
+        solved = detail::solve_power_sums<4>(s, r, out.q.data(), condition);
         break;
       default:
         break;
