@@ -258,8 +258,8 @@ TEST(ScaleBench, JsonHoldsTheSettingsEveryRunAndSearchAndNullWhereNotMeasured) {
   EXPECT_TRUE(r["consumer_us"]["p50"].is_null());
   EXPECT_EQ(r["passed"], run.passed());
   EXPECT_EQ(r["completed"], true);
-  for (const char* key : {"process_us", "deliver_us", "done_us", "cpu_pct", "write_pct",
-                          "host_us_per_axis_period"}) {
+  for (const char* key :
+       {"process_us", "deliver_us", "done_us", "cpu_pct", "write_pct", "host_us_per_axis_period"}) {
     EXPECT_TRUE(r.contains(key)) << key;
   }
   ASSERT_EQ(json["searches"].size(), 1u);

@@ -201,8 +201,8 @@ TEST(PluginLoader, TheHostFillsInTheControllerRateForAStrategyThatTakesIt) {
   // The config's own value wins, and a strategy without the key gets nothing.
   const std::vector<Parameter> own{{"bandwidth_hz", "100"}, {"rate_hz", "1000"}};
   EXPECT_TRUE(library->host_parameters("pll", own, 20000.0).empty());
-  EXPECT_FALSE(error_of([&] { library->create_for_host("loop", "pll", kAxis, own, 20000.0); })
-                   .empty());
+  EXPECT_FALSE(
+      error_of([&] { library->create_for_host("loop", "pll", kAxis, own, 20000.0); }).empty());
   EXPECT_TRUE(library->host_parameters("time_stamping", {}, 20000.0).empty());
 }
 

@@ -118,8 +118,8 @@ std::vector<OverallRanking> overall_ranking(const std::vector<ScenarioRanking>& 
             ? std::exp(sum.log_acceleration / static_cast<double>(sum.acceleration_count))
             : std::numeric_limits<double>::quiet_NaN();
     rows.push_back({sum.first_seen,
-                    {name, 0, sum.count, std::exp(sum.log_velocity / n), acceleration,
-                     sum.rank / n, sum.wins}});
+                    {name, 0, sum.count, std::exp(sum.log_velocity / n), acceleration, sum.rank / n,
+                     sum.wins}});
   }
   std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
     const OverallRanking& x = a.second;
