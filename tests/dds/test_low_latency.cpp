@@ -66,10 +66,11 @@ TEST_P(LowLatency, DeliversEveryEstimateAsCompareComputesWithoutARefusedLoanAndL
   c.domain_id = test::unique_domain_id();
   c.transport = "shm";
   c.duration_s = 1.0;
-  // Smaller than the run (1000 batches, 3000 estimates), so that the writers reuse their
-  // pools and a reader that kept its loans would stop receiving; deep enough for a stall of
-  // 170 ms on a loaded machine (keyless topics count `depth` for the whole topic).
-  c.depth = 512;
+  // Best-effort repairs nothing: the history (keyless: for the whole topic) holds the whole
+  // run (1000 batches, 3000 estimates), so that only a lost sample, never a reader slowed by
+  // a sanitizer, could make one missing. With 512 the sanitizer run lost 28 of 1000. A loan
+  // kept by a reader shows as its segment left behind (checked below).
+  c.depth = 4000;
   c.dds_extra = "  profile: low_latency\n  reader: " + GetParam() + "\n";
   const std::string yaml = test::dds_test_yaml(c);
   const RuntimeConfig config = load_runtime_config(ConfigNode::from_string(yaml, "test.yaml"));
@@ -90,8 +91,7 @@ TEST_P(LowLatency, DeliversEveryEstimateAsCompareComputesWithoutARefusedLoanAndL
     const HostStats host = nodes.host.stats();
     EXPECT_EQ(host.estimates, 3000u);
     EXPECT_EQ(host.missing_batches + host.duplicates + host.invalid_batches, 0u);
-    // 1000 batches and 3000 estimates through pools of 512 samples: every loan the writers
-    // took was written or discarded, or a pool would have run dry and the writes been copies.
+    // Every loan the writers took was written or discarded: none was refused.
     EXPECT_EQ(card.loans_refused, 0u);
     EXPECT_EQ(host.loans_refused, 0u);
     EXPECT_FALSE(test::own_datasharing_segments().empty()) << "the check below can see a pool";
