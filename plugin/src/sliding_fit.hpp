@@ -114,7 +114,9 @@ class SlidingFit {
     sum_x2_ = 0;
     for (std::uint32_t i = 0; i < n; ++i) {
       const std::int64_t x = wrapping_sub(k_set[i].edge, e0_);
+      // Beyond the bound the squares could overflow: such a set is never slid.
       if (x > kMaxSlidEdge || x < -kMaxSlidEdge) integer_sums_ = false;
+      if (!integer_sums_) continue;
       sum_x_ += x;
       sum_x2_ += x * x;
     }
@@ -252,7 +254,8 @@ class SlidingFit {
   // Every event the sums hold has x == dx (whole counts): sum (x - dx)^2 == 0, exactly.
   bool all_at(std::int64_t dx) const noexcept {
     const auto n = static_cast<std::int64_t>(count_);
-    return integer_sums_ && sum_x_ == n * dx && sum_x2_ == n * dx * dx;
+    if (!integer_sums_ || dx > kMaxSlidEdge || dx < -kMaxSlidEdge) return false;
+    return sum_x_ == n * dx && sum_x2_ == n * dx * dx;
   }
   double u_of(std::int64_t ticks) const noexcept {
     return (static_cast<double>(wrapping_sub(ticks, t0_)) - c0_) * inv_h0_;

@@ -313,6 +313,31 @@ TEST(SlidingFit, OneEdgeGivesExactlyTheConstantFit) {
   EXPECT_GT(follower.slid, follower.rebuilt);
 }
 
+TEST(SlidingFit, EdgesFarApartAreNeverSlidAndDoNotOverflow) {
+  // A glitched register (fuzz_event_batch_cdr found it): edges 2^56 apart in one window. Their
+  // squares would overflow int64, so the integer sums (all_at) must not be kept for them, and
+  // such a window is rebuilt every time, not slid. UBSan (scripts/test's sanitize stage)
+  // reports the overflow this once was.
+  FitWindow window;
+  window.configure(8, 0);
+  Follower follower;
+  follower.sums.configure(2);
+  const std::int64_t far = std::int64_t{1} << 56;
+  std::uint64_t fits = 0;
+  for (int i = 0; i < 64; ++i) {
+    window.push({1000 + 250 * i, (i % 5 == 0 ? -far : far) + i});
+    if (window.size() < 4) continue;
+    TickPolynomial fit;
+    if (follower.fit(window, 2, fit) != SlidingFit::Solved::kYes) continue;
+    ++fits;
+    const PolynomialAtZero at = fit.at(0.0);
+    EXPECT_TRUE(std::isfinite(at.position) && std::isfinite(at.velocity)) << "event " << i;
+  }
+  EXPECT_EQ(follower.slid, 0u);
+  EXPECT_GT(follower.rebuilt, 0u);
+  RecordProperty("fits", static_cast<int>(fits));
+}
+
 TEST(SlidingFit, RefusesWhatTheReferenceRefuses) {
   // Two distinct times cannot carry an order-2 fit, nor all-equal ones an order-1 fit.
   FitWindow window;
