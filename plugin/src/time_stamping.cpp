@@ -12,7 +12,8 @@ namespace edgestamp {
 
 TimeStampingEstimator::TimeStampingEstimator(const Axis& axis, const TimeStampingConfig& config)
     : axis_(axis), config_(config) {
-  slide_ = config_.events >= kSlideMinEvents && !config_.calibrate && !config_.auto_skip;
+  slide_ = config_.power_sums && config_.events >= kSlideMinEvents && !config_.calibrate &&
+           !config_.auto_skip;
   window_.configure(config_.events, config_.skip, slide_);
   sums_.configure(config_.order);
   stride_ = config_.skip + 1;
@@ -274,8 +275,12 @@ bool TimeStampingEstimator::fit_reference(const EventSet& k_set, std::uint32_t a
 
 template <typename EventSet>
 bool TimeStampingEstimator::fits_by_sums(const EventSet& /*k_set*/) const {
+  // A card's register file holds the K that window_ would select (skip on the card): fitted
+  // the same way, the two give the same bits (Compare.HardwareSkipEqualsSoftwareSkipBitForBit).
   if constexpr (std::is_same_v<EventSet, FitWindow>) {
-    return slide_ || (kSumsForShortWindows && calibration_ == nullptr);
+    return slide_ || (config_.power_sums && calibration_ == nullptr);
+  } else if constexpr (std::is_same_v<EventSet, RegisterFileView>) {
+    return config_.power_sums && calibration_ == nullptr;
   }
   return false;
 }

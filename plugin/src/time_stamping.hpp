@@ -25,6 +25,10 @@ struct TimeStampingConfig {
   AutoSkipConfig auto_skip_config{};
   bool calibrate = false;  // learn and correct edge positions (edge_calibration.hpp)
   EdgeCalibrationConfig calibration{};
+  // Fit the event stream's K from its power sums (sliding_fit.hpp), within 1e-12 of
+  // polynomial_fit.hpp's fit; false: polynomial_fit.hpp for every K, bit for bit as before
+  // issue 18 (the tests compare the two; not a config key).
+  bool power_sums = true;
 };
 
 class TimeStampingEstimator final : public Estimator {
@@ -73,8 +77,9 @@ class TimeStampingEstimator final : public Estimator {
                      std::uint32_t& status);
   template <typename EventSet>
   void refit(const EventSet& k_set, std::uint32_t available);
-  // Whether K is fitted from the power sums (sliding_fit.hpp): window_'s K when it slides.
-  // Every other K is fitted by polynomial_fit.hpp, bit for bit as before issue 18.
+  // Whether K is fitted from the power sums (sliding_fit.hpp): window_'s K or a register
+  // file, uncalibrated. Auto skip's K, calibrated ones and power_sums: false are fitted by
+  // polynomial_fit.hpp, bit for bit as before issue 18.
   template <typename EventSet>
   bool fits_by_sums(const EventSet& k_set) const;
   // The power sums of K: slid along window_'s journal when they follow it, else accumulated.
@@ -101,12 +106,6 @@ class TimeStampingEstimator final : public Estimator {
   // K slides instead of being re-accumulated from this n on (below it, a full accumulation
   // of n events costs no more than the two events and the transform of a slide).
   static constexpr std::uint32_t kSlideMinEvents = 12;
-  // Shorter windows of the event stream, uncalibrated, fitted from the power sums as well
-  // (fully accumulated at each refit): n = 5, m = 2 ~1.7x cheaper, which issue 18's 3x target
-  // needs, but then within 1e-12 of polynomial_fit.hpp's result instead of bit for bit, and
-  // the digests of AutoSkip.FixedSkipIsBitIdenticalToTheEstimatorBeforeAutoSkip lock the
-  // bits. Off until those are retaken (docs/benchmarks.md, "Issue 18: estimator cost").
-  static constexpr bool kSumsForShortWindows = false;
 
   Axis axis_;
   TimeStampingConfig config_;

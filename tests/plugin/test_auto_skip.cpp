@@ -7,6 +7,7 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <utility>
 #include <vector>
@@ -394,7 +395,9 @@ TEST(AutoSkip, FixedSkipIsBitIdenticalToTheEstimatorBeforeAutoSkip) {
   // Digests of the fixed-skip path, locked when skip: auto and calibration were added beside
   // it (same stream and digest at -O0 and -O3 alike), and taken again when the standstill
   // bound became conditional on the fit leaving the count interval (time_stamping.cpp,
-  // bound_to_count_interval): a change here must be a deliberate change of that path.
+  // bound_to_count_interval): a change here must be a deliberate change of that path. They
+  // lock polynomial_fit.hpp's fit (power_sums: false); the power sums are held to it by
+  // PowerSumsAgreeWithTheLockedFitWithin1e12 below.
   struct Golden {
     std::uint32_t events, order, skip;
     std::uint64_t digest;
@@ -405,10 +408,56 @@ TEST(AutoSkip, FixedSkipIsBitIdenticalToTheEstimatorBeforeAutoSkip) {
   std::vector<std::vector<Event>> store;
   const auto samples = golden_stream(store);
   for (const Golden& g : golden) {
-    TimeStampingEstimator estimator(Axis{20e6, 1e-3},
-                                    TimeStampingConfig{g.events, g.order, g.skip});
+    TimeStampingConfig config{g.events, g.order, g.skip};
+    config.power_sums = false;
+    TimeStampingEstimator estimator(Axis{20e6, 1e-3}, config);
     EXPECT_EQ(digest(estimator, samples), g.digest)
         << "n " << g.events << " m " << g.order << " sigma " << g.skip;
+  }
+}
+
+TEST(AutoSkip, PowerSumsAgreeWithTheLockedFitWithin1e12) {
+  // The power sums (sliding_fit.hpp) round differently from polynomial_fit.hpp: on the golden
+  // stream every status, event count and skip is the same, and each estimate is within 1e-12
+  // of the largest magnitude of its quantity over the stream (what compare's traces showed:
+  // 1.5e-13). The sliding path (n >= 12) is in the same comparison.
+  const std::uint32_t configs[][3] = {{5, 2, 0}, {5, 2, 1},  {5, 2, 3},  {5, 2, 7},
+                                      {8, 3, 3}, {5, 1, 20}, {16, 2, 0}, {64, 3, 1}};
+  std::vector<std::vector<Event>> store;
+  const auto samples = golden_stream(store);
+  for (const auto& c : configs) {
+    TimeStampingConfig with_sums{c[0], c[1], c[2]};
+    TimeStampingConfig locked = with_sums;
+    locked.power_sums = false;
+    TimeStampingEstimator sums(Axis{20e6, 1e-3}, with_sums);
+    TimeStampingEstimator reference(Axis{20e6, 1e-3}, locked);
+    std::vector<Estimate> got;
+    std::vector<Estimate> want;
+    std::array<double, 3> largest{1e-300, 1e-300, 1e-300};
+    for (const Sample& sample : samples) {
+      got.push_back(sums.update(sample));
+      want.push_back(reference.update(sample));
+      largest[0] = std::max(largest[0], std::fabs(want.back().position));
+      largest[1] = std::max(largest[1], std::fabs(want.back().velocity));
+      largest[2] = std::max(largest[2], std::fabs(want.back().acceleration));
+    }
+    std::array<double, 3> worst{};
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      ASSERT_EQ(got[i].status, want[i].status) << "sample " << i << ", n " << c[0];
+      ASSERT_EQ(got[i].events_used, want[i].events_used) << "sample " << i << ", n " << c[0];
+      ASSERT_EQ(got[i].skip, want[i].skip) << "sample " << i << ", n " << c[0];
+      ASSERT_EQ(got[i].events_rejected, want[i].events_rejected) << "sample " << i;
+      worst[0] = std::max(worst[0], std::fabs(got[i].position - want[i].position) / largest[0]);
+      worst[1] = std::max(worst[1], std::fabs(got[i].velocity - want[i].velocity) / largest[1]);
+      worst[2] =
+          std::max(worst[2], std::fabs(got[i].acceleration - want[i].acceleration) / largest[2]);
+    }
+    for (std::size_t q = 0; q < 3; ++q) {
+      EXPECT_LE(worst[q], 1e-12) << "n " << c[0] << " m " << c[1] << " sigma " << c[2]
+                                 << ", quantity " << q;
+    }
+    std::printf("n %u m %u sigma %u: worst %.2g %.2g %.2g\n", c[0], c[1], c[2], worst[0], worst[1],
+                worst[2]);
   }
 }
 
