@@ -27,9 +27,10 @@ if(EDGESTAMP_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(edgestamp-bench cost/estimator_cost.cpp cost/wire_cost.cpp)
   target_link_libraries(edgestamp-bench PRIVATE edgestamp_strategies edgestamp::sim
-                        edgestamp::idl edgestamp_allocation_counter benchmark::benchmark)
+                        edgestamp::dds edgestamp_allocation_counter benchmark::benchmark)
   target_include_directories(edgestamp-bench PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src
-                             ${PROJECT_SOURCE_DIR}/plugin/internal)
+                             ${PROJECT_SOURCE_DIR}/plugin/internal
+                             ${PROJECT_SOURCE_DIR}/runtime/dds/src)
   target_compile_definitions(edgestamp-bench PRIVATE
     EDGESTAMP_PLUGIN_PATH="$<TARGET_FILE:edgestamp_estimators>")
   add_dependencies(edgestamp-bench edgestamp_estimators)

@@ -97,6 +97,7 @@ edgestamp_add_layer(dds
     dds/src/estimate_monitor.cpp
     dds/src/estimator_host.cpp
     dds/src/frames.cpp
+    dds/src/frame_codec.cpp
     dds/src/monitor_format.cpp
     dds/src/recorder.cpp
     dds/src/recorder_metadata.cpp

@@ -119,6 +119,7 @@ edgestamp_add_test(test_dds
   dds/test_bad_input_batches.cpp
   dds/test_dds_nodes.cpp
   dds/test_frames.cpp
+  dds/test_frame_codec.cpp
   dds/test_latency_window.cpp
   dds/test_low_latency.cpp
   dds/test_per_axis.cpp

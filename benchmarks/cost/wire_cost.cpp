@@ -9,6 +9,8 @@
 
 #include "edgestamp/core/register_decoder.hpp"
 #include "edgestamp/msg/edgestamp_types.h"
+#include "edgestamp/msg/edgestamp_typesPubSubTypes.h"
+#include "guarded_type.hpp"
 
 namespace {
 
@@ -75,6 +77,51 @@ void BM_CdrEstimateFrame(benchmark::State& state) {
   serialize_round_trip(state, frame);
 }
 
+// What a DataWriter and a DataReader run per frame: the size, serialize, deserialize into a
+// reused sample; Type is fastddsgen's type or the nodes' Guarded one (frame_codec.hpp).
+template <typename Type, typename Message>
+void payload_round_trip(benchmark::State& state, Message& message) {
+  Type type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&message)());
+  Message copy;
+  for (auto _ : state) {
+    payload.max_size = type.getSerializedSizeProvider(&message)();
+    type.serialize(&message, &payload);
+    type.deserialize(&payload, &copy);
+    benchmark::DoNotOptimize(copy);
+  }
+  state.counters["bytes"] = static_cast<double>(payload.length);
+}
+edgestamp::msg::EncoderEventFrame event_frame(std::size_t axes) {
+  edgestamp::msg::EncoderEventFrame frame;
+  frame.axes().resize(axes);
+  for (auto& axis : frame.axes()) axis.events().resize(4);
+  return frame;
+}
+edgestamp::msg::EstimateFrame estimate_frame(std::size_t axes) {
+  edgestamp::msg::EstimateFrame frame;
+  frame.estimators().resize(3);
+  frame.estimates().resize(3 * axes);
+  return frame;
+}
+// variant 0: fastddsgen's code; 1: the nodes' type.
+void BM_PayloadEventFrame(benchmark::State& state) {
+  auto frame = event_frame(static_cast<std::size_t>(state.range(0)));
+  if (state.range(1) == 0) {
+    payload_round_trip<edgestamp::msg::EncoderEventFramePubSubType>(state, frame);
+  } else {
+    payload_round_trip<edgestamp::Guarded<edgestamp::msg::EncoderEventFramePubSubType>>(state,
+                                                                                        frame);
+  }
+}
+void BM_PayloadEstimateFrame(benchmark::State& state) {
+  auto frame = estimate_frame(static_cast<std::size_t>(state.range(0)));
+  if (state.range(1) == 0) {
+    payload_round_trip<edgestamp::msg::EstimateFramePubSubType>(state, frame);
+  } else {
+    payload_round_trip<edgestamp::Guarded<edgestamp::msg::EstimateFramePubSubType>>(state, frame);
+  }
+}
 }  // namespace
 
 BENCHMARK(BM_RegisterDecoder)->Arg(0)->Arg(1)->Arg(5)->Arg(64)->ArgName("events");
@@ -82,3 +129,5 @@ BENCHMARK(BM_CdrEventBatch)->Arg(1)->ArgName("events");
 BENCHMARK(BM_CdrEstimate);
 BENCHMARK(BM_CdrEventFrame)->Arg(16)->Arg(256)->ArgName("axes");
 BENCHMARK(BM_CdrEstimateFrame)->Arg(16)->Arg(256)->ArgName("axes");
+BENCHMARK(BM_PayloadEventFrame)->ArgsProduct({{256}, {0, 1}})->ArgNames({"axes", "direct"});
+BENCHMARK(BM_PayloadEstimateFrame)->ArgsProduct({{256}, {0, 1}})->ArgNames({"axes", "direct"});

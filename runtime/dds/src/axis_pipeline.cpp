@@ -39,11 +39,9 @@ CardProperties card_of(const WireBatch& b) {
   return card;
 }
 
-void fill(const WireBatch& batch, double rate_hz, const std::string& name, const Estimate& e,
-          std::uint32_t status, msg::Estimate& out) {
+void fill(const WireBatch& batch, double rate_hz, const std::array<char, 32>& label,
+          const Estimate& e, std::uint32_t status, msg::Estimate& out) {
   out.axis(batch.axis);
-  std::array<char, 32> label{};
-  std::strncpy(label.data(), name.c_str(), label.size() - 1);
   out.estimator(label);
   out.source_sequence_number(batch.sequence_number);
   out.sample_time_s(static_cast<double>(batch.sequence_number) / rate_hz);
@@ -76,7 +74,11 @@ AxisPipeline::AxisPipeline(std::uint32_t axis, std::vector<EstimatorConfig> esti
       plugin_(plugin),
       estimates_(specs_.size()),
       last_(specs_.size()) {
-  for (const EstimatorConfig& e : specs_) state_files_.push_back(e.calibration_file);
+  for (const EstimatorConfig& e : specs_) {
+    state_files_.push_back(e.calibration_file);
+    std::array<char, 32>& label = labels_.emplace_back();
+    std::strncpy(label.data(), e.spec.name.c_str(), label.size() - 1);
+  }
 }
 
 std::unique_ptr<AxisChain> AxisPipeline::build(const CardProperties& card) const {
@@ -215,7 +217,7 @@ void AxisPipeline::hold(const WireBatch& batch, std::uint32_t status,
                          : rate_hz_ > 0.0                              ? rate_hz_
                                                                        : 1.0;
   for (std::size_t i = 0; i < specs_.size(); ++i) {
-    fill(batch, rate_hz, specs_[i].spec.name, last_[i], status, out[i]);
+    fill(batch, rate_hz, labels_[i], last_[i], status, out[i]);
   }
 }
 
@@ -339,12 +341,12 @@ std::size_t AxisPipeline::check_and_estimate(const WireBatch& batch, HostStats& 
     if (!(std::isfinite(e.position) && std::isfinite(e.velocity) &&
           std::isfinite(e.acceleration))) {
       // The last line of defence: whatever got past the checks, no inf or NaN goes out.
-      fill(batch, rate_hz_, specs_[i].spec.name, last_[i],
+      fill(batch, rate_hz_, labels_[i], last_[i],
            (status::kBadInput | status::kInvalidBatch | host_status) & keep, out[i]);
       continue;
     }
     last_[i] = e;
-    fill(batch, rate_hz_, specs_[i].spec.name, e, (e.status | host_status) & keep, out[i]);
+    fill(batch, rate_hz_, labels_[i], e, (e.status | host_status) & keep, out[i]);
   }
   return estimates_.size();
 }

@@ -417,8 +417,20 @@ void EstimatorHost::handle_frame(const msg::EncoderEventFrame& frame,
                                  long long taken_ns) {
   msg::EstimateFrame& out = estimate_frame_;
   out.estimates().clear();  // keeps its capacity
-  for (const msg::AxisEvents& axis : frame.axes()) {
-    AxisPipeline& axis_pipeline = pipeline(axis.axis());
+  auto cached = frame_pipelines_.find(frame.card());
+  if (cached == frame_pipelines_.end()) {
+    // A writer inventing card ids must not grow this without bound: it is only a cache.
+    if (frame_pipelines_.size() >= kMaxCachedCards) frame_pipelines_.clear();
+    cached = frame_pipelines_.emplace(frame.card(), std::vector<AxisPipeline*>{}).first;
+  }
+  std::vector<AxisPipeline*>& in_order = cached->second;
+  if (in_order.size() != frame.axes().size()) in_order.assign(frame.axes().size(), nullptr);
+  for (std::size_t a = 0; a < frame.axes().size(); ++a) {
+    const msg::AxisEvents& axis = frame.axes()[a];
+    if (in_order[a] == nullptr || in_order[a]->axis() != axis.axis()) {
+      in_order[a] = &pipeline(axis.axis());
+    }
+    AxisPipeline& axis_pipeline = *in_order[a];
     if (note_writer(axis.axis(), writer.value, taken_ns, axis_pipeline.writers)) {
       ++stats_.axes_with_two_cards;
     }

@@ -93,6 +93,7 @@ class AxisPipeline {
   // that could not be saved. Not real-time: call when the axis ends.
   std::size_t save_learned_state();
 
+  std::uint32_t axis() const noexcept { return axis_; }
   const std::vector<EstimatorConfig>& estimators() const noexcept { return specs_; }
 
   // Chains for new or changed cards are then built on `builder`'s thread, not in process()
@@ -142,7 +143,8 @@ class AxisPipeline {
 
   std::uint32_t axis_;
   std::vector<EstimatorConfig> specs_;
-  std::vector<std::string> state_files_;  // specs_[i].calibration_file
+  std::vector<std::string> state_files_;      // specs_[i].calibration_file
+  std::vector<std::array<char, 32>> labels_;  // specs_[i].spec.name as the wire carries it
   // prepare()'s encoder identity: the tables are then bound to it; without prepare() (an axis
   // the configuration does not describe) to describe_card() of the card that loaded them.
   std::string configured_encoder_;

@@ -103,6 +103,11 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
   void index_frame_names(AxisPipeline& pipeline) const;
   std::shared_ptr<const PluginLibrary> plugin_;
   std::map<std::uint32_t, std::unique_ptr<AxisPipeline>> axes_;
+  // Each card's pipelines in the order of its frame's axes (they are never removed from
+  // axes_): one lookup per frame instead of one per axis, which at 256 axes cost 5 % of the
+  // host thread. An entry whose axis no longer matches is looked up again.
+  std::map<std::uint32_t, std::vector<AxisPipeline*>> frame_pipelines_;
+  static constexpr std::size_t kMaxCachedCards = 64;
   // Builds the chains of new or changed cards off the listener thread. After axes_: it is
   // destroyed (its thread joined) before the pipelines its builds refer to.
   ChainBuilder builder_;
