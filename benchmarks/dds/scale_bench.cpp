@@ -79,7 +79,17 @@ ScaleRun run_once(const ConfigNode& root, const std::shared_ptr<const PluginLibr
   yaml = with_yaml_value(yaml, {"axes"}, YAML::Node(axes));
   // derived: the file's name and the command line's --set kept, for the messages.
   RuntimeConfig config = load_runtime_config(root.derived(yaml, ""));
-  if (o.samples) config.dds.samples = *o.samples;
+  if (o.samples && *o.samples != config.dds.samples) {
+    config.dds.samples = *o.samples;
+    // What the profile gives the other layout: frames cannot be loaned (not plain types).
+    if (config.dds.per_period() && config.dds.zero_copy) {
+      if (config.dds.profile != DdsProfile::kLowLatency) {
+        throw Error(config.file + ": dds.zero_copy: true needs samples per_axis, not --samples " +
+                    "per_period");
+      }
+      config.dds.zero_copy = false;
+    }
+  }
   DdsSettings s = config.dds;
   s.domain_id = domain;
   s.transport = o.transport;
