@@ -95,21 +95,14 @@ std::string latency_json(const LatencyReport& r) {
 }
 
 std::string scale_json(const ScaleReport& report) {
-  Json json = {{"benchmark", "edgestamp scale"},
-               {"estimators", report.estimators},
-               {"transport", report.transport},
-               {"samples", report.samples},
-               {"cpu", report.cpu},
-               {"card_cpu", report.card_cpu},
-               {"fifo_priority", report.fifo_priority},
-               {"consumer", report.consumer},
-               {"seconds", report.seconds},
-               {"warmup_s", report.warmup_s},
-               {"allowed_misses", report.allowed_misses},
-               {"domain_id", report.domain_id},
-               {"wall_s", report.wall_s},
-               {"runs", Json::array()},
-               {"searches", Json::array()}};
+  Json json = {{"benchmark", "edgestamp scale"}, {"estimators", report.estimators},
+               {"transport", report.transport},  {"samples", report.samples},
+               {"profile", report.profile},      {"cpu", report.cpu},
+               {"card_cpu", report.card_cpu},    {"fifo_priority", report.fifo_priority},
+               {"consumer", report.consumer},    {"seconds", report.seconds},
+               {"warmup_s", report.warmup_s},    {"allowed_misses", report.allowed_misses},
+               {"domain_id", report.domain_id},  {"wall_s", report.wall_s},
+               {"runs", Json::array()},          {"searches", Json::array()}};
   for (const ScaleRun& r : report.runs) {
     json["runs"].push_back({{"rate_hz", r.rate_hz},
                             {"axes", r.axes},

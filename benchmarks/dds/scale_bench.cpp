@@ -90,6 +90,13 @@ ScaleRun run_once(const ConfigNode& root, const std::shared_ptr<const PluginLibr
       config.dds.zero_copy = false;
     }
   }
+  if (o.profile) {
+    // The profile's QoS over the config's: from the default profile's (reliable, copies).
+    config.dds.events.reliable = true;
+    config.dds.estimates.reliable = true;
+    config.dds.zero_copy = false;
+    config.dds = with_profile(config.dds, *o.profile);
+  }
   DdsSettings s = config.dds;
   s.domain_id = domain;
   s.transport = o.transport;
@@ -249,6 +256,7 @@ ScaleReport run_scale(const ScaleOptions& o) {
   report.estimators = probe.estimators.size();
   report.transport = transport_name(o.transport);
   report.samples = per_period ? "per_period" : "per_axis";
+  report.profile = profile_name(o.profile ? *o.profile : probe.dds.profile);
   report.card_cpu = o.card_cpu;
   report.domain_id = o.domain_id >= 0 ? o.domain_id : default_latency_domain();
   report.consumer = o.consumer;

@@ -27,6 +27,7 @@ struct ScaleCli {
   ScaleOptions options;
   std::string transport = "shm";
   std::string samples;  // empty: the config's dds.samples
+  std::string profile;  // empty: the config's dds.profile and QoS
   bool no_consumer = false;
   int cpu = -1;
   int fifo = 0;  // SCHED_FIFO priority; 0: the default scheduler
@@ -50,10 +51,10 @@ std::string format_tables(const ScaleReport& report) {
   char line[320];
   std::snprintf(
       line, sizeof line,
-      "scale: K axes x %zu estimators, card + host%s in one process, %s, samples %s, %s; %.3g s "
-      "measured after %.3g s warm-up per run\n",
+      "scale: K axes x %zu estimators, card + host%s in one process, %s, samples %s, profile "
+      "%s, %s; %.3g s measured after %.3g s warm-up per run\n",
       report.estimators, report.consumer ? " + consumer" : "", report.transport.c_str(),
-      report.samples.c_str(),
+      report.samples.c_str(), report.profile.c_str(),
       ((report.cpu >= 0 ? "pinned to cpu " + std::to_string(report.cpu) : "not pinned") +
        (report.card_cpu >= 0 ? ", card thread on cpu " + std::to_string(report.card_cpu) : "") +
        (report.fifo_priority > 0 ? ", SCHED_FIFO " + std::to_string(report.fifo_priority) : ""))
@@ -131,6 +132,9 @@ void run_scale_command(const ScaleCli& cli) {
     options.samples =
         cli.samples == "per_period" ? SampleLayout::kPerPeriod : SampleLayout::kPerAxis;
   }
+  if (!cli.profile.empty()) {
+    options.profile = cli.profile == "low_latency" ? DdsProfile::kLowLatency : DdsProfile::kDefault;
+  }
   // SIGINT/SIGTERM end the run through the DDS destructors: no segments left in /dev/shm.
   options.stop = &stop_requested();
   options.on_run = [](const ScaleRun& r) {
@@ -182,6 +186,10 @@ void add_scale_command(CLI::App& app) {
                 "per_axis or per_period: one sample per axis or per card and period (default: "
                 "the config's dds.samples, per_axis)")
       ->check(CLI::IsMember({"per_axis", "per_period"}));
+  c->add_option("--profile", cli->profile,
+                "default or low_latency: that dds.profile's QoS over the config's (default: the "
+                "config's)")
+      ->check(CLI::IsMember({"default", "low_latency"}));
   c->add_option("--transport", cli->transport, "shm (default) or udp")
       ->check(CLI::IsMember(edgestamp::transport_names(
           {edgestamp::Transport::kSharedMemory, edgestamp::Transport::kUdp})));

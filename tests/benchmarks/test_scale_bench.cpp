@@ -124,6 +124,42 @@ TEST(ScaleBench, PerPeriodFramesCountEveryAxisBatchAndEstimate) {
   expect_ordered(r.consumer, "consumer");
 }
 
+TEST(ScaleBench, TheLowLatencyProfileRunsFramesOnCopiesAndAxesOnLoans) {
+  SKIP_IN_SLOW_BUILDS();
+  // The config's profile, frames asked for on the command line: the profile gives frames no
+  // loans (they hold sequences), which Fast DDS refused when the per-axis choice was kept.
+  ScaleOptions frames = short_options();
+  frames.overrides = {"dds.profile=low_latency"};
+  frames.samples = SampleLayout::kPerPeriod;
+  frames.axes = {8};
+  const ScaleReport by_config = run_scale(frames);
+  EXPECT_EQ(by_config.profile, "low_latency");
+  ASSERT_EQ(by_config.runs.size(), 1u);
+  EXPECT_TRUE(by_config.runs[0].completed);
+  EXPECT_EQ(by_config.runs[0].failures, 0u);
+  EXPECT_GT(by_config.runs[0].batches, 0u);
+  // --profile: its QoS over the demo config's explicit reliable ones, per axis on loans.
+  ScaleOptions axes = short_options();
+  axes.profile = DdsProfile::kLowLatency;
+  axes.axes = {2};
+  const ScaleReport by_option = run_scale(axes);
+  EXPECT_EQ(by_option.profile, "low_latency");
+  ASSERT_EQ(by_option.runs.size(), 1u);
+  EXPECT_TRUE(by_option.runs[0].completed);
+  EXPECT_EQ(by_option.runs[0].failures, 0u);
+  EXPECT_GT(by_option.runs[0].batches, 0u);
+  // An explicit zero_copy cannot be turned into frames: one line naming the key.
+  ScaleOptions explicit_loans = short_options();
+  explicit_loans.overrides = {"dds.zero_copy=true"};
+  explicit_loans.samples = SampleLayout::kPerPeriod;
+  try {
+    run_scale(explicit_loans);
+    ADD_FAILURE() << "zero_copy with --samples per_period ran";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("dds.zero_copy"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ScaleBench, WithoutConsumerTheHostStillWritesEveryEstimate) {
   SKIP_IN_SLOW_BUILDS();
   ScaleOptions o = short_options();
@@ -242,9 +278,9 @@ TEST(ScaleBench, JsonHoldsTheSettingsEveryRunAndSearchAndNullWhereNotMeasured) {
   report.runs.push_back(run);
   report.searches.push_back({4000.0, 128, 256});
   const nlohmann::json json = nlohmann::json::parse(scale_json(report));
-  for (const char* key : {"benchmark", "estimators", "transport", "samples", "cpu", "card_cpu",
-                          "fifo_priority", "consumer", "seconds", "warmup_s", "allowed_misses",
-                          "domain_id", "wall_s", "runs", "searches"}) {
+  for (const char* key : {"benchmark", "estimators", "transport", "samples", "profile", "cpu",
+                          "card_cpu", "fifo_priority", "consumer", "seconds", "warmup_s",
+                          "allowed_misses", "domain_id", "wall_s", "runs", "searches"}) {
     EXPECT_TRUE(json.contains(key)) << key;
   }
   EXPECT_EQ(json["benchmark"], "edgestamp scale");

@@ -170,6 +170,9 @@ struct ScaleOptions {
   // participants (a WLP liveliness assertion delivered intraprocess during teardown).
   Transport transport = Transport::kSharedMemory;
   std::optional<SampleLayout> samples;  // set: instead of the config's dds.samples
+  // set: this profile's QoS (with_profile) over the config's, explicit keys included, as
+  // `edgestamp latency --profile` measures it
+  std::optional<DdsProfile> profile;
   int card_cpu = -1;     // >= 0: the card's publishing thread on this core (the rest elsewhere)
   bool consumer = true;  // a reader of the estimates, as a controller would be
   int domain_id = -1;    // < 0: default_latency_domain()
@@ -183,6 +186,7 @@ struct ScaleReport {
   std::size_t estimators = 0;
   std::string transport;
   std::string samples;  // dds.samples of the runs
+  std::string profile;  // dds.profile of the runs
   int domain_id = 0;
   int cpu = -1;           // the core the caller pinned the process to; < 0: not pinned
   int card_cpu = -1;      // ScaleOptions::card_cpu
