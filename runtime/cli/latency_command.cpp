@@ -42,12 +42,11 @@ std::string cell(double value, const char* format = "%9.2f") {
 std::string format_table(const LatencyReport& r) {
   std::string out;
   char line[256];
-  std::snprintf(line, sizeof line,
-                "latency [us]: batch publish -> last of %zu estimates received, %s, %s\n",
-                r.estimates_per_batch,
-                r.rate_hz > 0.0 ? (cell(r.rate_hz, "%.0f") + " Hz paced").c_str() : "ping-pong",
-                r.order.c_str());
-  out += line;
+  // The description as a string: it outgrew a line buffer (cut, without its newline).
+  out += "latency [us]: batch publish -> last of " + std::to_string(r.estimates_per_batch) +
+         " estimates received, " +
+         (r.rate_hz > 0.0 ? cell(r.rate_hz, "%.0f") + " Hz paced" : std::string("ping-pong")) +
+         ", " + r.order + "\n";
   int width = 9;  // the path column, as wide as "pipeline-zero-copy" when that row is there
   for (const LatencyStats& s : r.rows) width = std::max(width, static_cast<int>(s.path.size()));
   std::snprintf(line, sizeof line, "%-*s %-13s %8s %6s %9s %9s %9s %9s %9s %9s %9s %9s %9s\n",

@@ -183,6 +183,27 @@ TEST(Cli, NumericOptionsTakeTheirWholeRange) {
 
 // A card's --wait-for-readers that ends without its readers says how long it waited and what
 // the limit was; before, it said "within 30 s" whatever happened, and had no other limit.
+TEST(Cli, LatencyPrintsItsWholeDescriptionOnItsOwnLine) {
+  // --repeat and --profile made the description longer than the line buffer it was printed
+  // into: it was cut and ran into the table's header.
+  const CliResult run = run_cli(
+      "latency --samples 20 --warmup 1000 --block 10 --rate 0 --repeat 10 "
+      "--profile low_latency --transport intraprocess --domain " +
+      std::to_string(edgestamp::test::unique_domain_id()));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::istringstream lines(run.out);
+  std::string description;
+  std::string header;
+  std::getline(lines, description);
+  std::getline(lines, header);
+  EXPECT_EQ(description.rfind("latency [us]: ", 0), 0u) << description;
+  EXPECT_NE(description.find("raw-low_latency, low_latency; all of it 10 times in a row on the "
+                             "same participants"),
+            std::string::npos)
+      << description;
+  EXPECT_EQ(header.rfind("path", 0), 0u) << header;
+}
+
 TEST(Cli, WaitForReadersSaysHowLongItWaitedAndTheLimit) {
   const edgestamp::test::TempDir dir;
   edgestamp::test::DdsTestConfig nodes;
