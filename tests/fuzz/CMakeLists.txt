@@ -36,6 +36,10 @@ target_compile_definitions(fuzz_event_batch_cdr PRIVATE
   EDGESTAMP_PLUGIN_PATH="$<TARGET_FILE:edgestamp_estimators>")
 add_dependencies(fuzz_event_batch_cdr edgestamp_estimators)
 
+# The frames' direct codec against fastddsgen's code.
+fuzz_add_target(fuzz_frame_cdr fuzz_frame_cdr.cpp LIBS edgestamp_dds)
+target_include_directories(fuzz_frame_cdr PRIVATE ${PROJECT_SOURCE_DIR}/runtime/dds/src)
+
 # Writes the binary seeds (decoder streams, serialized batches) from the simulator into
 # tests/fuzz/corpus/; run by hand after a wire or format change, and commit what it writes:
 #   cmake --build build-fuzz --target fuzz_make_corpus && build-fuzz/bin/fuzz_make_corpus

@@ -1,4 +1,5 @@
-// Writes the binary seeds of fuzz_decoder_estimators and fuzz_event_batch_cdr from simulated
+// Writes the binary seeds of fuzz_decoder_estimators, fuzz_event_batch_cdr and fuzz_frame_cdr
+// from simulated
 // cards (exact edges, datasheet errors, wrapping registers), so the fuzzers start from what a
 // real card delivers. The text seeds (YAML, CSV) are written by hand. Run from build-fuzz:
 //   cmake --build build-fuzz --target fuzz_make_corpus && build-fuzz/bin/fuzz_make_corpus
@@ -18,6 +19,7 @@
 #include "edgestamp/config/config_node.hpp"
 #include "edgestamp/core/error.hpp"
 #include "edgestamp/dds/card_node.hpp"
+#include "edgestamp/dds/frames.hpp"
 #include "edgestamp/msg/edgestamp_typesPubSubTypes.h"
 
 namespace {
@@ -136,6 +138,45 @@ std::string batches_cdr(const std::vector<edgestamp::RawBatch>& batches,
   return out;
 }
 
+// fuzz_frame_cdr's framing: a selector byte (0: event frame, 1: estimate frame), the payload.
+template <typename Type, typename Message>
+std::string frame_cdr(std::uint8_t selector, Message& message) {
+  Type type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&message)());
+  if (!type.serialize(&message, &payload)) throw edgestamp::Error("serialize failed");
+  return std::string(1, static_cast<char>(selector)) +
+         std::string(reinterpret_cast<const char*>(payload.data), payload.length);
+}
+
+// One period of `batches.size()` axes as a card node sends it, and estimates of two
+// estimators for each axis as the host answers.
+void save_frames(const std::string& name, const std::vector<edgestamp::RawBatch>& batches,
+                 const edgestamp::CardProperties& p) {
+  edgestamp::msg::EncoderEventFrame events;
+  events.card(7);
+  events.sequence_number(batches.front().sequence);
+  events.rate_hz(p.rate_hz);
+  events.axes().resize(batches.size());
+  edgestamp::msg::EstimateFrame estimates;
+  edgestamp::set_estimator_names({"naive", "ts_skip3"}, estimates);
+  for (std::size_t i = 0; i < batches.size(); ++i) {
+    const auto axis = static_cast<std::uint32_t>(7 + i);
+    edgestamp::to_axis_events(axis, batches[i], p, events.axes()[i]);
+    for (std::uint16_t e = 0; e < 2; ++e) {
+      edgestamp::msg::AxisEstimate& out = estimates.estimates().emplace_back();
+      out.axis(axis);
+      out.estimator(e);
+      out.events_used(static_cast<std::uint32_t>(batches[i].events.size()));
+      out.position(0.25 * static_cast<double>(i));
+      out.velocity(-3.5);
+    }
+  }
+  save("fuzz_frame_cdr", name + "_events",
+       frame_cdr<edgestamp::msg::EncoderEventFramePubSubType>(0, events));
+  save("fuzz_frame_cdr", name + "_estimates",
+       frame_cdr<edgestamp::msg::EstimateFramePubSubType>(1, estimates));
+}
+
 const char* const kSine16 = R"(
 card:
   lines: 100
@@ -190,6 +231,9 @@ int main() {
     save("fuzz_decoder_estimators", "hardware_skip_register_file", decoder_absolute(skip, p, 0));
     const std::vector<edgestamp::RawBatch> skip_head(skip.begin() + 5, skip.begin() + 8);
     save("fuzz_event_batch_cdr", "hardware_skip_register_file", batches_cdr(skip_head, p));
+
+    const auto frame_axes = run_card(kSine16, 12, p);
+    save_frames("sine_12_axes", frame_axes, p);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fuzz_make_corpus: %s\n", e.what());
     return 1;
