@@ -74,8 +74,8 @@ void check(const std::uint8_t* data, std::size_t size) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   if (data[0] % 2 == 0) {
-    check<edgestamp::msg::EncoderEventFramePubSubType, edgestamp::msg::EncoderEventFrame>(
-        data + 1, size - 1);
+    check<edgestamp::msg::EncoderEventFramePubSubType, edgestamp::msg::EncoderEventFrame>(data + 1,
+                                                                                          size - 1);
   } else {
     check<edgestamp::msg::EstimateFramePubSubType, edgestamp::msg::EstimateFrame>(data + 1,
                                                                                   size - 1);
