@@ -88,15 +88,15 @@ TEST(Frames, EstimatesRoundTripAndAnUnknownEstimatorIndexGivesNoName) {
   frame.sample_time_s(0.042);
   frame.source_publish_time_ns(99);
   frame.host_processing_ns(7);
-  msg::Estimate e;
-  e.axis(3);
-  e.position(1.5);
-  e.velocity(-2.5);
-  e.acceleration(4.0);
-  e.status(status::kValid | status::kAxisReset);
-  e.events_used(5);
-  e.skip(3);
-  e.events_rejected(1);
+  AxisResult e;
+  e.axis = 3;
+  e.position = 1.5;
+  e.velocity = -2.5;
+  e.acceleration = 4.0;
+  e.status = status::kValid | status::kAxisReset;
+  e.events_used = 5;
+  e.skip = 3;
+  e.events_rejected = 1;
   append_estimate(e, 1, frame);
   append_estimate(e, 9, frame);  // no such estimator
 
@@ -107,7 +107,7 @@ TEST(Frames, EstimatesRoundTripAndAnUnknownEstimatorIndexGivesNoName) {
   EXPECT_EQ(back.position(), 1.5);
   EXPECT_EQ(back.velocity(), -2.5);
   EXPECT_EQ(back.acceleration(), 4.0);
-  EXPECT_EQ(back.status(), e.status());
+  EXPECT_EQ(back.status(), e.status);
   EXPECT_EQ(back.events_used(), 5u);
   EXPECT_EQ(back.skip(), 3u);
   EXPECT_EQ(back.events_rejected(), 1u);

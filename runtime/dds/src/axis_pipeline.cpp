@@ -39,20 +39,19 @@ CardProperties card_of(const WireBatch& b) {
   return card;
 }
 
-void fill(const WireBatch& batch, double rate_hz, const std::array<char, 32>& label,
-          const Estimate& e, std::uint32_t status, msg::Estimate& out) {
-  out.axis(batch.axis);
-  out.estimator(label);
-  out.source_sequence_number(batch.sequence_number);
-  out.sample_time_s(static_cast<double>(batch.sequence_number) / rate_hz);
-  out.position(e.position);
-  out.velocity(e.velocity);
-  out.acceleration(e.acceleration);
-  out.status(status);
-  out.events_used(e.events_used);
-  out.skip(e.skip);
-  out.events_rejected(e.events_rejected);
-  out.source_publish_time_ns(batch.publish_time_ns);
+void fill(const WireBatch& batch, double rate_hz, const Estimate& e, std::uint32_t status,
+          AxisResult& out) {
+  out.axis = batch.axis;
+  out.source_sequence_number = batch.sequence_number;
+  out.sample_time_s = static_cast<double>(batch.sequence_number) / rate_hz;
+  out.position = e.position;
+  out.velocity = e.velocity;
+  out.acceleration = e.acceleration;
+  out.status = status;
+  out.events_used = e.events_used;
+  out.skip = e.skip;
+  out.events_rejected = e.events_rejected;
+  out.source_publish_time_ns = batch.publish_time_ns;
 }
 
 bool same_properties(const CardProperties& a, const CardProperties& b) {
@@ -210,32 +209,65 @@ AxisPipeline::Rebuilt AxisPipeline::rebuild(const WireBatch& b, HostStats& stats
 }
 
 void AxisPipeline::hold(const WireBatch& batch, std::uint32_t status,
-                        std::vector<msg::Estimate>& out) {
+                        std::vector<AxisResult>& out) {
   // An invalid batch may not even carry a usable rate for its sample time.
   const double own = static_cast<double>(batch.sequence_number) / batch.rate_hz;
   const double rate_hz = positive(batch.rate_hz) && std::isfinite(own) ? batch.rate_hz
                          : rate_hz_ > 0.0                              ? rate_hz_
                                                                        : 1.0;
   for (std::size_t i = 0; i < specs_.size(); ++i) {
-    fill(batch, rate_hz, labels_[i], last_[i], status, out[i]);
+    fill(batch, rate_hz, last_[i], status, out[i]);
   }
 }
 
-std::size_t AxisPipeline::stale(std::vector<msg::Estimate>& out) {
+std::size_t AxisPipeline::stale(std::vector<AxisResult>& out) {
   if (!started_ || stale_ || last_out_.size() != specs_.size()) return 0;
   stale_ = true;
   out = last_out_;
-  for (msg::Estimate& e : out) e.status((e.status() & ~status::kValid) | status::kStale);
+  for (AxisResult& e : out) e.status = (e.status & ~status::kValid) | status::kStale;
   return out.size();
 }
 
+std::size_t AxisPipeline::stale(std::vector<msg::Estimate>& out) {
+  const std::size_t n = stale(results_);
+  if (n > 0) out.resize(n);
+  return to_wire(n, out);
+}
+
 std::size_t AxisPipeline::process(const WireBatch& batch, HostStats& stats,
-                                  std::vector<msg::Estimate>& out, long long now_ns) {
+                                  std::vector<AxisResult>& out, long long now_ns) {
   const std::size_t n = check_and_estimate(batch, stats, out, now_ns);
   if (n > 0) {
     stale_ = false;
     last_out_.assign(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n));
   }
+  return n;
+}
+
+std::size_t AxisPipeline::process(const WireBatch& batch, HostStats& stats,
+                                  std::vector<msg::Estimate>& out, long long now_ns) {
+  const std::size_t n = process(batch, stats, results_, now_ns);
+  out.resize(specs_.size());
+  return to_wire(n, out);
+}
+
+void AxisPipeline::to_wire(const AxisResult& r, std::size_t i, msg::Estimate& out) const {
+  out.axis(r.axis);
+  out.estimator(labels_[i]);
+  out.source_sequence_number(r.source_sequence_number);
+  out.sample_time_s(r.sample_time_s);
+  out.position(r.position);
+  out.velocity(r.velocity);
+  out.acceleration(r.acceleration);
+  out.status(r.status);
+  out.events_used(r.events_used);
+  out.skip(r.skip);
+  out.events_rejected(r.events_rejected);
+  out.source_publish_time_ns(r.source_publish_time_ns);
+}
+
+std::size_t AxisPipeline::to_wire(std::size_t n, std::vector<msg::Estimate>& out) const {
+  for (std::size_t i = 0; i < n; ++i) to_wire(results_[i], i, out[i]);
   return n;
 }
 
@@ -249,7 +281,7 @@ std::uint32_t AxisPipeline::lateness(const WireBatch& batch, long long now_ns) n
 }
 
 std::size_t AxisPipeline::check_and_estimate(const WireBatch& batch, HostStats& stats,
-                                             std::vector<msg::Estimate>& out, long long now_ns) {
+                                             std::vector<AxisResult>& out, long long now_ns) {
   ++stats.batches;
   out.resize(specs_.size());
   // A card that restarts counts from 0 again: a new run of the axis, not a stale batch.
@@ -341,12 +373,12 @@ std::size_t AxisPipeline::check_and_estimate(const WireBatch& batch, HostStats& 
     if (!(std::isfinite(e.position) && std::isfinite(e.velocity) &&
           std::isfinite(e.acceleration))) {
       // The last line of defence: whatever got past the checks, no inf or NaN goes out.
-      fill(batch, rate_hz_, labels_[i], last_[i],
+      fill(batch, rate_hz_, last_[i],
            (status::kBadInput | status::kInvalidBatch | host_status) & keep, out[i]);
       continue;
     }
     last_[i] = e;
-    fill(batch, rate_hz_, labels_[i], e, (e.status | host_status) & keep, out[i]);
+    fill(batch, rate_hz_, e, (e.status | host_status) & keep, out[i]);
   }
   return estimates_.size();
 }

@@ -322,14 +322,18 @@ void EstimatorHost::collect_stale(const std::vector<std::uint32_t>& axes, StaleW
   msg::EstimateFrame* frame = nullptr;
   for (std::uint32_t axis : axes) {
     const auto it = axes_.find(axis);
-    const std::size_t n = it == axes_.end() ? 0 : it->second->stale(out_);
-    if (n == 0) continue;
-    ++writes.axes;
+    if (it == axes_.end()) continue;
     if (!per_period_) {
+      const std::size_t n = it->second->stale(out_);
+      if (n == 0) continue;
+      ++writes.axes;
       writes.estimates.insert(writes.estimates.end(), out_.begin(),
                               out_.begin() + static_cast<std::ptrdiff_t>(n));
       continue;
     }
+    const std::size_t n = it->second->stale(results_);
+    if (n == 0) continue;
+    ++writes.axes;
     if (frame == nullptr) {
       frame = &writes.frames.emplace_back();
       frame->estimators(estimate_frame_.estimators());
@@ -337,11 +341,11 @@ void EstimatorHost::collect_stale(const std::vector<std::uint32_t>& axes, StaleW
       frame->host_processing_ns(0);
     }
     for (std::size_t i = 0; i < n; ++i) {
-      append_estimate(out_[i], it->second->frame_indices[i], *frame);
+      append_estimate(results_[i], it->second->frame_indices[i], *frame);
     }
-    frame->source_sequence_number(out_[0].source_sequence_number());
-    frame->sample_time_s(out_[0].sample_time_s());
-    frame->source_publish_time_ns(out_[0].source_publish_time_ns());
+    frame->source_sequence_number(results_[0].source_sequence_number);
+    frame->sample_time_s(results_[0].sample_time_s);
+    frame->source_publish_time_ns(results_[0].source_publish_time_ns);
   }
 }
 
@@ -435,9 +439,10 @@ void EstimatorHost::handle_frame(const msg::EncoderEventFrame& frame,
       ++stats_.axes_with_two_cards;
     }
     // One time for the whole frame: when it was taken (its axes' ages differ by nothing else).
-    const std::size_t n = axis_pipeline.process(wire_batch(frame, axis), stats_, out_, taken_ns);
+    const std::size_t n =
+        axis_pipeline.process(wire_batch(frame, axis), stats_, results_, taken_ns);
     for (std::size_t i = 0; i < n; ++i) {
-      append_estimate(out_[i], axis_pipeline.frame_indices[i], out);
+      append_estimate(results_[i], axis_pipeline.frame_indices[i], out);
     }
   }
   const long long processed_ns = steady_now_ns();

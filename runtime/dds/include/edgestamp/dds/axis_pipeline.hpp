@@ -17,6 +17,7 @@
 #include "edgestamp/core/axis_chain.hpp"
 #include "edgestamp/core/learned_state.hpp"
 #include "edgestamp/core/plugin_loader.hpp"
+#include "edgestamp/dds/axis_result.hpp"
 #include "edgestamp/dds/chain_builder.hpp"
 #include "edgestamp/dds/sample_age.hpp"
 #include "edgestamp/dds/wire_batch.hpp"
@@ -114,6 +115,9 @@ class AxisPipeline {
   // many (0 for a duplicate or out-of-order batch, which is dropped). `now_ns` (the steady
   // clock the card stamps publish_time_ns with) is when the host took the batch, for its age
   // (sample_age.hpp); 0: not known, no LATE check.
+  std::size_t process(const WireBatch& batch, HostStats& stats, std::vector<AxisResult>& out,
+                      long long now_ns = 0);
+  // The same as wire estimates (per_axis), named by their estimators.
   std::size_t process(const WireBatch& batch, HostStats& stats, std::vector<msg::Estimate>& out,
                       long long now_ns = 0);
   std::size_t process(const msg::EncoderEventBatch& batch, HostStats& stats,
@@ -124,11 +128,16 @@ class AxisPipeline {
   // The card went silent past its deadline: the last estimates again, flagged STALE and not
   // VALID, once per silence (0 if already stale or never started). The next batch resumes
   // (after a gap, with a reset); a restarted card starts a new run.
+  std::size_t stale(std::vector<AxisResult>& out);
   std::size_t stale(std::vector<msg::Estimate>& out);
+
+  // Result i (configuration order) as the wire's msg::Estimate.
+  void to_wire(const AxisResult& result, std::size_t i, msg::Estimate& out) const;
 
  private:
   std::size_t check_and_estimate(const WireBatch& batch, HostStats& stats,
-                                 std::vector<msg::Estimate>& out, long long now_ns);
+                                 std::vector<AxisResult>& out, long long now_ns);
+  std::size_t to_wire(std::size_t n, std::vector<msg::Estimate>& out) const;
   // LATE if the batch's sample is older than late_after_periods_ at `now_ns` (0: unknown).
   std::uint32_t lateness(const WireBatch& batch, long long now_ns) noexcept;
   bool same_card(const WireBatch& batch) const;
@@ -139,7 +148,7 @@ class AxisPipeline {
   // The state files of this axis's estimators, bound to the card and encoder identity.
   std::vector<LearnedStateFile> learned_state_files(const CardProperties& card,
                                                     const std::string& encoder) const;
-  void hold(const WireBatch& batch, std::uint32_t status, std::vector<msg::Estimate>& out);
+  void hold(const WireBatch& batch, std::uint32_t status, std::vector<AxisResult>& out);
 
   std::uint32_t axis_;
   std::vector<EstimatorConfig> specs_;
@@ -160,8 +169,9 @@ class AxisPipeline {
   std::shared_ptr<std::atomic<bool>> pending_loaded_;  // it loaded the state files
   std::optional<CardProperties> refused_card_;         // the plugin refused a chain for this card
   std::vector<Estimate> estimates_;                    // the chain's output for the current batch
-  std::vector<Estimate> last_;           // held and republished, flagged, for an invalid batch
-  std::vector<msg::Estimate> last_out_;  // the last estimates written: republished as STALE
+  std::vector<Estimate> last_;        // held and republished, flagged, for an invalid batch
+  std::vector<AxisResult> last_out_;  // the last estimates written: republished as STALE
+  std::vector<AxisResult> results_;   // process() and stale() into msg::Estimate: reused
   bool stale_ = false;
   RawEvent raw_[msg::MAX_BATCH_EVENTS];  // the batch's events, converted from the wire type
   bool started_ = false;

@@ -111,7 +111,8 @@ class EstimatorHost final : public eprosima::fastdds::dds::DataReaderListener {
   // Builds the chains of new or changed cards off the listener thread. After axes_: it is
   // destroyed (its thread joined) before the pipelines its builds refer to.
   ChainBuilder builder_;
-  std::vector<msg::Estimate> out_;
+  std::vector<msg::Estimate> out_;   // per_axis: what an axis's batch gives, as written
+  std::vector<AxisResult> results_;  // per_period: the same, packed into the estimate frame
   std::array<msg::RawEvent, msg::MAX_BATCH_EVENTS> loaned_events_;  // a loan's, taken out
   bool loans_ = false;            // dds.zero_copy: loaned samples on data-sharing
   bool per_period_ = false;       // dds.samples: per_period

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "edgestamp/core/counter_card.hpp"
+#include "edgestamp/dds/axis_result.hpp"
 #include "edgestamp/msg/edgestamp_types.h"
 
 namespace edgestamp {
@@ -36,7 +37,7 @@ void to_axis_events(std::uint32_t axis, const RawBatch& batch, const CardPropert
                     msg::AxisEvents& out);
 
 // Appends one estimate of `estimator` (an index into frame.estimators()).
-void append_estimate(const msg::Estimate& estimate, std::uint16_t estimator,
+void append_estimate(const AxisResult& estimate, std::uint16_t estimator,
                      msg::EstimateFrame& frame);
 
 // Entry `i` of `frame` as the per-axis estimate (monitors and `echo` read both layouts).
