@@ -252,17 +252,10 @@ std::size_t AxisPipeline::process(const WireBatch& batch, HostStats& stats,
 }
 
 void AxisPipeline::to_wire(const AxisResult& r, std::size_t i, msg::Estimate& out) const {
-  out.axis(r.axis);
+  copy_values(r, out);
   out.estimator(labels_[i]);
   out.source_sequence_number(r.source_sequence_number);
   out.sample_time_s(r.sample_time_s);
-  out.position(r.position);
-  out.velocity(r.velocity);
-  out.acceleration(r.acceleration);
-  out.status(r.status);
-  out.events_used(r.events_used);
-  out.skip(r.skip);
-  out.events_rejected(r.events_rejected);
   out.source_publish_time_ns(r.source_publish_time_ns);
 }
 

@@ -28,15 +28,8 @@ void to_axis_events(std::uint32_t axis, const RawBatch& batch, const CardPropert
 
 void append_estimate(const AxisResult& e, std::uint16_t estimator, msg::EstimateFrame& frame) {
   msg::AxisEstimate& out = frame.estimates().emplace_back();
-  out.axis(e.axis);
+  copy_values(e, out);
   out.estimator(estimator);
-  out.status(e.status);
-  out.events_used(e.events_used);
-  out.skip(e.skip);
-  out.events_rejected(e.events_rejected);
-  out.position(e.position);
-  out.velocity(e.velocity);
-  out.acceleration(e.acceleration);
 }
 
 void to_estimate(const msg::EstimateFrame& frame, std::size_t i, msg::Estimate& out) {

@@ -23,4 +23,17 @@ struct AxisResult {
   double acceleration = 0.0;  // rad/s^2
 };
 
+// The per-estimate fields into a wire type that has them (msg::Estimate, msg::AxisEstimate).
+template <typename Wire>
+void copy_values(const AxisResult& r, Wire& out) {
+  out.axis(r.axis);
+  out.status(r.status);
+  out.events_used(r.events_used);
+  out.skip(r.skip);
+  out.events_rejected(r.events_rejected);
+  out.position(r.position);
+  out.velocity(r.velocity);
+  out.acceleration(r.acceleration);
+}
+
 }  // namespace edgestamp
