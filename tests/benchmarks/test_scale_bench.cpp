@@ -132,22 +132,19 @@ TEST(ScaleBench, TheLowLatencyProfileRunsFramesOnCopiesAndAxesOnLoans) {
   frames.overrides = {"dds.profile=low_latency"};
   frames.samples = SampleLayout::kPerPeriod;
   frames.axes = {8};
-  const ScaleReport by_config = run_scale(frames);
-  EXPECT_EQ(by_config.profile, "low_latency");
-  ASSERT_EQ(by_config.runs.size(), 1u);
-  EXPECT_TRUE(by_config.runs[0].completed);
-  EXPECT_EQ(by_config.runs[0].failures, 0u);
-  EXPECT_GT(by_config.runs[0].batches, 0u);
+  const auto expect_one_clean_low_latency_run = [](const ScaleReport& report) {
+    EXPECT_EQ(report.profile, "low_latency");
+    ASSERT_EQ(report.runs.size(), 1u);
+    EXPECT_TRUE(report.runs[0].completed);
+    EXPECT_EQ(report.runs[0].failures, 0u);
+    EXPECT_GT(report.runs[0].batches, 0u);
+  };
+  expect_one_clean_low_latency_run(run_scale(frames));
   // --profile: its QoS over the demo config's explicit reliable ones, per axis on loans.
   ScaleOptions axes = short_options();
   axes.profile = DdsProfile::kLowLatency;
   axes.axes = {2};
-  const ScaleReport by_option = run_scale(axes);
-  EXPECT_EQ(by_option.profile, "low_latency");
-  ASSERT_EQ(by_option.runs.size(), 1u);
-  EXPECT_TRUE(by_option.runs[0].completed);
-  EXPECT_EQ(by_option.runs[0].failures, 0u);
-  EXPECT_GT(by_option.runs[0].batches, 0u);
+  expect_one_clean_low_latency_run(run_scale(axes));
   // An explicit zero_copy cannot be turned into frames: one line naming the key.
   ScaleOptions explicit_loans = short_options();
   explicit_loans.overrides = {"dds.zero_copy=true"};

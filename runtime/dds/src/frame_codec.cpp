@@ -113,57 +113,55 @@ struct Reader {
   }
 };
 
-template <typename Out>
-void put_frame(const msg::EncoderEventFrame& f, Out& out) noexcept {
-  out.template put<std::uint32_t>(f.card());
-  out.template put<std::uint64_t>(f.sequence_number());
-  out.template put<double>(f.rate_hz());
-  out.template put<std::int64_t>(f.publish_time_ns());
-  out.template put<std::uint32_t>(static_cast<std::uint32_t>(f.axes().size()));
+void put_frame(const msg::EncoderEventFrame& f, Writer& out) noexcept {
+  out.put<std::uint32_t>(f.card());
+  out.put<std::uint64_t>(f.sequence_number());
+  out.put<double>(f.rate_hz());
+  out.put<std::int64_t>(f.publish_time_ns());
+  out.put<std::uint32_t>(static_cast<std::uint32_t>(f.axes().size()));
   for (const msg::AxisEvents& a : f.axes()) {
-    out.template put<std::uint32_t>(a.axis());
-    out.template put<std::uint64_t>(a.sample_ticks());
-    out.template put<std::uint64_t>(a.sample_count());
-    out.template put<double>(a.clock_hz());
-    out.template put<double>(a.counts_per_rev());
-    out.template put<double>(a.initial_position_rad());
-    out.template put<std::uint8_t>(a.counter_bits());
-    out.template put<std::uint8_t>(a.timestamp_bits());
-    out.template put<std::uint16_t>(a.reserved());
-    out.template put<std::uint32_t>(a.flags());
-    out.template put<std::uint32_t>(a.card_skip());
-    out.template put<std::uint32_t>(a.overflow_count());
-    out.template put<std::uint32_t>(static_cast<std::uint32_t>(a.events().size()));
+    out.put<std::uint32_t>(a.axis());
+    out.put<std::uint64_t>(a.sample_ticks());
+    out.put<std::uint64_t>(a.sample_count());
+    out.put<double>(a.clock_hz());
+    out.put<double>(a.counts_per_rev());
+    out.put<double>(a.initial_position_rad());
+    out.put<std::uint8_t>(a.counter_bits());
+    out.put<std::uint8_t>(a.timestamp_bits());
+    out.put<std::uint16_t>(a.reserved());
+    out.put<std::uint32_t>(a.flags());
+    out.put<std::uint32_t>(a.card_skip());
+    out.put<std::uint32_t>(a.overflow_count());
+    out.put<std::uint32_t>(static_cast<std::uint32_t>(a.events().size()));
     for (const msg::RawEvent& e : a.events()) {
-      out.template put<std::uint64_t>(e.ticks());
-      out.template put<std::uint64_t>(e.count());
+      out.put<std::uint64_t>(e.ticks());
+      out.put<std::uint64_t>(e.count());
     }
   }
 }
 
-template <typename Out>
-void put_frame(const msg::EstimateFrame& f, Out& out) noexcept {
-  out.template put<std::uint32_t>(f.card());
-  out.template put<std::uint64_t>(f.source_sequence_number());
-  out.template put<double>(f.sample_time_s());
-  out.template put<std::int64_t>(f.source_publish_time_ns());
-  out.template put<std::int64_t>(f.host_processing_ns());
-  out.template put<std::uint32_t>(static_cast<std::uint32_t>(f.estimators().size()));
+void put_frame(const msg::EstimateFrame& f, Writer& out) noexcept {
+  out.put<std::uint32_t>(f.card());
+  out.put<std::uint64_t>(f.source_sequence_number());
+  out.put<double>(f.sample_time_s());
+  out.put<std::int64_t>(f.source_publish_time_ns());
+  out.put<std::int64_t>(f.host_processing_ns());
+  out.put<std::uint32_t>(static_cast<std::uint32_t>(f.estimators().size()));
   for (const msg::EstimatorName& name : f.estimators()) {
     out.put_bytes(name.name().data(), name.name().size());
   }
-  out.template put<std::uint32_t>(static_cast<std::uint32_t>(f.estimates().size()));
+  out.put<std::uint32_t>(static_cast<std::uint32_t>(f.estimates().size()));
   for (const msg::AxisEstimate& e : f.estimates()) {
-    out.template put<std::uint32_t>(e.axis());
-    out.template put<std::uint16_t>(e.estimator());
-    out.template put<std::uint16_t>(e.reserved());
-    out.template put<std::uint32_t>(e.status());
-    out.template put<std::uint32_t>(e.events_used());
-    out.template put<std::uint32_t>(e.skip());
-    out.template put<std::uint32_t>(e.events_rejected());
-    out.template put<double>(e.position());
-    out.template put<double>(e.velocity());
-    out.template put<double>(e.acceleration());
+    out.put<std::uint32_t>(e.axis());
+    out.put<std::uint16_t>(e.estimator());
+    out.put<std::uint16_t>(e.reserved());
+    out.put<std::uint32_t>(e.status());
+    out.put<std::uint32_t>(e.events_used());
+    out.put<std::uint32_t>(e.skip());
+    out.put<std::uint32_t>(e.events_rejected());
+    out.put<double>(e.position());
+    out.put<double>(e.velocity());
+    out.put<double>(e.acceleration());
   }
 }
 
