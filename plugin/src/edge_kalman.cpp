@@ -33,6 +33,11 @@ constexpr double kReversalWidths = 4.0;
 // the bank's acceleration, a little high at a turnaround, cut the suite's sines 3-4x: 1.5
 // keeps a margin (trapezoid 1.30x).
 constexpr double kStopAfterReversals = 1.5;
+// A predicted turn (the velocity through zero since the newest edge) that is a reversal
+// brings the axis back over that edge about twice as long after it as the turn; no edge
+// within kStopAfterTurn times that, and the axis stopped instead.
+constexpr double kStopAfterTurn = 3.0;
+constexpr double kTurnBeliefGain = 0.5;
 // Covariance matching: edges averaged, and the range of the edge variance [counts^2] (0.003
 // to 0.5 counts RMS).
 constexpr double kAdaptEdges = 64.0;
@@ -124,6 +129,7 @@ void EdgeKalmanEstimator::take_event_stream(const Sample& sample, std::uint32_t 
     // At most kMaxFusedEvents a sample, evenly spread and always the newest: a full FIFO's
     // 64 edges of a fast axis say little more than 16 of them, at 4 times the cost.
     const bool fuse = (event_count - 1 - i) % stride == 0;
+    direction_ = step > 0 ? 1 : -1;
     measure_edge(step > 0 ? event.count : wrapping_add(event.count, 1), event.ticks, true, fuse);
     last_count_ = event.count;
     ++out.events_used;
@@ -231,6 +237,9 @@ void EdgeKalmanEstimator::measure_edge(std::int64_t edge, std::int64_t ticks, bo
     filter_ticks_ = ticks;
     ++edges_seen_;
   }
+  if (turned_ && !stop_declared_) turn_belief_ += (1.0 - turn_belief_) * kTurnBeliefGain;
+  turned_ = false;
+  stop_declared_ = false;
   last_event_ticks_ = ticks;
   have_edge_ = true;
   contradicted_ = false;
@@ -254,14 +263,33 @@ void EdgeKalmanEstimator::estimate_at(const Sample& sample, Estimate& out,
   // A counter reading c: the axis is between edges c and c + 1 (their learned positions).
   const double low = edge_position(c);
   const double high = edge_position(wrapping_add(c, 1));
-  const double dt =
+  double dt =
       static_cast<double>(wrapping_sub(sample.sample_ticks, filter_ticks_)) / axis_.clock_hz;
   const double r_bound = std::min(edge_variance(c), edge_variance(wrapping_add(c, 1)));
   const double slack = kBoundSlackSd * std::sqrt(r_bound);
   std::array<JerkModel, JerkFilterBank::kMaxModels> at = bank_.models();
+  for (std::size_t i = 0; i < bank_.size(); ++i) predict(at[i], bank_.q(i), dt);
+  const double since_edge_s =
+      static_cast<double>(wrapping_sub(sample.sample_ticks, last_event_ticks_)) / axis_.clock_hz;
+  if (!turned_ && direction_ != 0 && bank_.combined(at)[1] * direction_ < 0.0) {
+    turned_ = true;
+    turn_after_s_ = since_edge_s;
+  }
+  if (turned_ && !stop_declared_ && since_edge_s > kStopAfterTurn * turn_after_s_) {
+    stop_declared_ = true;
+    turn_belief_ -= turn_belief_ * kTurnBeliefGain;
+  }
+  if (turned_ && turn_belief_ < 0.5 && dt < config_.max_gap_s) {
+    // This axis's predicted turns have been stops: take this one as a stop too.
+    bank_.advance(dt, !interacted_);
+    interacted_ = true;
+    bank_.limit(0.0, 0.0);
+    filter_ticks_ = sample.sample_ticks;
+    dt = 0.0;
+    at = bank_.models();
+  }
   bool binds = false;
   for (std::size_t i = 0; i < bank_.size(); ++i) {
-    predict(at[i], bank_.q(i), dt);
     binds = binds ||
             JerkFilterBank::near_bounds(at[i], low - slack, high + slack, r_bound, kBindingSigmas);
   }

@@ -76,6 +76,12 @@ class EdgeKalmanEstimator final : public Estimator {
   bool contradicted_ = false;
   // |a| of the bank when the prediction left the count interval since the newest edge.
   double contradicted_acceleration_ = 0.0;
+  // Turns predicted since the newest edge, and what became of them (see estimate_at()).
+  int direction_ = 0;  // +1 / -1: the newest edge was crossed going up / down; 0 unknown
+  bool turned_ = false;
+  bool stop_declared_ = false;
+  double turn_after_s_ = 0.0;   // since the newest edge, when the turn was seen
+  double turn_belief_ = 1.0;    // how often a predicted turn was one (not a stop)
   std::int64_t last_sample_ticks_ = 0;
   std::int64_t last_count_ = 0;        // counter value after the newest accepted event
   std::int64_t last_event_ticks_ = 0;  // time of the newest accepted edge
