@@ -33,10 +33,11 @@ constexpr double kReversalWidths = 4.0;
 // the bank's acceleration, a little high at a turnaround, cut the suite's sines 3-4x: 1.5
 // keeps a margin (trapezoid 1.30x).
 constexpr double kStopAfterReversals = 1.5;
-// A predicted turn (the velocity through zero since the newest edge) that is a reversal
-// brings the axis back over that edge about twice as long after it as the turn; no edge
-// within kStopAfterTurn times that, and the axis stopped instead.
+// Turns (held_as_stop()): no edge within this many times the time from the newest edge to
+// a predicted turn, and the turn was a stop, not a reversal.
 constexpr double kStopAfterTurn = 3.0;
+// The turn belief moves half way to each turn's outcome: two stops in a row and the next
+// turn is held as a stop, one reversal and it is not. 0.3 and 0.7 were worse on both suites.
 constexpr double kTurnBeliefGain = 0.5;
 // Covariance matching: edges averaged, and the range of the edge variance [counts^2] (0.003
 // to 0.5 counts RMS).
@@ -69,6 +70,10 @@ void EdgeKalmanEstimator::reset() noexcept {
   started_ = false;
   have_edge_ = false;
   contradicted_ = false;
+  direction_ = 0;
+  turned_ = false;
+  stop_declared_ = false;
+  turn_belief_ = 1.0;
   edges_seen_ = 0;
   last_estimate_ = Estimate{};
 }
@@ -237,8 +242,10 @@ void EdgeKalmanEstimator::measure_edge(std::int64_t edge, std::int64_t ticks, bo
     filter_ticks_ = ticks;
     ++edges_seen_;
   }
+  // An edge before the turn was declared a stop: the turn was what the bank predicted.
   if (turned_ && !stop_declared_) turn_belief_ += (1.0 - turn_belief_) * kTurnBeliefGain;
   turned_ = false;
+  aligned_ = false;
   stop_declared_ = false;
   last_event_ticks_ = ticks;
   have_edge_ = true;
@@ -250,6 +257,27 @@ void EdgeKalmanEstimator::measure_edge(std::int64_t edge, std::int64_t ticks, bo
       calibration_->learn(history_, axis_.clock_hz);
     }
   }
+}
+
+bool EdgeKalmanEstimator::held_as_stop(double velocity, double since_edge_s) noexcept {
+  // A turn is the predicted velocity going through zero after it had the newest edge's
+  // direction (right after an edge that reverses, the bank may still go the old way: that
+  // is lag, not a prediction).
+  const double heading = velocity * direction_;
+  if (heading > 0.0) aligned_ = true;
+  if (!turned_ && aligned_ && heading < 0.0) {
+    turned_ = true;
+    turn_after_s_ = since_edge_s;
+  }
+  // A reversal brings the axis back over the edge about twice as long after it as the turn
+  // (a parabola); measured on both suites, reversals took 1.1-2x, the bank's turn came early
+  // on a dither up to 6x, and stops 6-95x (docs/estimators.md). No edge by kStopAfterTurn x:
+  // this turn was a stop.
+  if (turned_ && !stop_declared_ && since_edge_s > kStopAfterTurn * turn_after_s_) {
+    stop_declared_ = true;
+    turn_belief_ -= turn_belief_ * kTurnBeliefGain;
+  }
+  return turned_ && turn_belief_ < 0.5;
 }
 
 void EdgeKalmanEstimator::estimate_at(const Sample& sample, Estimate& out,
@@ -271,16 +299,8 @@ void EdgeKalmanEstimator::estimate_at(const Sample& sample, Estimate& out,
   for (std::size_t i = 0; i < bank_.size(); ++i) predict(at[i], bank_.q(i), dt);
   const double since_edge_s =
       static_cast<double>(wrapping_sub(sample.sample_ticks, last_event_ticks_)) / axis_.clock_hz;
-  if (!turned_ && direction_ != 0 && bank_.combined(at)[1] * direction_ < 0.0) {
-    turned_ = true;
-    turn_after_s_ = since_edge_s;
-  }
-  if (turned_ && !stop_declared_ && since_edge_s > kStopAfterTurn * turn_after_s_) {
-    stop_declared_ = true;
-    turn_belief_ -= turn_belief_ * kTurnBeliefGain;
-  }
-  if (turned_ && turn_belief_ < 0.5 && dt < config_.max_gap_s) {
-    // This axis's predicted turns have been stops: take this one as a stop too.
+  if (held_as_stop(bank_.combined(at)[1], since_edge_s) && dt < config_.max_gap_s) {
+    // The bank at rest where it is now: no velocity, no acceleration, until the next edge.
     bank_.advance(dt, !interacted_);
     interacted_ = true;
     bank_.limit(0.0, 0.0);

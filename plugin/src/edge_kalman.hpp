@@ -51,6 +51,12 @@ class EdgeKalmanEstimator final : public Estimator {
   // Takes the edge `edge` crossed at `ticks` (already validated): fused into the bank when
   // `fuse` (or when the bank must start on it), learned from when `learn`.
   void measure_edge(std::int64_t edge, std::int64_t ticks, bool learn, bool fuse) noexcept;
+  // Follows the turns the bank predicts between edges (velocity: the bank's, predicted to
+  // the sample; since_edge_s: since the newest edge) and learns from each whether it was a
+  // reversal or a stop. True when this one is to be taken as a stop: the axis's recent
+  // predicted turns were stops (a point-to-point move's end, where the white-jerk bank
+  // carries the deceleration on through zero).
+  bool held_as_stop(double velocity, double since_edge_s) noexcept;
   // The estimate at the sample instant: predicted, constrained to the count interval.
   void estimate_at(const Sample& sample, Estimate& out, std::uint32_t& status) noexcept;
   // The learned offset of an edge, or 0 when it is not plausible (see kMaxOffsetCounts).
@@ -76,12 +82,13 @@ class EdgeKalmanEstimator final : public Estimator {
   bool contradicted_ = false;
   // |a| of the bank when the prediction left the count interval since the newest edge.
   double contradicted_acceleration_ = 0.0;
-  // Turns predicted since the newest edge, and what became of them (see estimate_at()).
-  int direction_ = 0;  // +1 / -1: the newest edge was crossed going up / down; 0 unknown
-  bool turned_ = false;
+  // Turns predicted since the newest edge, and what became of them (held_as_stop()).
+  int direction_ = 0;     // +1 / -1: the newest edge was crossed going up / down; 0 unknown
+  bool aligned_ = false;  // the prediction went the newest edge's way since it
+  bool turned_ = false;   // and then through zero
   bool stop_declared_ = false;
-  double turn_after_s_ = 0.0;   // since the newest edge, when the turn was seen
-  double turn_belief_ = 1.0;    // how often a predicted turn was one (not a stop)
+  double turn_after_s_ = 0.0;  // since the newest edge, when it turned
+  double turn_belief_ = 1.0;   // recent turns were reversals (1) or stops (0)
   std::int64_t last_sample_ticks_ = 0;
   std::int64_t last_count_ = 0;        // counter value after the newest accepted event
   std::int64_t last_event_ticks_ = 0;  // time of the newest accepted edge

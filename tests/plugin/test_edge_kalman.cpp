@@ -93,6 +93,45 @@ TEST(EdgeKalman, TracksARamp) {
   }
 }
 
+// Failed before a predicted turn that this axis's history shows to be a stop was held as
+// one (held_as_stop()): the bank carried the deceleration through zero and into the dwell,
+// about 1 rad/s the wrong way for 30 ms at every stop (RMS 0.46 rad/s over the dwells' first
+// 100 ms).
+TEST(EdgeKalman, APointToPointMoveEndsAtRestOnceItsStopsAreLearned) {
+  // The suite's trapezoid: 2 pi at 8 rad/s, 40 rad/s^2, 0.5 s dwells; 10 s, six stops.
+  const sim::TrapezoidalMoveProfile profile(2.0 * std::numbers::pi, 8.0, 40.0, 0.5,
+                                            0.3 * kRadPerCount);
+  const auto batches = sim::simulate_batches(profile, 1.0 / kRadPerCount, kTiming, 10000);
+  auto kalman = create("edge_kalman");
+  const std::vector<Estimate> estimates = test::run(*kalman, batches);
+  // The first 100 ms of every dwell after the first two stops (which teach the axis's habit).
+  double sum = 0.0;
+  std::size_t samples = 0;
+  const double half_cycle_s = profile.move_s() + profile.dwell_s();
+  for (int stop = 2; stop < 6; ++stop) {
+    const double stop_s = stop * half_cycle_s + profile.move_s();
+    for (auto k = static_cast<std::size_t>(stop_s * kTiming.rate_hz);
+         k < static_cast<std::size_t>((stop_s + 0.1) * kTiming.rate_hz); ++k) {
+      sum += estimates[k].velocity * estimates[k].velocity;
+      ++samples;
+    }
+  }
+  ASSERT_GT(samples, 390u);
+  EXPECT_LT(std::sqrt(sum / static_cast<double>(samples)), 0.1) << "rad/s";
+}
+
+// Turns on a sine are reversals: the stop hold must not engage there (it would report rest
+// while the axis is already on its way back).
+TEST(EdgeKalman, ASinesTurnsAreNotTakenForStops) {
+  const sim::SineProfile profile(std::numbers::pi / 2.0, 1.0, 0.3 * kRadPerCount);
+  const auto batches = sim::simulate_batches(profile, 1.0 / kRadPerCount, kTiming, 5000);
+  auto kalman = create("edge_kalman");
+  const std::vector<Estimate> estimates = test::run(*kalman, batches);
+  for (std::size_t k = 1000; k < estimates.size(); ++k) {
+    EXPECT_NEAR(estimates[k].velocity, batches[k].truth.velocity_rad_s, 0.05) << "sample " << k;
+  }
+}
+
 TEST(EdgeKalman, AFullFifoEverySampleIsTracked) {
   // 60 000 counts/s accelerating at 6000 counts/s^2: 60 to 63 events a sample, of which at
   // most 16 are fused (the bound on a full FIFO's work).
