@@ -23,7 +23,7 @@ struct EdgeKalmanConfig {
   double q_min = 1.0;                     // lowest jerk spectral density, counts^2/s^5
   double q_max = 1e14;                    // highest
   std::uint32_t models = 12;              // q levels between them
-  double switch_s = 0.2;                  // mean time the motion keeps one jerk level
+  double switch_s = 1.0;                  // mean time the motion keeps one jerk level
   double max_gap_s = 1.0;                 // no edge for this long: start again at rest
   bool adapt_edge_error = true;           // edge variance from the innovations
   bool calibrate = true;                  // learn edge offsets (edge_calibration.hpp)

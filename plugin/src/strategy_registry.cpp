@@ -87,7 +87,7 @@ constexpr ParameterSpec kEdgeKalmanOwnParameters[] = {
     {.key = "models", .kind = Kind::kInteger, .fallback = 12, .min = 1,
      .max = JerkFilterBank::kMaxModels,
      .meaning = "q levels, geometric from q_min to q_max, mixed by IMM"},
-    {.key = "switch_s", .kind = Kind::kReal, .fallback = 0.2, .min = 1e-6, .max = 1e3,
+    {.key = "switch_s", .kind = Kind::kReal, .fallback = 1.0, .min = 1e-6, .max = 1e3,
      .meaning = "mean time the motion keeps one jerk level"},
     {.key = "max_gap_s", .kind = Kind::kReal, .fallback = 1.0, .min = 1e-6, .max = 3600.0,
      .meaning = "no edge for this long: start again at rest"},
