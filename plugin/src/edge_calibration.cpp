@@ -1,5 +1,6 @@
 #include "edge_calibration.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -26,6 +27,10 @@ constexpr double kMaxResidualRmsCounts = 0.05;
 // (the mean-free offset) by less than one.
 constexpr double kMaxOffsetCounts = 0.5;
 constexpr double kMaxTableOffsetCounts = 1.0;
+// A window must span at least this many edges, so that each edge type is at two positions
+// at least: over fewer, one constant per type fits any motion (a 2-count dither crosses only
+// 4 edges, one of each type, and the fit "learned" +-0.5 counts with no residual at all).
+constexpr std::int64_t kMinSpanCounts = 8;
 
 }  // namespace
 
@@ -71,6 +76,8 @@ EdgeCalibration::Outcome EdgeCalibration::learn_window(const EventHistory& histo
   std::uint32_t points = 0;
   const std::size_t size = table_counts_.size();
   std::size_t edge_index = index(history.back(newest).event.edge);  // stepped, no division
+  std::int64_t lowest = 0;  // edges relative to the middle one
+  std::int64_t highest = 0;
   for (std::uint32_t i = newest; i < newest + w; ++i) {
     const EventHistory::Entry& entry = history.back(i);
     if (entry.lost) return Outcome::kUnusable;
@@ -85,12 +92,17 @@ EdgeCalibration::Outcome EdgeCalibration::learn_window(const EventHistory& histo
       if (step == -1) edge_index = edge_index + 1 == size ? 0 : edge_index + 1;
     }
     if (i == middle_index) continue;
+    const std::int64_t relative = wrapping_sub(entry.event.edge, middle.edge);
+    lowest = std::min(lowest, relative);
+    highest = std::max(highest, relative);
     tau_s[points] = static_cast<double>(wrapping_sub(entry.event.ticks, middle.ticks)) * tick_s;
-    raw_counts[points] = static_cast<double>(wrapping_sub(entry.event.edge, middle.edge));
+    raw_counts[points] = static_cast<double>(relative);
     corrected_counts[points] = raw_counts[points] + first_counts_[edge_index];
     type[points] = static_cast<std::uint8_t>(type_of(edge_index));
     ++points;
   }
+
+  if (types_ == 4 && highest - lowest < kMinSpanCounts) return Outcome::kUnusable;
 
   TwoFits fits{};
   if (!fit_two(tau_s.data(), raw_counts.data(), corrected_counts.data(), type.data(), points,
