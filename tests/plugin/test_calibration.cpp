@@ -188,6 +188,20 @@ TEST(Calibration, LearnsFromASlowSine) {
   EXPECT_LT(rms_calibrated, 0.2 * rms0) << rms_calibrated << " vs " << rms0;
 }
 
+TEST(Calibration, LearnsNothingFromADitherOverAFewEdges) {
+  // A position loop holding still: 2 counts at 5 Hz crosses 4 edges, one of each type. One
+  // constant per type then fits any motion with no residual, and before learning windows
+  // had to span 8 edges the table "learned" +-0.5 counts here, which is the motion, not the
+  // encoder (an ideal one).
+  const sim::EncoderModel model = sim::EncoderModel::ideal(kLines);
+  const sim::SineProfile profile(2.0 * 2.0 * M_PI / kCounts, 5.0, 0.0);
+  auto estimator = make({});
+  test::run(*estimator, sim::simulate_batches(profile, model, kTiming, 4000));
+  const EdgeCalibration& table = *estimator->calibration();
+  EXPECT_FALSE(table.learned_since_restore());
+  for (std::int64_t e = -4; e <= 4; ++e) EXPECT_EQ(table.offset_counts(e), 0.0) << "edge " << e;
+}
+
 TEST(Calibration, LeavesAnIdealEncoderUncorrected) {
   const sim::EncoderModel model = sim::EncoderModel::ideal(kLines);
   auto estimator = make({});
