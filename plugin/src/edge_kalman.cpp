@@ -73,7 +73,7 @@ void EdgeKalmanEstimator::reset() noexcept {
   direction_ = 0;
   turned_ = false;
   stop_declared_ = false;
-  turn_belief_ = 1.0;
+  turn_belief_ = 0.5;
   edges_seen_ = 0;
   last_estimate_ = Estimate{};
 }

@@ -88,7 +88,10 @@ class EdgeKalmanEstimator final : public Estimator {
   bool turned_ = false;   // and then through zero
   bool stop_declared_ = false;
   double turn_after_s_ = 0.0;  // since the newest edge, when it turned
-  double turn_belief_ = 1.0;   // recent turns were reversals (1) or stops (0)
+  // Recent turns were reversals (1) or stops (0); held below 0.5. It starts undecided: the
+  // first turn is not held, and one stop holds the next (starting at 1, two were needed:
+  // both suites and two more error seeds were better at 0.5).
+  double turn_belief_ = 0.5;
   std::int64_t last_sample_ticks_ = 0;
   std::int64_t last_count_ = 0;        // counter value after the newest accepted event
   std::int64_t last_event_ticks_ = 0;  // time of the newest accepted edge
