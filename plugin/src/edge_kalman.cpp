@@ -36,8 +36,9 @@ constexpr double kStopAfterReversals = 1.5;
 // Turns (held_as_stop()): no edge within this many times the time from the newest edge to
 // a predicted turn, and the turn was a stop, not a reversal.
 constexpr double kStopAfterTurn = 3.0;
-// The turn belief moves half way to each turn's outcome: two stops in a row and the next
-// turn is held as a stop, one reversal and it is not. 0.3 and 0.7 were worse on both suites.
+// The turn belief moves half way to each turn's outcome: from the undecided 0.5, one stop
+// and the next turn is held as a stop, one reversal and it is not. 0.3 and 0.7 were worse on
+// both suites.
 constexpr double kTurnBeliefGain = 0.5;
 // Covariance matching: edges averaged, and the range of the edge variance [counts^2] (0.003
 // to 0.5 counts RMS).
@@ -71,6 +72,7 @@ void EdgeKalmanEstimator::reset() noexcept {
   have_edge_ = false;
   contradicted_ = false;
   direction_ = 0;
+  aligned_ = false;
   turned_ = false;
   stop_declared_ = false;
   turn_belief_ = 0.5;
