@@ -129,7 +129,8 @@ void run_variant(benchmark::State& state, const std::vector<Variant>& all,
 void BM_StrategyDirect(benchmark::State& state) { run_variant(state, variants(), stream()); }
 
 // Time stamping's modes on a full FIFO every sample: auto-skip refits its derivative once
-// per update, calibration learns at most 4 times per update (kLearnsPerUpdate).
+// per update, calibration learns at most 4 times per update (calibration_learns_per_update),
+// once for an edge already calibrated (EdgeCalibration::kTrackingLearnsPerUpdate).
 const std::vector<Variant>& full_fifo_variants() {
   static const std::vector<Variant> all{
       {"ts_skip3", "time_stamping", {{"skip", "3"}}},
@@ -151,6 +152,38 @@ void BM_FullFifo(benchmark::State& state) {
   run_variant(state, full_fifo_variants(), full_fifo_stream());
 }
 
+// The calibrating variants of BM_FullFifo while their table is being learned: a new
+// estimator (an empty table) every pass of the stream, created outside the timing. 500
+// samples of 60 events learn each of the 400 edges about 5 times, short of the 8 that make it
+// calibrated, so every update spends its whole learning budget (BM_FullFifo, whose table
+// persists across passes, measures a learned table).
+void BM_FullFifoLearning(benchmark::State& state) {
+  static const std::vector<Variant> all{
+      {"ts_calibrate", "time_stamping", {{"calibrate", "true"}, {"counts_per_rev", "400"}}},
+      {"edge_kalman", "edge_kalman", {{"counts_per_rev", "400"}}},
+  };
+  const Variant& v = all[static_cast<std::size_t>(state.range(0))];
+  state.SetLabel(v.label);
+  const auto& batches = full_fifo_stream();
+  const auto create = [&] {
+    return edgestamp::create_strategy(v.strategy, Axis{20e6, 1.0}, v.params.data(),
+                                      v.params.size());
+  };
+  state.counters["allocs_per_update"] = allocations_per_update(*create(), batches);
+  auto estimator = create();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(estimator->update(batches[k].view()));
+    if (++k == batches.size()) {
+      state.PauseTiming();
+      k = 0;
+      estimator = create();
+      state.ResumeTiming();
+    }
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
 void fit_sizes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"n", "m", "skip"});
   for (int skip : {0, 3}) {
@@ -170,5 +203,6 @@ BENCHMARK(BM_TimeStampingDirect)->Apply(fit_sizes);
 BENCHMARK(BM_TimeStampingPlugin)->Args({5, 2, 0})->Args({5, 2, 3})->ArgNames({"n", "m", "skip"});
 BENCHMARK(BM_StrategyDirect)->DenseRange(0, 5)->ArgName("variant");
 BENCHMARK(BM_FullFifo)->DenseRange(0, 6)->ArgName("variant");
+BENCHMARK(BM_FullFifoLearning)->DenseRange(0, 1)->ArgName("variant");
 
 BENCHMARK_MAIN();

@@ -40,12 +40,19 @@ EdgeCalibration::EdgeCalibration(const EdgeCalibrationConfig& config)
       updates_(static_cast<std::size_t>(config.counts_per_rev), 0u),
       types_(config.counts_per_rev % 4 == 0 ? 4 : 1),
       window_events_(config.window_events),
-      memory_(config.memory) {
+      memory_(config.memory),
+      learns_per_update_(config.learns_per_update) {
   for (std::size_t e = 0; e < table_counts_.size(); ++e) ++type_edges_[type_of(e)];
 }
 
 void EdgeCalibration::learn(const EventHistory& history, double clock_hz) noexcept {
   const std::uint32_t w = window_events_;
+  if (learns_left_ == 0) return;
+  if (history.size() >= w && calibrated(history.back(w / 2).event.edge)) {
+    if (tracking_left_ == 0) return;
+    --tracking_left_;
+  }
+  --learns_left_;
   if (history.size() < w) return;
   // A stroke shorter than the window, or a dwell or an acceleration step inside it, is no
   // smooth motion over w events; half as many around the same middle event often are
@@ -141,6 +148,7 @@ EdgeCalibration::Outcome EdgeCalibration::learn_window(const EventHistory& histo
   updates_[e] = updates;
   update_prior();
   learned_since_restore_ = true;
+  ++learnings_;
   return Outcome::kLearned;
 }
 

@@ -28,9 +28,11 @@ struct EdgeCalibrationConfig {
   std::int64_t counts_per_rev = 0;   // table size: edges per revolution (4 x lines)
   std::uint32_t window_events = 33;  // consecutive events in each learning fit (odd)
   std::uint32_t memory = 64;         // updates per edge after which old ones are forgotten
-  // Events learned from per update at most. Each learning costs 0.85 us (a 33-event fit, and
-  // a 17-event one when that is no smooth motion): 4 bound a full FIFO's update to 3.7 us,
-  // and fast motion, where the cap bites, crosses every edge often enough (docs).
+  // Events learned from per update at most. Each learning costs about 0.5 us (a 33-event fit,
+  // and a 17-event one when that is no smooth motion): 4 bound a full FIFO's update to 2.5 us
+  // while the table is learned, and fast motion, where the cap bites, crosses every edge
+  // often enough (docs). Of them, at most kTrackingLearnsPerUpdate are for edges already
+  // calibrated.
   std::uint32_t learns_per_update = 4;
 };
 
@@ -64,14 +66,29 @@ class EdgeCalibration {
     return updates_[i] > 0 || type_learned_[type_of(i)] > 0;
   }
   std::size_t calibrated_edges() const noexcept { return calibrated_edges_; }
+  // Learnings that updated the table since construction (for tests and diagnostics).
+  std::uint64_t learnings() const noexcept { return learnings_; }
   std::int64_t counts_per_rev() const noexcept {
     return static_cast<std::int64_t>(table_counts_.size());
   }
 
+  // Learnings per update for an edge already calibrated (kMinUpdates): after 8 passes an
+  // edge's entry moves by an eighth of a measurement's error at most, so keeping it up to date
+  // needs far fewer learnings than learning it did, and a full FIFO every sample costs
+  // 1.0 us instead of 2.5 once the table is learned (docs/time_stamping.md).
+  static constexpr std::uint32_t kTrackingLearnsPerUpdate = 1;
+
+  // Starts an update's learning budget: config.learns_per_update learnings, of which
+  // kTrackingLearnsPerUpdate for calibrated edges.
+  void begin_update() noexcept {
+    learns_left_ = learns_per_update_;
+    tracking_left_ = kTrackingLearnsPerUpdate;
+  }
   // One learning step for the middle one of the window_events newest history entries, when
   // they are consecutive events (reversals allowed) and a smooth motion fits them, or else
-  // the window_events / 2 around the same middle do. Real-time: at most two fits of
-  // O(window_events), no allocation.
+  // the window_events / 2 around the same middle do; within the update's budget (a call
+  // without budget left does nothing). Real-time: at most two fits of O(window_events), no
+  // allocation.
   void learn(const EventHistory& history, double clock_hz) noexcept;
 
   // Something was learned since construction or the last from_text(): worth saving.
@@ -111,8 +128,14 @@ class EdgeCalibration {
   std::array<double, 4> prior_counts_{};
   double mean_counts_ = 0.0;  // of the applied table (learned entries and priors)
   std::size_t calibrated_edges_ = 0;
+  std::uint64_t learnings_ = 0;
   std::uint32_t window_events_;
   std::uint32_t memory_;
+  // The update's budget (begin_update()): without it a full FIFO would spend 55 us of a
+  // control period on calibration alone.
+  std::uint32_t learns_per_update_;
+  std::uint32_t learns_left_ = 0;
+  std::uint32_t tracking_left_ = 0;
   bool learned_since_restore_ = false;
 };
 

@@ -83,7 +83,7 @@ void EdgeKalmanEstimator::reset() noexcept {
 Estimate EdgeKalmanEstimator::update(const Sample& sample) noexcept {
   std::uint32_t status = 0;
   Estimate out{};
-  learns_left_ = config_.calibration.learns_per_update;
+  if (calibration_ != nullptr) calibration_->begin_update();
   interacted_ = false;
 
   if (started_ && sample.sample_ticks <= last_sample_ticks_) {
@@ -254,10 +254,7 @@ void EdgeKalmanEstimator::measure_edge(std::int64_t edge, std::int64_t ticks, bo
   contradicted_ = false;
   if (learn && calibration_ != nullptr) {
     history_.push({ticks, edge});
-    if (learns_left_ > 0) {
-      --learns_left_;
-      calibration_->learn(history_, axis_.clock_hz);
-    }
+    calibration_->learn(history_, axis_.clock_hz);
   }
 }
 

@@ -74,7 +74,6 @@ class EdgeKalmanEstimator final : public Estimator {
   JerkFilterBank bank_;
   EventHistory history_;  // consecutive events for the calibration's fits
   std::unique_ptr<EdgeCalibration> calibration_;
-  std::uint32_t learns_left_ = 0;
   bool interacted_ = false;  // the bank's IMM interaction ran in this update
 
   bool started_ = false;

@@ -51,7 +51,7 @@ Estimate TimeStampingEstimator::update(const Sample& sample) noexcept {
   std::uint32_t status = 0;
   Estimate out{};
   out.skip = config_.skip;
-  learns_left_ = config_.calibration.learns_per_update;
+  if (calibration_ != nullptr) calibration_->begin_update();
 
   if (started_ && sample.sample_ticks <= last_sample_ticks_) {
     return hold_last(last_estimate_, sample);  // time did not advance
@@ -150,10 +150,7 @@ bool TimeStampingEstimator::accept_event(const Event& event, bool after_lost_eve
   window_.push({event.ticks, edge});
   if (history_.capacity() > 0) {
     history_.push({event.ticks, edge});
-    if (calibration_ != nullptr && learns_left_ > 0) {
-      --learns_left_;
-      calibration_->learn(history_, axis_.clock_hz);
-    }
+    if (calibration_ != nullptr) calibration_->learn(history_, axis_.clock_hz);
     if (config_.auto_skip) auto_skip_.count_event();
   }
   last_count_ = event.count;

@@ -118,9 +118,6 @@ class TimeStampingEstimator final : public Estimator {
   StrideSelection auto_k_;
   std::uint32_t stride_ = 1;  // sigma + 1 of the K in use
   std::unique_ptr<EdgeCalibration> calibration_;
-  // Learnings left in this update (config.calibration.learns_per_update at its start): a
-  // full FIFO would otherwise spend 55 us of a control period on calibration alone.
-  std::uint32_t learns_left_ = 0;
   bool started_ = false;
   std::int64_t last_sample_ticks_ = 0;
   std::int64_t last_count_ = 0;        // counter value after the newest accepted event

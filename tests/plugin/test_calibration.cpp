@@ -334,6 +334,31 @@ TEST(Calibration, LearnsFromAtMostTheConfiguredEventsPerUpdate) {
   EXPECT_GT(sixteen, 8 * one);  // 16 times the learnings: the cap, not the motion, limits
 }
 
+TEST(Calibration, ACalibratedEdgeIsRelearnedAtMostOncePerUpdate) {
+  // A full FIFO every sample: while the table is learned every update spends its budget of 4
+  // learnings; once every edge is calibrated, keeping the table up to date takes at most
+  // EdgeCalibration::kTrackingLearnsPerUpdate a sample. Before that budget, the 4 learnings
+  // went to the first 4 events of every sample, and 60 events a sample on 400 edges brought
+  // only 20 distinct first events round: 80 edges were ever calibrated, now all 400.
+  const sim::ConstantVelocityProfile profile(60000.0 * 2.0 * M_PI / kCounts, 0.001);
+  const auto batches =
+      sim::simulate_batches(profile, sim::EncoderModel(kLines, sim::EncoderErrors{}), kTiming, 2000);
+  auto estimator = make({});
+  const EdgeCalibration& table = *estimator->calibration();
+  std::size_t k = 0;
+  for (; k < 100; ++k) estimator->update(batches[k].view());
+  EXPECT_GE(table.learnings(), 3u * 100u);  // nearly 4 a sample (a few fits are refused)
+  while (k < batches.size() && table.calibrated_edges() < static_cast<std::size_t>(kCounts)) {
+    estimator->update(batches[k++].view());
+  }
+  ASSERT_EQ(table.calibrated_edges(), static_cast<std::size_t>(kCounts)) << "after " << k;
+  ASSERT_LE(k + 500, batches.size());
+  const std::uint64_t before = table.learnings();
+  for (std::size_t end = k + 500; k < end; ++k) estimator->update(batches[k].view());
+  EXPECT_LE(table.learnings() - before, 500u * EdgeCalibration::kTrackingLearnsPerUpdate);
+  EXPECT_GE(table.learnings() - before, 400u);  // and it does keep learning
+}
+
 TEST(Calibration, ParametersAreCheckedAtCreation) {
   // 2 pi / rad_per_count = 6.28...: no whole number of counts per revolution to derive.
   EXPECT_NE(creation_error({{"calibrate", "true"}}, Axis{20e6, 1.0}).find("'counts_per_rev'"),
