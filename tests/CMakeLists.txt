@@ -69,6 +69,7 @@ endfunction()
 edgestamp_add_test(test_plugin
   plugin/test_auto_skip.cpp
   plugin/test_calibration.cpp
+  plugin/test_edge_calibration_fit.cpp
   plugin/test_edge_kalman.cpp
   plugin/test_edge_time.cpp
   plugin/test_event_window.cpp

@@ -45,9 +45,8 @@ EdgeCalibration::EdgeCalibration(const EdgeCalibrationConfig& config)
   for (std::size_t e = 0; e < table_counts_.size(); ++e) ++type_edges_[type_of(e)];
 }
 
-void EdgeCalibration::learn(const EventHistory& history, double clock_hz) noexcept {
+void EdgeCalibration::learn_within_budget(const EventHistory& history, double clock_hz) noexcept {
   const std::uint32_t w = window_events_;
-  if (learns_left_ == 0) return;
   if (history.size() >= w && calibrated(history.back(w / 2).event.edge)) {
     if (tracking_left_ == 0) return;
     --tracking_left_;

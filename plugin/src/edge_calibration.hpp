@@ -89,7 +89,14 @@ class EdgeCalibration {
   // the window_events / 2 around the same middle do; within the update's budget (a call
   // without budget left does nothing). Real-time: at most two fits of O(window_events), no
   // allocation.
-  void learn(const EventHistory& history, double clock_hz) noexcept;
+  void learn(const EventHistory& history, double clock_hz) noexcept {
+    // Inline: a full FIFO calls this for every event, most of them past the budget. Every
+    // edge calibrated and the tracking learning spent: nothing to learn in this update.
+    if (learns_left_ == 0 || (tracking_left_ == 0 && calibrated_edges_ == table_counts_.size())) {
+      return;
+    }
+    learn_within_budget(history, clock_hz);
+  }
 
   // Something was learned since construction or the last from_text(): worth saving.
   bool learned_since_restore() const noexcept { return learned_since_restore_; }
@@ -109,6 +116,7 @@ class EdgeCalibration {
     return static_cast<std::size_t>(i);
   }
   std::size_t type_of(std::size_t i) const noexcept { return i & (types_ - 1); }  // 4 or 1
+  void learn_within_budget(const EventHistory& history, double clock_hz) noexcept;
   enum class Outcome { kLearned, kNotSmooth, kUnusable };
   // One fit through the w history entries from back(newest) on, for the middle one.
   Outcome learn_window(const EventHistory& history, double clock_hz, std::uint32_t newest,

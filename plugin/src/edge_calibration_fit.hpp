@@ -7,7 +7,6 @@
 #include <cstddef>
 #include <cstdint>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "polynomial_fit.hpp"
@@ -107,24 +106,51 @@ inline bool fit_two(const double* tau_s, const double* a, const double* b, const
       rhs_b[row] = type_b[c] - type_b[0];
     }
   }
-  const Eigen::LDLT<Matrix> ldlt(gram);
-  if (ldlt.info() != Eigen::Success) return false;
-  const auto pivots = ldlt.vectorD();
-  if (!(pivots.minCoeff() > detail::kRankTolerance * pivots.maxCoeff())) return false;
-  const Vector q_a = ldlt.solve(rhs_a);
-  const Vector q_b = ldlt.solve(rhs_b);
-  double a_at_zero = 0.0;
-  double b_at_zero = 0.0;
+  // What is asked of the fit are three scalars, not its coefficients: with G = L L^T
+  // (Cholesky), the value at tau = 0 is p^T G^-1 r = (L^-1 p) . (L^-1 r), p the basis at
+  // tau = 0, and the residual |a - A q|^2 = a.a - r_a^T G^-1 r_a = a.a - |L^-1 r_a|^2. So one
+  // factorization and three forward substitutions, no back substitution. Written out for
+  // the 8x8 case: Eigen's LDLT and its two solves were 240 ns of a 500 ns learning here.
+  Matrix l = Matrix::Zero();
+  Vector inverse_diagonal;  // a multiplication instead of a division on every element
+  double pivot_min = HUGE_VAL;
+  double pivot_max = 0.0;
+  for (int j = 0; j < kTerms; ++j) {
+    double d = gram(j, j);
+    for (int k = 0; k < j; ++k) d -= l(j, k) * l(j, k);
+    if (!(d > 0.0)) return false;  // not positive definite: rank-deficient
+    pivot_min = std::fmin(pivot_min, d);
+    pivot_max = std::fmax(pivot_max, d);
+    const double diagonal = std::sqrt(d);
+    l(j, j) = diagonal;
+    inverse_diagonal[j] = 1.0 / diagonal;
+    for (int i = j + 1; i < kTerms; ++i) {
+      double sum = gram(i, j);
+      for (int k = 0; k < j; ++k) sum -= l(i, k) * l(j, k);
+      l(i, j) = sum * inverse_diagonal[j];
+    }
+  }
+  // The same test as polynomial_fit's on the pivots of G = L D L^T (D = diag(L)^2).
+  if (!(pivot_min > detail::kRankTolerance * pivot_max)) return false;
+  Vector at_zero = Vector::Zero();  // the basis at tau = 0: the polynomial's powers, no type
   double power = 1.0;
   for (int j = 0; j < kPolynomialTerms; ++j) {
-    a_at_zero += q_a[j] * power;
-    b_at_zero += q_b[j] * power;
+    at_zero[j] = power;
     power *= -centre_s / half_span_s;
   }
-  out.a_at_zero = a_at_zero;
-  out.b_at_zero = b_at_zero;
-  // |a - A q|^2 = a.a - q.(A^T a) at the least-squares solution.
-  out.a_square_sum = std::fmax(0.0, a_squares - q_a.dot(rhs_a));
+  const auto forward = [&l, &inverse_diagonal](Vector& v) {
+    for (int i = 0; i < kTerms; ++i) {
+      double sum = v[i];
+      for (int k = 0; k < i; ++k) sum -= l(i, k) * v[k];
+      v[i] = sum * inverse_diagonal[i];
+    }
+  };
+  forward(at_zero);
+  forward(rhs_a);
+  forward(rhs_b);
+  out.a_at_zero = at_zero.dot(rhs_a);
+  out.b_at_zero = at_zero.dot(rhs_b);
+  out.a_square_sum = std::fmax(0.0, a_squares - rhs_a.squaredNorm());
   return std::isfinite(out.a_at_zero) && std::isfinite(out.b_at_zero);
 }
 

@@ -341,8 +341,8 @@ TEST(Calibration, ACalibratedEdgeIsRelearnedAtMostOncePerUpdate) {
   // went to the first 4 events of every sample, and 60 events a sample on 400 edges brought
   // only 20 distinct first events round: 80 edges were ever calibrated, now all 400.
   const sim::ConstantVelocityProfile profile(60000.0 * 2.0 * M_PI / kCounts, 0.001);
-  const auto batches =
-      sim::simulate_batches(profile, sim::EncoderModel(kLines, sim::EncoderErrors{}), kTiming, 2000);
+  const auto batches = sim::simulate_batches(
+      profile, sim::EncoderModel(kLines, sim::EncoderErrors{}), kTiming, 2000);
   auto estimator = make({});
   const EdgeCalibration& table = *estimator->calibration();
   std::size_t k = 0;
