@@ -43,6 +43,7 @@ inline bool fit_two(const double* tau_s, const double* a, const double* b, const
   if (!detail::scale_times(tau_s, n, scale)) return false;
   const double centre_s = scale.centre_s;
   const double half_span_s = scale.half_span_s;
+  const double inverse_half_span = 1.0 / half_span_s;  // a multiplication per point
   // Sums instead of outer products of the 8-term rows: the polynomial block is a Hankel
   // matrix of the power sums of u; a type column (the indicator of type c minus that of
   // type 0, a zero-sum gauge, so that the polynomial keeps the mean of the types) needs the
@@ -57,7 +58,7 @@ inline bool fit_two(const double* tau_s, const double* a, const double* b, const
   for (std::uint32_t i = 0; i < n; ++i) {
     // The powers of u once, then each sum: every sum sees the same additions in the same
     // order as a loop that interleaves them, so the result is the same to the bit.
-    const double u = (tau_s[i] - centre_s) / half_span_s;
+    const double u = (tau_s[i] - centre_s) * inverse_half_span;
     std::array<double, kPowers> power;
     power[0] = 1.0;
     for (std::size_t k = 1; k < power.size(); ++k) power[k] = power[k - 1] * u;
@@ -106,51 +107,58 @@ inline bool fit_two(const double* tau_s, const double* a, const double* b, const
       rhs_b[row] = type_b[c] - type_b[0];
     }
   }
-  // What is asked of the fit are three scalars, not its coefficients: with G = L L^T
-  // (Cholesky), the value at tau = 0 is p^T G^-1 r = (L^-1 p) . (L^-1 r), p the basis at
-  // tau = 0, and the residual |a - A q|^2 = a.a - r_a^T G^-1 r_a = a.a - |L^-1 r_a|^2. So one
-  // factorization and three forward substitutions, no back substitution. Written out for
-  // the 8x8 case: Eigen's LDLT and its two solves were 240 ns of a 500 ns learning here.
-  Matrix l = Matrix::Zero();
-  Vector inverse_diagonal;  // a multiplication instead of a division on every element
+  // What is asked of the fit are three scalars, not its coefficients: with G = L D L^T (L
+  // unit lower triangular), the value at tau = 0 is p^T G^-1 r = (L^-1 p)^T D^-1 (L^-1 r), p
+  // the basis at tau = 0, and the residual |a - A q|^2 = a.a - r_a^T G^-1 r_a. So one
+  // factorization and three forward substitutions, no back substitution, no square root.
+  // Written out for the 8x8 case: Eigen's pivoting LDLT and its two solves were 240 ns of a
+  // 500 ns learning here.
+  Matrix l;              // strictly lower part used
+  Vector pivot;          // D
+  Vector inverse_pivot;  // 1 / D: a multiplication instead of a division per element
   double pivot_min = HUGE_VAL;
   double pivot_max = 0.0;
   for (int j = 0; j < kTerms; ++j) {
+    std::array<double, kTerms> scaled{};  // l(j, k) d_k
     double d = gram(j, j);
-    for (int k = 0; k < j; ++k) d -= l(j, k) * l(j, k);
+    for (int k = 0; k < j; ++k) {
+      scaled[static_cast<std::size_t>(k)] = l(j, k) * pivot[k];
+      d -= l(j, k) * scaled[static_cast<std::size_t>(k)];
+    }
     if (!(d > 0.0)) return false;  // not positive definite: rank-deficient
-    pivot_min = std::fmin(pivot_min, d);
-    pivot_max = std::fmax(pivot_max, d);
-    const double diagonal = std::sqrt(d);
-    l(j, j) = diagonal;
-    inverse_diagonal[j] = 1.0 / diagonal;
+    pivot_min = d < pivot_min ? d : pivot_min;
+    pivot_max = d > pivot_max ? d : pivot_max;
+    pivot[j] = d;
+    inverse_pivot[j] = 1.0 / d;
     for (int i = j + 1; i < kTerms; ++i) {
       double sum = gram(i, j);
-      for (int k = 0; k < j; ++k) sum -= l(i, k) * l(j, k);
-      l(i, j) = sum * inverse_diagonal[j];
+      for (int k = 0; k < j; ++k) sum -= l(i, k) * scaled[static_cast<std::size_t>(k)];
+      l(i, j) = sum * inverse_pivot[j];
     }
   }
-  // The same test as polynomial_fit's on the pivots of G = L D L^T (D = diag(L)^2).
+  // The same test as polynomial_fit's on the pivots D.
   if (!(pivot_min > detail::kRankTolerance * pivot_max)) return false;
   Vector at_zero = Vector::Zero();  // the basis at tau = 0: the polynomial's powers, no type
   double power = 1.0;
   for (int j = 0; j < kPolynomialTerms; ++j) {
     at_zero[j] = power;
-    power *= -centre_s / half_span_s;
+    power *= -centre_s * inverse_half_span;
   }
-  const auto forward = [&l, &inverse_diagonal](Vector& v) {
-    for (int i = 0; i < kTerms; ++i) {
+  const auto forward = [&l](Vector& v) {  // v <- L^-1 v
+    for (int i = 1; i < kTerms; ++i) {
       double sum = v[i];
       for (int k = 0; k < i; ++k) sum -= l(i, k) * v[k];
-      v[i] = sum * inverse_diagonal[i];
+      v[i] = sum;
     }
   };
   forward(at_zero);
   forward(rhs_a);
   forward(rhs_b);
-  out.a_at_zero = at_zero.dot(rhs_a);
-  out.b_at_zero = at_zero.dot(rhs_b);
-  out.a_square_sum = std::fmax(0.0, a_squares - rhs_a.squaredNorm());
+  const Vector weighted = at_zero.cwiseProduct(inverse_pivot);
+  out.a_at_zero = weighted.dot(rhs_a);
+  out.b_at_zero = weighted.dot(rhs_b);
+  const double explained = rhs_a.cwiseProduct(inverse_pivot).dot(rhs_a);
+  out.a_square_sum = a_squares > explained ? a_squares - explained : 0.0;
   return std::isfinite(out.a_at_zero) && std::isfinite(out.b_at_zero);
 }
 
