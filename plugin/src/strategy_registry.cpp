@@ -36,7 +36,7 @@ constexpr ParameterSpec kCalibrationParameters[] = {
      .meaning = "calibrate: updates per edge averaged"},
     {.key = "calibration_learns_per_update", .kind = Kind::kInteger, .fallback = 4, .min = 1,
      .max = 64,
-     .meaning = "calibrate: events learned from per update"},
+     .meaning = "calibrate: events learned from per update (one for a calibrated edge)"},
 };
 
 constexpr ParameterSpec kTimeStampingOwnParameters[] = {
