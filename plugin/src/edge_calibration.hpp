@@ -28,10 +28,10 @@ struct EdgeCalibrationConfig {
   std::int64_t counts_per_rev = 0;   // table size: edges per revolution (4 x lines)
   std::uint32_t window_events = 33;  // consecutive events in each learning fit (odd)
   std::uint32_t memory = 64;         // updates per edge after which old ones are forgotten
-  // Events learned from per update at most. Each learning costs about 0.5 us (a 33-event fit,
-  // and a 17-event one when that is no smooth motion): 4 bound a full FIFO's update to 2.5 us
-  // while the table is learned, and fast motion, where the cap bites, crosses every edge
-  // often enough (docs). Of them, at most kTrackingLearnsPerUpdate are for edges already
+  // Events learned from per update at most. Each learning costs about 0.36 us (a 33-event
+  // fit, and a 17-event one when that is no smooth motion): 4 bound a full FIFO's update to
+  // 1.6 us while the table is learned, and fast motion, where the cap bites, crosses every
+  // edge often enough (docs). Of them, at most kTrackingLearnsPerUpdate are for edges already
   // calibrated.
   std::uint32_t learns_per_update = 4;
 };
@@ -75,7 +75,7 @@ class EdgeCalibration {
   // Learnings per update for an edge already calibrated (kMinUpdates): after 8 passes an
   // edge's entry moves by an eighth of a measurement's error at most, so keeping it up to date
   // needs far fewer learnings than learning it did, and a full FIFO every sample costs
-  // 1.0 us instead of 2.5 once the table is learned (docs/time_stamping.md).
+  // 0.67 us instead of 1.6 once the table is learned (docs/benchmarks.md, "Issue 18").
   static constexpr std::uint32_t kTrackingLearnsPerUpdate = 1;
 
   // Starts an update's learning budget: config.learns_per_update learnings, of which
